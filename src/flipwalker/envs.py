@@ -136,5 +136,9 @@ class FlipWalkerEnv(gym.Env):
             return None
         return self.twin.camera_frame()
 
+    def close(self):
+        """Free the camera's GL context (OSMesa would otherwise complain when Python shuts down)."""
+        self.twin.close_cameras()
+
 
 gym.register(id="FlipWalker-v0", entry_point="flipwalker.envs:FlipWalkerEnv")

@@ -6,7 +6,6 @@ microdot's TestClient added; the same test modules as on CPython then run there.
 """
 
 import json
-import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -15,6 +14,7 @@ import microdot
 import pytest
 
 from flipwalker.firmware_build import build
+from needs import unavailable
 
 HERE = Path(__file__).resolve().parent
 TESTS = HERE.parent
@@ -26,10 +26,7 @@ SETUP = ("import fake_machine, fake_network; sys.modules['machine'] = fake_machi
 def _node():
     node, npm = shutil.which("node"), shutil.which("npm")
     if node is None or npm is None:
-        reason = "node and npm are needed to run MicroPython (WebAssembly); install nodejs"
-        if os.environ.get("FLIPWALKER_REQUIRE_ALL") == "1":
-            pytest.fail(reason + " (FLIPWALKER_REQUIRE_ALL=1)")
-        pytest.skip(reason)
+        unavailable("node and npm are needed to run MicroPython (WebAssembly); install nodejs")
     if not (HERE / "node_modules" / "@micropython" / "micropython-webassembly-pyscript").is_dir():
         done = subprocess.run([npm, "ci", "--prefix", str(HERE), "--no-audit", "--no-fund"],
                               capture_output=True, text=True, timeout=300)

@@ -6,13 +6,8 @@ import time
 import httpx
 import pytest
 
+from needs import unavailable
 from panel_kit import ARGS, ARTIFACTS, CHROMIUM, TOKEN, start_serve
-
-
-def _unavailable(reason):
-    if os.environ.get("FLIPWALKER_REQUIRE_ALL") == "1":
-        pytest.fail(reason + " (FLIPWALKER_REQUIRE_ALL=1)")
-    pytest.skip(reason)
 
 
 @pytest.fixture(scope="module")
@@ -32,11 +27,11 @@ def served():
 def browser(tmp_path_factory):
     """A fresh chromium profile; skipped (or failed under FLIPWALKER_REQUIRE_ALL=1) without chromium."""
     if not os.path.exists(CHROMIUM):
-        _unavailable("Debian chromium not found at " + CHROMIUM)
+        unavailable("Debian chromium not found at " + CHROMIUM)
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        _unavailable("the playwright python package is not installed")
+        unavailable("the playwright python package is not installed")
     ARTIFACTS.mkdir(exist_ok=True)
     with sync_playwright() as playwright:
         context = playwright.chromium.launch_persistent_context(

@@ -1,11 +1,16 @@
 """The Twin as a Body: range checks that move nothing, sensors at rest, seeds, camera, divergence."""
 
+import ctypes.util
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 from flipwalker.sim import SimulationError, Twin
+from needs import unavailable
 
 
 @pytest.fixture(scope="module")
@@ -81,3 +86,27 @@ def test_reset_drops_the_commands(twin):
     twin.set_wheels(0.5, -0.5)
     twin.reset()
     assert (twin.data.ctrl == 0.0).all()  # legs' targets folded, wheels off
+
+
+RENDER_IN_A_FRESH_PROCESS = """
+import numpy as np, gymnasium as gym, flipwalker.envs
+env = gym.make("FlipWalker-v0", render_mode="rgb_array")
+env.reset(seed=0)
+frame = env.render()
+env.close()
+print(frame.shape, int(frame.std() > 5))
+"""
+
+
+@pytest.mark.parametrize("backend, library", [("egl", "libEGL.so.1"), ("osmesa", "libOSMesa.so.8")])
+def test_the_camera_renders_without_a_gpu_on_both_mesa_backends_and_exits_quietly(backend, library):
+    # the issue's two ways to render on a machine without a GPU; a renderer left open at exit made
+    # OSMesa print a traceback, which is why env.close() frees it
+    if ctypes.util.find_library(library.split(".")[0][3:]) is None:
+        unavailable("%s (Debian's Mesa) is not installed" % library)
+    env = dict(os.environ, MUJOCO_GL=backend, PYOPENGL_PLATFORM=backend)
+    done = subprocess.run([sys.executable, "-c", RENDER_IN_A_FRESH_PROCESS], env=env, capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ["(240,", "320,", "3)", "1"]
+    assert "Traceback" not in done.stderr, done.stderr[-2000:]

@@ -61,6 +61,7 @@ def _video_hook(path: Path, fps: int = 30):
     def close():
         if state["writer"] is not None:
             state["writer"].close()
+            state["renderer"].close()
 
     return hook, close
 
