@@ -8,6 +8,9 @@ tick from that recorded state and steps the same compiled model with a plain `fo
 Times are this thread's CPU time (what the seconds of a dedicated core would be: a shared machine
 deschedules us, and CPU time does not count that) and wall time beside it. Prints the best of N and the
 spread, and the ratios against the targets (>= 100x real time, Twin within 1.5x of bare stepping).
+Last, the machine's own speed: how long a box resting on a plane takes per step, and so how fast a
+machine must be for the Twin to reach 100x (the ratio of the two costs carries over between machines
+only roughly: caches and vector units differ).
 """
 
 import argparse
@@ -58,6 +61,23 @@ def bare(run, log):
     return cpu, wall
 
 
+REFERENCE = """<mujoco><option timestep="0.0025"/><worldbody><geom type="plane" size="1 1 0.1"/>
+<body pos="0 0 0.1"><freejoint/><geom type="box" size="0.05 0.05 0.05"/></body></worldbody></mujoco>"""
+
+
+def reference_step():
+    """CPU s per mj_step of a box resting on a plane: this machine's speed, to scale the figures by."""
+    model = mujoco.MjModel.from_xml_string(REFERENCE)
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data, 400)  # at rest on its four corners
+    best = float("inf")
+    for _ in range(5):
+        c = time.thread_time()
+        mujoco.mj_step(model, data, 20000)
+        best = min(best, (time.thread_time() - c) / 20000)
+    return best
+
+
 def _spread(values):
     return "best %.3f, median %.3f, worst %.3f s" % (min(values), sorted(values)[len(values) // 2], max(values))
 
@@ -86,6 +106,12 @@ def main(cycles=2, seed=0, repeats=5):
         print("  bare mujoco.mj_step loop, same model and states:       %6.1f us/step; %s"
               % (1e6 / bare_rate, _spread(bare_s)))
         print("  bare / twin step rate: %.2fx (target <= 1.5x)" % (bare_rate / twin_rate))
+    box = reference_step()
+    twin_cpu = min(t[0] for t in twin_times) / steps
+    print("this machine: a box resting on a plane steps in %.2f us (CPU); a Twin step costs %.1f of those,"
+          % (1e6 * box, twin_cpu / box))
+    print("  so 100x real time needs a machine that steps that box in %.2f us or less"
+          % (1e6 * timed.twin.timestep / 100 / (twin_cpu / box)))
 
 
 if __name__ == "__main__":
