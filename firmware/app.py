@@ -74,8 +74,7 @@ async def check_token(request):
     given = protocol.presented_token(request.headers.get(protocol.TOKEN_HEADER),
                                      request.args.get(protocol.TOKEN_QUERY))
     if given is None or not _same(given, _robot["token"]):
-        return _error(401, "missing or wrong token: send '%s: Bearer <token>' or ?%s=<token>"
-                      % (protocol.TOKEN_HEADER, protocol.TOKEN_QUERY))
+        return _error(401, protocol.token_refused(given))
     return None
 
 

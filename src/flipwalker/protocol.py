@@ -167,6 +167,12 @@ def presented_token(header, query):
     return query
 
 
+def token_refused(given):
+    """The 401 text for a request that presented `given` (None: no token) instead of the right one."""
+    how = "send '%s: Bearer <token>' or ?%s=<token>" % (TOKEN_HEADER, TOKEN_QUERY)
+    return ("token required: " if given is None else "wrong token: ") + how
+
+
 MJPEG_BOUNDARY = "frame"
 MJPEG_TYPE = "multipart/x-mixed-replace; boundary=" + MJPEG_BOUNDARY  # the /stream media type
 

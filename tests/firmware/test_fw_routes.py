@@ -62,7 +62,8 @@ async def test_every_api_route_needs_the_token():
         for headers in ({}, {"Authorization": "Bearer wrong-token-000"}, {"Authorization": TOKEN}):
             res = await robot.client.get(path, headers=headers)
             assert res.status_code == 401, (path, headers, res.status_code)
-            assert "token" in res.json["error"]
+            given = protocol.presented_token(headers.get("Authorization"), None)
+            assert res.json["error"] == protocol.token_refused(given)  # the server's words too
     res = await robot.command({"cmd": "drive", "left": 1, "right": 1}, headers={})
     assert res.status_code == 401 and robot.controller.outcome(1) is None
     assert robot.pwm("motors", "left").duty_u16() == 0

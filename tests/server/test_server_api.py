@@ -42,7 +42,8 @@ def test_every_guarded_route_needs_the_right_token(live, method, path, headers, 
     response = httpx.request(method, live.url + path, headers=headers, params=params,
                              json={"cmd": "stop"} if method == "POST" else None)
     assert response.status_code == 401
-    assert "token" in response.json()["error"]
+    given = protocol.presented_token(headers.get("Authorization"), params.get("token"))
+    assert response.json()["error"] == protocol.token_refused(given)  # the firmware's words too
 
 
 def test_token_in_the_query_works_for_img_and_eventsource(live):

@@ -99,10 +99,8 @@ def create_app(backend, token):
     async def authorize(request: Request):
         given = protocol.presented_token(request.headers.get(protocol.TOKEN_HEADER),
                                          request.query_params.get(protocol.TOKEN_QUERY))
-        if given is None:
-            raise HTTPException(401, "token required: send 'Authorization: Bearer <token>' or ?token=")
-        if not secrets.compare_digest(given.encode(), token.encode()):
-            raise HTTPException(401, "wrong token")
+        if given is None or not secrets.compare_digest(given.encode(), token.encode()):
+            raise HTTPException(401, protocol.token_refused(given))
 
     guarded = [Depends(authorize)]
 
