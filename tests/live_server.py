@@ -1,4 +1,4 @@
-"""Helpers of the server tests: a real uvicorn server in a thread, polling for outcomes."""
+"""A real uvicorn server in a thread (server and firmware tests), and polling for a final outcome."""
 
 import threading
 import time

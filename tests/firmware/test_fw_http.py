@@ -78,14 +78,15 @@ def test_the_deadman_stops_a_drive_in_real_time(robot):
 
 
 def test_serve_with_robot_forwards_the_same_api(robot):
-    from fastapi.testclient import TestClient
+    from live_server import LiveServer
 
     from flipwalker.server.app import create_app
     from flipwalker.server.backends import RobotBackend
 
     url, cfg = robot
     proxy_auth = {"Authorization": "Bearer proxy-token-9"}
-    with TestClient(create_app(RobotBackend(url, TOKEN), "proxy-token-9")) as proxy:
+    with LiveServer(create_app(RobotBackend(url, TOKEN), "proxy-token-9")) as live, \
+            httpx.Client(base_url=live.url, timeout=10) as proxy:
         assert sorted(proxy.get("/api/status", headers=proxy_auth).json()) == sorted(protocol.TELEMETRY_FIELDS)
         record = proxy.post("/api/command", headers=proxy_auth, json={"cmd": "leg", "segment": "b", "angle": 30})
         assert record.status_code == 202, record.text
