@@ -11,25 +11,14 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
-import sys
 import threading
 import time
 
 import httpx
 
+from flipwalker.server import launch
+
 TOKEN = "benchmark-token"
-
-
-def start_server(model):
-    process = subprocess.Popen([sys.executable, "-m", "flipwalker", "serve", "--port", "0", "--token", TOKEN,
-                                "--model", model], stdout=subprocess.PIPE, text=True,
-                               env={**os.environ, "PYTHONUNBUFFERED": "1"})
-    line = process.stdout.readline()
-    if "http://" not in line:
-        process.kill()
-        raise SystemExit("flipwalker serve did not start: " + line)
-    return process, line.split()[-1].split("#")[0]
 
 
 def cpu_seconds(pid):
@@ -96,7 +85,10 @@ def main():
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     args = parser.parse_args()
 
-    process, url = start_server(args.model)
+    try:
+        process, url = launch.serve("--token", TOKEN, "--model", args.model)
+    except launch.LaunchError as e:
+        raise SystemExit(str(e))
     try:
         with httpx.Client(base_url=url, headers={"Authorization": "Bearer " + TOKEN}, timeout=10) as client:
             time.sleep(1.0)

@@ -73,3 +73,10 @@ def test_ctrl_c_ends_the_open_streams_and_exits_cleanly():
     finally:
         process.kill()
     assert "Traceback" not in process.stderr.read()
+
+
+def test_launch_reports_why_serve_did_not_start():
+    from flipwalker.server import launch
+
+    with pytest.raises(launch.LaunchError, match="model"):
+        launch.serve("--model", "Q")
