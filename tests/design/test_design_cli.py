@@ -67,6 +67,7 @@ def test_overrides_are_in_edge_units_and_make_a_custom_design():
     (["--battery-capacity", "-3000"], "--battery-capacity"), (["--idle-power", "-1"], "--idle-power"),
     (["--leg", "abc"], "--leg"), (["--model", "X"], "--model"), (["--bogus", "1"], "--bogus"),
     (["--restitution", "1"], "restitution"), (["--damping", "-1"], "damping"),
+    (["--damping", "1e300"], "damping"),
     (["solve"], "--height"), (["solve", "--height", "x"], "--height"),
     (["solve", "--height", "-3"], "--height"),
     (["solve", "--height", "500"], "746.2 mm"), (["surface", "--out", "fig.txt"], ".png"),

@@ -105,7 +105,7 @@ def test_losses_slow_the_flip_and_bounces_settle():
 
 def test_a_stiff_loss_stalls_the_flip_instead_of_hanging_or_overflowing():
     # c / I ~ 7e6 /s: an explicit solver needs ~1e8 steps for these 5 s; 1e300 overflowed it (math domain error).
-    for damping in (1e4, 1e300):
+    for damping in (1e4, flipping.MAX_DAMPING):
         f = flipping.simulate_flip(MODEL_L, damping=damping, speed_limited=True)
         assert not f.made_it and f.reason == "stalled before the vertical", (damping, f.reason)
 
@@ -137,7 +137,7 @@ def test_threshold_rises_with_losses():
 @pytest.mark.parametrize("kwargs, name", [
     ({"torque": -1.0}, "torque"), ({"torque": float("nan")}, "torque"), ({"damping": -0.1}, "damping"),
     ({"restitution": 1.0}, "restitution"), ({"restitution": -0.1}, "restitution"),
-    ({"t_max": 0.0}, "t_max"), ({"damping": float("inf")}, "damping"),
+    ({"t_max": 0.0}, "t_max"), ({"damping": float("inf")}, "damping"), ({"damping": 1e300}, "damping"),
 ])
 def test_simulate_flip_rejects_bad_input(kwargs, name):
     with pytest.raises(DesignError) as e:

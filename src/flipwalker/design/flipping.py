@@ -119,6 +119,10 @@ class Flip:
     omega: np.ndarray
 
 
+MAX_DAMPING = 1e6  # N m s/rad: at this loss the full stall torque turns a segment at 2 urad/s; far beyond,
+# the ODE's numbers overflow (1e200 did) instead of saying anything about a flip
+
+
 def simulate_flip(design: Design, torque: float | None = None, damping: float = 0.0,
                   restitution: float = 0.0, speed_limited: bool = False, t_max: float = 5.0) -> Flip:
     """Integrate the single-segment flip from rest on the ground (gamma = 0) with scipy solve_ivp.
@@ -129,7 +133,8 @@ def simulate_flip(design: Design, torque: float | None = None, damping: float = 
     """
     tau = design.servo_stall_torque if torque is None else torque
     for name, value, ok, allowed in (("torque", tau, tau >= 0, ">= 0 N m"),
-                                     ("damping", damping, damping >= 0, ">= 0 N m s/rad"),
+                                     ("damping", damping, 0 <= damping <= MAX_DAMPING,
+                                      "0 to %g N m s/rad" % MAX_DAMPING),
                                      ("restitution", restitution, 0 <= restitution < 1, "0 <= e < 1"),
                                      ("t_max", t_max, t_max > 0, "> 0 s")):
         if not math.isfinite(value) or not ok:
