@@ -56,10 +56,11 @@ class KinematicFlips:
                     return
 
     def imu(self, segment):
-        """(acc, gyro) in the segment frame: gravity as specific force, the pitch rate about y."""
+        """(acc, gyro) in the segment frame: gravity as specific force, the pitch rate about y (a turn by p
+        about +y tips the specific force to x = -g sin p, as a real accelerometer reads it)."""
         p = self.pitch[segment]
         rate = self.turning[1] if self.turning and self.turning[0] == segment else 0.0
-        return (G * math.sin(p), 0.0, G * math.cos(p)), (0.0, rate, 0.0)
+        return (-G * math.sin(p), 0.0, G * math.cos(p)), (0.0, rate, 0.0)
 
 
 def other(segment):

@@ -23,6 +23,11 @@ class Imus:
         return self.reading[segment]
 
 
+def gravity(pitch):
+    """The specific force a segment turned by `pitch` about +y reads (a real accelerometer's sign)."""
+    return (-G * math.sin(pitch), 0, G * math.cos(pitch))
+
+
 def turn(imus, est, segment, start, stop, seconds=0.5, dt=0.02):
     """Turn `segment` about its y axis from pitch `start` to `stop` (rad), feeding the estimator."""
     n = int(seconds / dt)
@@ -30,9 +35,9 @@ def turn(imus, est, segment, start, stop, seconds=0.5, dt=0.02):
     for i in range(1, n + 1):
         imus.t += dt
         p = start + (stop - start) * i / n
-        imus.reading[segment] = ((G * math.sin(p), 0, G * math.cos(p)), (0, rate, 0))
+        imus.reading[segment] = (gravity(p), (0, rate, 0))
         est.update()
-    imus.reading[segment] = ((G * math.sin(stop), 0, G * math.cos(stop)), (0, 0, 0))
+    imus.reading[segment] = (gravity(stop), (0, 0, 0))
     imus.t += dt
     est.update()
 
@@ -54,6 +59,18 @@ def test_a_forward_cycle_is_followed_and_the_lead_changes_after_each_second_flip
     turn(imus, est, "a", 0.0, math.pi)
     turn(imus, est, "a", -math.pi, 0.0)
     assert est.config()["lead"] == "a"
+
+
+def test_progress_counts_from_the_tilt_the_segment_rested_at():
+    # hanging 15 degrees off a ledge, back against its flip: upright is 105 degrees of turn away, not 90
+    imus = Imus()
+    imus.reading["b"] = (gravity(math.radians(-15)), (0, 0, 0))
+    est = Estimator(imus)
+    assert est.pose == "flat"
+    turn(imus, est, "b", math.radians(-15), math.radians(75))
+    assert est.pose == "flipping" and est.progress("b") == pytest.approx(75 / 180, abs=0.01)
+    turn(imus, est, "b", math.radians(75), math.radians(90))
+    assert est.progress("b") == pytest.approx(0.5, abs=0.01)
 
 
 def test_a_segment_that_falls_back_leaves_the_lead_alone():

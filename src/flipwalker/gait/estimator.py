@@ -39,6 +39,8 @@ class Estimator:
         self.rate = {"a": 0.0, "b": 0.0}  # pitch rate (gyro y), rad/s
         self._flip_sign = {"a": 0.0, "b": 0.0}  # integrated pitch rate since the segment last lay still
         self._turned = {"a": 0.0, "b": 0.0}  # that integral over the segment's last real turn, rad
+        self._off_rest = {"a": 0.0, "b": 0.0}  # pitch off the nearest ideal rest (level, or upside down) when
+        # it last lay still, rad, in the gyro's sense: a segment hanging off a ledge starts its flip there
         self._last = None
         self._before = None  # pose and top before the current flip began
         self.update()
@@ -65,6 +67,8 @@ class Estimator:
                 if abs(self._flip_sign[s]) > TURNED:  # a turn, not a wobble: remember which way
                     self._turned[s] = self._flip_sign[s]
                 self._flip_sign[s] = 0.0
+                turned = -self.pitch[s]  # the accelerometer's pitch runs against the gyro's rate
+                self._off_rest[s] = turned - math.pi * round(turned / math.pi)
             else:
                 self._flip_sign[s] += gyro[1] * dt
         self._classify()
@@ -104,8 +108,9 @@ class Estimator:
         return abs(self.rate[segment])
 
     def progress(self, segment):
-        """How far `segment` has turned on its way over, by its integrated gyro: 0 at rest, 1 a half turn."""
-        return min(1.0, abs(self._flip_sign[segment]) / math.pi)
+        """How far `segment` has turned on its way over, from the ideal rest pose it started nearest to (its
+        integrated gyro plus its tilt at rest): 0 level (or upside down), 0.5 upright, 1 a half turn."""
+        return min(1.0, abs(self._flip_sign[segment] + self._off_rest[segment]) / math.pi)
 
     def config(self):
         """The configuration record of protocol.TELEMETRY_FIELDS['config']."""
