@@ -39,8 +39,10 @@ def test_random_commands_stay_stable(twin, seed):
 
 
 def _walk_energy():
+    # two cycles: one window sample per 20 ms is a random estimate; over a single cycle (4 flips) it was
+    # off by up to 2.5 % depending on the seed, over two by 0.6 % at most (seeds 0-3)
     run = scenarios.Run(MODEL_L, seed=0)
-    for _ in range(4):
+    for _ in range(8):
         assert run.command({"cmd": "step", "direction": "forward"}, timeout=20.0) == "done"
     return run.twin.power.energy, run.twin.segment_pose("b")
 
