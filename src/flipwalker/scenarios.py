@@ -8,6 +8,7 @@ the same numbers bit for bit.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import asdict, dataclass
 
@@ -153,3 +154,104 @@ def cost_of_transport(design: Design = MODEL_L, seed: int = 0, distance: float =
                      "energy_j": run.energy_j, "idle_energy_j": idle, "motor_energy_j": run.energy_j - idle,
                      "sim_seconds": run.sim_seconds, "distance_m": run.distance_m, "outcome": run.outcome}
     return out
+
+
+# -- the climbing flip of eq. (3) -------------------------------------------------------------------------
+
+@dataclass
+class ClimbResult:
+    """One climbing flip from a ledge. Heights m, time s."""
+
+    model: str
+    drop_m: float
+    climb_height_m: float | None  # h of eq. (3): the stationary segment's hinge interface centre above the
+    # floor (None: the robot never came to rest on the ledge)
+    hang_deg: float | None  # how far the climbing segment hangs down from the level before its push
+    climbed: bool
+    outcome: str
+    sim_seconds: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0) -> ClimbResult:
+    """Eq. (3)'s climbing flip in the twin: the robot lies on a deck with its trailing segment hanging over
+    the edge down to the floor `drop` m below; the gait's step from flat makes that segment push the floor
+    and flip up onto the other. climbed: it ended stacked on top.
+
+    h is measured on the settled pose (the leading segment's rear interface centre above the floor), not
+    assumed. A pose the gait cannot read as lying (the hanging segment beyond the estimator's face-up
+    tilt, or the robot pulled off the deck) is reported as such, not as a failed climb.
+    """
+    import numpy as np
+
+    from flipwalker.gait.estimator import UP
+    from flipwalker.sim.model import geometry
+    from flipwalker.sim.terrain import Ledge
+
+    g = geometry(design)
+    edge = -g.e - 0.25 * g.end_radius  # the leading segment's rounded rear end rests on the deck
+    run = Run(design, terrain=Ledge(drop, edge), seed=seed)
+    twin = run.twin
+    t0 = twin.now()
+
+    def result(climbed, outcome, h=None, hang=None):
+        return ClimbResult(design.name, drop, h, hang, climbed, outcome, twin.now() - t0)
+
+    while not (run.sequencer.estimator.still["a"] and run.sequencer.estimator.still["b"]):
+        if twin.now() - t0 > 4.0:
+            return result(False, "failed: the robot did not come to rest on the ledge")
+        run.tick()
+    a, b = (twin.data.xmat[twin.model.body(s).id].reshape(3, 3) for s in "ab")
+    hinge = twin.data.xpos[twin.model.body("a").id] + a @ np.array([-g.e, 0.0, 0.0])
+    h, hang = float(hinge[2]) + drop, math.degrees(math.acos(min(1.0, float(b[2, 2]))))
+    if hinge[2] < 0.0:  # below the deck's top: the rear end went over the edge
+        return result(False, "failed: the hanging segment pulled the robot off the deck", h, hang)
+    if b[2, 2] < UP:
+        return result(False, "failed: the segment hangs %.0f deg, steeper than the gait reads as lying" % hang,
+                      h, hang)
+    outcome = run.command({"cmd": "step", "direction": "forward"}, timeout=20.0)
+    return result(outcome == protocol.DONE, outcome, h, hang)
+
+
+def climbing_height(design: Design = MODEL_L, seed: int = 0, scan: float = 0.01, resolution: float = 0.0005,
+                    progress=None) -> dict:
+    """The highest h the twin's climbing flip reaches: ledges `scan` m apart up to the first that fails,
+    then bisection to `resolution` m. progress(done, None) after each run.
+
+    Returns {"climb_height_m": h of the highest climb, "failed_height_m": h of the lowest failure above it,
+    "failure": its outcome, "runs": [ClimbResult.as_dict(), ...]} (heights None where nothing climbed or
+    nothing failed up to the deepest ledge).
+    """
+    from flipwalker.sim.terrain import Ledge
+
+    runs = []
+
+    def attempt(drop):
+        r = run_climb(design, drop, seed)
+        runs.append(r)
+        if progress is not None:
+            progress(len(runs), None)
+        return r
+
+    best, worst, drop = None, None, 0.0
+    while drop <= Ledge.MAX_DROP + 1e-9:
+        r = attempt(drop)
+        if not r.climbed:
+            worst = (drop, r)
+            break
+        best, drop = (drop, r), drop + scan
+    if best is not None and worst is not None:
+        lo, hi = best[0], worst[0]
+        while hi - lo > resolution:
+            mid = 0.5 * (lo + hi)
+            r = attempt(mid)
+            if r.climbed:
+                lo, best = mid, (mid, r)
+            else:
+                hi, worst = mid, (mid, r)
+    return {"climb_height_m": best[1].climb_height_m if best else None,
+            "failed_height_m": worst[1].climb_height_m if worst else None,
+            "failure": worst[1].outcome if worst else None,
+            "runs": [r.as_dict() for r in runs]}

@@ -1,4 +1,4 @@
-"""`flipwalker model export` and `flipwalker run flat`: files, figures, and one-line errors."""
+"""`flipwalker model export`, `run flat` and `run climb`: files, figures, and one-line errors."""
 
 import json
 
@@ -32,7 +32,8 @@ def test_bad_options_give_one_line_and_exit_code_2(monkeypatch):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     for args in (["run", "flat", "--mode", "walk"], ["run", "flat", "--model", "X"],
                  ["run", "flat", "--cycles", "0"], ["model", "export", "--terrain", "lava"],
-                 ["run", "flat", "--video", "out.avi"], ["run", "flat", "--view"]):
+                 ["run", "flat", "--video", "out.avi"], ["run", "flat", "--view"],
+                 ["run", "climb", "--drop", "-5"], ["run", "climb", "--drop", "400"], ["run", "climb", "--model", "Q"]):
         result = runner.invoke(app, args)
         assert result.exit_code == 2, (args, result.output)
         assert "Traceback" not in result.output
@@ -49,3 +50,12 @@ def test_run_cot_reports_the_prediction_beside_the_paper():
         assert r["outcome"] == "done" and r["distance_m"] >= 2.5
         assert r["twin_cot"] > 0 and r["gap"] == r["twin_cot"] / r["paper_cot"] - 1
     assert data["flip"]["twin_cot"] > data["drive"]["twin_cot"]  # flipping costs more, as measured
+
+
+def test_run_climb_from_one_ledge_prints_the_measured_h_as_json():
+    result = runner.invoke(app, ["run", "climb", "--drop", "30", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["climbed"] and data["outcome"] == "done"
+    assert 0.030 < data["climb_height_m"] < 0.050  # the ledge plus the hinge's height above the deck
+    assert data["model_h_m"] > 0.07 and data["trial_h_m"] == 0.078

@@ -5,7 +5,9 @@ surface (Section IV-C). Friction coefficients and softness are typical values (P
 artificial grass, snow); the paper gives none.
 """
 
+import math
 import random
+from dataclasses import dataclass
 
 from flipwalker.sim.model import GROUND_CONTACT as GROUND
 
@@ -52,6 +54,31 @@ def _frame(beam=0.04, slot=0.03, depth=0.1):
     return out
 
 
+@dataclass(frozen=True)
+class Ledge:
+    """The climbing trial's ground (Fig. 3(a)): the deck the robot starts on ends at x = `edge`, m; the
+    floor lies `drop` m below it. A robot lying with its rear end at the edge lets its trailing segment
+    hang down to the floor, which is where eq. (3)'s climbing flip starts."""
+
+    drop: float
+    edge: float
+
+    MAX_DROP = 0.3  # m: beyond two segment lengths nothing hangs down to the floor any more
+
+    def __post_init__(self):
+        if not (math.isfinite(self.drop) and 0.0 <= self.drop <= self.MAX_DROP):
+            raise ValueError("ledge drop %r m: allowed 0 to %g m" % (self.drop, self.MAX_DROP))
+        if not math.isfinite(self.edge):
+            raise ValueError("ledge edge %r m: must be finite" % (self.edge,))
+
+    def __str__(self):
+        return "ledge %.1f mm" % (1e3 * self.drop)
+
+    def geoms(self, seed=0):
+        deck = _box("deck", (self.edge + 0.6, 0, -0.05), (0.6, 0.4, 0.05))
+        return [_plane(-self.drop), deck]
+
+
 TERRAINS = {
     "floor": lambda seed: [_plane()],
     "grass": lambda seed: [_plane(friction="0.8 0.02 0.001", soft=' solref="0.02 1" solimp="0.8 0.95 0.01"')],
@@ -65,7 +92,10 @@ TERRAINS = {
 
 
 def terrain_xml(name, seed=0):
-    """The worldbody geoms of terrain `name`; ValueError names the known terrains."""
+    """The worldbody geoms of terrain `name` (a known name, or a terrain object such as a Ledge);
+    ValueError names the known terrains."""
+    if not isinstance(name, str):
+        return "\n    ".join(name.geoms(seed))
     if name not in TERRAINS:
         raise ValueError("unknown terrain %r; known: %s" % (name, ", ".join(sorted(TERRAINS))))
     return "\n    ".join(TERRAINS[name](seed))

@@ -1,0 +1,47 @@
+"""Eq. (3)'s climbing flip in the twin: a segment hanging off a ledge flips up, and the search for the highest."""
+
+import math
+
+import pytest
+
+from flipwalker import scenarios
+from flipwalker.design.climbing import climbing_height
+from flipwalker.design.params import MODEL_L, MODEL_S
+from flipwalker.sim.model import geometry
+from flipwalker.sim.terrain import Ledge
+
+
+def test_a_low_ledge_is_climbed_and_h_is_measured_on_the_settled_pose():
+    low = scenarios.run_climb(MODEL_L, drop=0.03)
+    assert low.climbed and low.outcome == "done", low
+    hinge_above_deck = low.climb_height_m - low.drop_m  # the interface centre sits about t/2 above the deck
+    assert hinge_above_deck == pytest.approx(geometry(MODEL_L).end_radius, abs=0.004)
+    assert 5 < low.hang_deg < 20  # the trailing segment hangs from the hinge down to the floor
+
+
+def test_a_ledge_far_above_eq_3_is_not_climbed_and_says_why():
+    high = scenarios.run_climb(MODEL_L, drop=0.12)
+    assert not high.climbed and high.outcome.startswith("failed: "), high
+
+
+def test_a_ledge_too_deep_to_hang_from_is_a_failed_set_up_not_a_failed_climb():
+    # Model S (110 mm segments) off a 200 mm ledge: the hanging segment drags the robot over the edge
+    deep = scenarios.run_climb(MODEL_S, drop=0.2)
+    assert not deep.climbed and deep.outcome == "failed: the hanging segment pulled the robot off the deck"
+
+
+@pytest.mark.parametrize("design", [MODEL_S, MODEL_L], ids=["S", "L"])
+def test_the_search_brackets_the_highest_climb(design):
+    found = scenarios.climbing_height(design, scan=0.02, resolution=0.004)
+    h, failed = found["climb_height_m"], found["failed_height_m"]
+    assert h is not None and failed is not None and h < failed < h + 0.006  # resolution in the ledge
+    runs = found["runs"]
+    assert all(r["climbed"] for r in runs if r["climb_height_m"] <= h)  # everything below was climbed
+    assert found["failure"].startswith("failed: ")
+    assert 0.6 * climbing_height(design) < h < 1.5 * climbing_height(design)  # eq. (3)'s scale, not noise
+
+
+@pytest.mark.parametrize("drop", [-0.01, Ledge.MAX_DROP + 0.01, math.nan, math.inf])
+def test_a_ledge_out_of_range_is_a_clear_error(drop):
+    with pytest.raises(ValueError, match="ledge drop"):
+        Ledge(drop, 0.0)
