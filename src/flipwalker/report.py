@@ -27,6 +27,7 @@ PAPER = {  # as printed: Table 1 (Model S / L), Section IV
 }
 
 FULL, QUICK = 2.5, 0.5  # m of floor per twin run: the paper's 10 body lengths; a short run for tests
+CLIMB_SEARCH = {False: (0.01, 0.0005), True: (0.02, 0.004)}  # ledge scan step and bisection resolution, m
 CAUSE = {
     "input": "input: the Design preset's value, checked against the printed table",
     "drive": "TT motor datasheet curve through the assumed TB6612FNG driver, 65 mm wheels; nothing fitted",
@@ -62,14 +63,36 @@ def twin_runs(design: Design, distance: float, seed: int = 0, progress=None) -> 
                                          progress=_labelled(progress, f"{design.name}: drive {distance:g} m"))}
 
 
+def twin_climb(design: Design, quick: bool, seed: int = 0, progress=None) -> dict:
+    """The twin's climbing height for `design` (scenarios.climbing_height), coarser with `quick`."""
+    from flipwalker import scenarios
+
+    scan, resolution = CLIMB_SEARCH[quick]
+    return scenarios.climbing_height(design, seed, scan, resolution,
+                                     _labelled(progress, f"{design.name}: climbing flips from ledges"))
+
+
+def _climb_row(section: str, paper_h: float, climb: dict, model_h_mm: float) -> dict:
+    quantity = "climbing height h: twin (eq. (3)'s flip from a ledge) vs h_trial"
+    h, failed = climb["climb_height_m"], climb["failed_height_m"]
+    runs = f"{len(climb['runs'])} seeded runs, h measured on the settled pose"
+    why = (climb["failure"] or "").split("failed: ", 1)[-1]
+    if h is None:
+        return _row(section, quantity, "mm", paper_h, None, "missing",
+                    f"the twin's climbing flip fails even from a flush ledge ({why}; {runs})")
+    limit = "no failure up to the deepest ledge" if failed is None else f"fails at {1e3 * failed:.1f} mm ({why})"
+    return _row(section, quantity, "mm", paper_h, 1e3 * h, "twin",
+                f"twin: the gait's step from flat; {limit}; eq. (3) gives {model_h_mm:.1f} mm ({runs})")
+
+
 def _labelled(progress, label):
     """A scenarios progress(done, total) callback that reports to progress(label, done, total)."""
     return None if progress is None else (lambda done, total: progress(label, done, total))
 
 
-def table_1(key: str, design: Design, runs: dict, model: dict) -> list[dict]:
-    """Table 1 for one model: dimensions, d, L, weight (inputs), h by eq. (3), speeds from the twin and
-    the design model (`model`: its `flip_section`)."""
+def table_1(key: str, design: Design, runs: dict, model: dict, ledge: dict) -> list[dict]:
+    """Table 1 for one model: dimensions, d, L, weight (inputs), h by eq. (3) and by the twin (`ledge`:
+    twin_climb), speeds from the twin and the design model (`model`: its `flip_section`)."""
     p, s = PAPER[key], f"Table 1, Model {key}"
     rows = [_input(s, q, u, p[k], v) for q, u, k, v in (
         ("length", "mm", "length", design.length * 1e3), ("width", "mm", "width", design.width * 1e3),
@@ -79,6 +102,7 @@ def table_1(key: str, design: Design, runs: dict, model: dict) -> list[dict]:
     explanation = EXPLANATION["above" if p["h_trial"] > climb["climbing_height_mm"] else "below"]
     rows.append(_row(s, "climbing height h: eq. (3) vs h_trial", "mm", p["h_trial"], climb["climbing_height_mm"],
                      "model", climb["explanation"] or explanation))
+    rows.append(_climb_row(s, p["h_trial"], ledge, climb["climbing_height_mm"]))
     flip, drive = runs["flip"], runs["drive"]
     rows.append(_row(s, "maximum flipping speed (twin)", "BL/s", p["flip_speed"], flip.speed_bl_per_s, "twin",
                      _run_status(flip, _flip_cause(design, flip))))
@@ -171,24 +195,34 @@ TERRAIN_TRIALS = {  # the twin's terrain: what the paper's prototype did there (
     "snow": "traversed, with a contact plate (Fig. 6b)", "gap": f"crossed {PAPER['gap']:g} mm (Fig. 5)",
     "step": f"climbed h_trial {PAPER['L']['h_trial']:g} mm (L)", "frame": "crossed by two robots (Fig. 8)",
 }
-TERRAIN_CYCLES = {False: 4, True: 1}  # flip-walking cycles per terrain: full report, --quick
+TERRAIN_TRIES = {False: (4, 5), True: (1, 1)}  # (flip-walking cycles, seeds) per terrain: full report, --quick
 
 
-def terrain_runs(design: Design, cycles: int, seed: int = 0, progress=None) -> dict:
-    """Flip-walk `cycles` cycles on each terrain of TERRAIN_TRIALS; {terrain: RunResult}."""
+def terrain_runs(design: Design, cycles: int, seeds: range, progress=None) -> dict:
+    """Flip-walk `cycles` cycles on each terrain of TERRAIN_TRIALS once per seed (the seed also lays out
+    the stones); {terrain: [RunResult per seed]}."""
     from flipwalker import scenarios
 
-    return {t: scenarios.run_flip(design, cycles=cycles, seed=seed, terrain=t,
-                                  progress=_labelled(progress, f"{design.name}: flip-walk on {t}"))
+    return {t: [scenarios.run_flip(design, cycles=cycles, seed=seed, terrain=t,
+                                   progress=_labelled(progress, f"{design.name}: flip-walk on {t}, seed {seed}"))
+                for seed in seeds]
             for t in TERRAIN_TRIALS}
 
 
-def terrains(runs: dict) -> list[dict]:
-    """The twin's plain flip-walk on each terrain beside what the paper's prototype did there."""
+def terrains(runs: dict, cycles: int) -> list[dict]:
+    """The twin's plain flip-walk on each terrain beside what the paper's prototype did there: how many
+    seeded runs walked every flip, and the median advance (one seed says little on random stones)."""
     s = "Terrains, plain flip-walk in the twin, Model L"
-    return [_row(s, f"{t}: forward advance", "m", TERRAIN_TRIALS[t], r.distance_m, "twin",
-                 f"{r.outcome}: {r.flips_ok} flips ok, {r.flips_failed} failed in {r.sim_seconds:.1f} s; "
-                 "ground friction and softness are typical values, not measured") for t, r in runs.items()]
+    rows = []
+    for t, tries in runs.items():
+        done = [r for r in tries if r.outcome == "done"]
+        advance = sorted(r.distance_m for r in tries)[len(tries) // 2]
+        first = next((r for r in tries if r.outcome != "done"), None)
+        failure = "" if first is None else f"; seed {first.seed}: {first.outcome}"
+        rows.append(_row(s, f"{t}: forward advance (median)", "m", TERRAIN_TRIALS[t], advance, "twin",
+                         f"{len(done)} of {len(tries)} seeded runs walked all {4 * cycles} "
+                         f"flips{failure}; ground friction and softness are typical values, not measured"))
+    return rows
 
 
 def not_reproduced() -> list[dict]:
@@ -206,30 +240,32 @@ def not_reproduced() -> list[dict]:
              "missing: the twin models one robot; no second body, no coordination"),
         _row(s, "two robots climb the slotted wood frame", "mm", PAPER["frame"], None, missing,
              "missing: a second robot and the assistant/climber roles (the frame terrain exists)"),
-        _row(s, "climbing height in the twin (h_trial by a climb run)", "mm", f"{PAPER['L']['h_trial']:g} (L)",
-             None, missing, "missing: a climb gait and a scenario that raises the step until it fails"),
+        _row(s, "climbing a step by flip-walking up to it", "mm", f"{PAPER['L']['h_trial']:g} (L)", None, missing,
+             "missing: an approach to the step in the gait; the climbing flip itself is measured in Table 1"),
     ]
 
 
 def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, progress=None) -> dict:
     """Every row, by section, as one JSON-ready dict. designs: {"S": Design, "L": Design} (default the presets).
 
-    quick: 0.5 m runs instead of the paper's 2.5 m and one cycle per terrain instead of four (for tests;
-    the speeds and CoT are then rougher).
+    quick: 0.5 m runs instead of the paper's 2.5 m, one cycle on one seed per terrain instead of four cycles
+    on five seeds, and a coarser climbing search (for tests; the figures are then rougher).
     """
     designs = {**PRESETS, **(designs or {})}
     distance = QUICK if quick else FULL
     runs = {key: twin_runs(designs[key], distance, seed, progress) for key in ("S", "L")}
-    ground = terrain_runs(designs["L"], TERRAIN_CYCLES[quick], seed, progress)
+    cycles, tries = TERRAIN_TRIES[quick]
+    ground = terrain_runs(designs["L"], cycles, range(seed, seed + tries), progress)
+    climbs = {key: twin_climb(designs[key], quick, seed, progress) for key in ("S", "L")}
     flips = {key: flip_section(designs[key]) for key in ("S", "L")}
     sections = {}
     for key in ("S", "L"):
-        sections[f"Table 1, Model {key}"] = table_1(key, designs[key], runs[key], flips[key])
+        sections[f"Table 1, Model {key}"] = table_1(key, designs[key], runs[key], flips[key], climbs[key])
     for key in ("S", "L"):
         sections[f"Section III-B, Model {key}"] = section_iii_b(key, flips[key])
     sections["Section IV-C, cost of transport, Model L"] = section_iv_c(designs["L"], runs["L"])
     sections["Table 2, CoT and weight"] = table_2(designs["L"], runs["L"])
-    sections["Terrains, plain flip-walk in the twin, Model L"] = terrains(ground)
+    sections["Terrains, plain flip-walk in the twin, Model L"] = terrains(ground, cycles)
     sections["Not reproduced yet"] = not_reproduced()
     command = COMMAND + (" --quick" if quick else "") + (f" --seed {seed}" if seed else "")
     return {"command": command, "quick": quick, "seed": seed,

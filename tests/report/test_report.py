@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -59,7 +60,8 @@ def test_presets_match_the_printed_table_and_the_twin_ran(quick):
     assert table_2["ours"] == cot["ours"]
     ground = [v for (s, _), v in r.items() if s.startswith("Terrains")]
     assert [v["quantity"].split(":")[0] for v in ground] == list(report.TERRAIN_TRIALS)
-    assert all(v["status"].startswith(("done", "failed")) and isinstance(v["paper"], str) for v in ground)
+    assert all(re.match(r"[01] of 1 seeded runs walked all 4 flips", v["status"]) and isinstance(v["paper"], str)
+               for v in ground)
 
 
 def test_ours_follows_the_design(quick):
