@@ -81,8 +81,10 @@ def _climb_row(section: str, paper_h: float, climb: dict, model_h_mm: float) -> 
         return _row(section, quantity, "mm", paper_h, None, "missing",
                     f"the twin's climbing flip fails even from a flush ledge ({why}; {runs})")
     limit = "no failure up to the deepest ledge" if failed is None else f"fails at {1e3 * failed:.1f} mm ({why})"
+    why_not_eq_3 = ("pushed slowly the twin reaches eq. (3) within a few mm, at the servo's speed the flip's "
+                    "kinetic energy carries it on (paper-errata.md)") if 1e3 * h > model_h_mm else "not explained yet"
     return _row(section, quantity, "mm", paper_h, 1e3 * h, "twin",
-                f"twin: the gait's step from flat; {limit}; eq. (3) gives {model_h_mm:.1f} mm ({runs})")
+                f"twin: the gait's step from flat; {limit}; eq. (3) gives {model_h_mm:.1f} mm: {why_not_eq_3} ({runs})")
 
 
 def _labelled(progress, label):

@@ -45,3 +45,37 @@ def test_the_search_brackets_the_highest_climb(design):
 def test_a_ledge_out_of_range_is_a_clear_error(drop):
     with pytest.raises(ValueError, match="ledge drop"):
         Ledge(drop, 0.0)
+
+
+def _highest_lift(design, drop, seconds=9.0):
+    """Push the hanging segment with its legs held at the gait's push angle; the highest its axis gets
+    above the horizontal, deg (90: upright over the hinge)."""
+    from flipwalker.sim import Twin, sequencer_geometry
+
+    g = geometry(design)
+    twin = Twin(design, terrain=Ledge(drop, -g.e - 0.25 * g.end_radius))
+    twin.advance(1.0)  # hang and settle
+    twin.set_leg("b", sequencer_geometry(design)["push_angle"])
+    b, best = twin.model.body("b").id, -90.0
+    for _ in range(int(seconds / 0.02)):
+        twin.advance(0.02)
+        rear = -twin.data.xmat[b].reshape(3, 3)[:, 0]  # from the hinge toward b's far end
+        best = max(best, math.degrees(math.atan2(rear[2], -rear[0])))
+    return best
+
+
+def test_pushed_slowly_the_legs_lift_the_segment_upright_just_up_to_eq_3s_height():
+    # eq. (3) is a static reach: the leg at its cut-off angle still touches the floor with the segment
+    # upright. With the servo slowed to 0.5 rad/s (no kinetic energy to speak of) the twin agrees: 8 mm
+    # below eq. (3)'s h at the gait's push angle the legs lift it past upright, 8 mm above they cannot
+    # (measured: upright up to 71.3 mm against eq. (3)'s 68.9, the 6 mm leg tip's reach); at the DS3225's
+    # 7 rad/s the flip's speed carries it far higher (the search above)
+    from flipwalker.design.climbing import height
+    from flipwalker.sim import sequencer_geometry
+
+    slow = MODEL_L.with_(name="slow servo", servo_no_load_speed=0.5)
+    h = height(slow.servo_offset, slow.leg_length, theta=sequencer_geometry(slow)["push_angle"],
+               interface=slow.interface_distance)
+    above_deck = geometry(slow).end_radius  # h = drop + the hinge's height above the deck
+    assert _highest_lift(slow, h - 0.008 - above_deck) > 90.5
+    assert _highest_lift(slow, h + 0.008 - above_deck) < 89.5
