@@ -34,7 +34,9 @@ DEFAULTS = {
     "retract_timeout": 1.5,  # s allowed for legs to fold back
     "retries": 1,  # further attempts after a failed flip
     "stall_rate": 0.3,  # rad/s: a flipping segment turning slower than this has stalled
-    "fold_at": 0.52,  # flip progress (share of the half turn) after which the pushing legs fold
+    "fold_at": 0.52,  # flip progress (share of the half turn) after which the pushing legs fold once they
+    # have reached their push angle (a slow servo's legs, folded earlier, drag the segment back)...
+    "coast_at": 0.7,  # ...or at once: by then the segment has outrun them
     "segment_length": 0.125,  # m (for progress reports only)
 }
 
@@ -250,7 +252,8 @@ class Sequencer:
             turning = est.pose == "flipping"
             stalled = _since(leg_still and turning and est.turning_rate(flipper) < g["stall_rate"],
                              stalled, now)
-            if not folded and turning and (est.progress(flipper) > g["fold_at"]
+            past = est.progress(flipper) > g["fold_at"]
+            if not folded and turning and ((past and (at_limit or est.progress(flipper) > g["coast_at"]))
                                            or (stalled is not None and now - stalled > hold)):
                 # past the vertical the flip needs no more push, and legs that have stopped (at their
                 # limit or stalled) under a segment that has stopped turning cannot push it further:
