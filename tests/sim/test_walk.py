@@ -5,7 +5,7 @@ import math
 import pytest
 
 from flipwalker import protocol, scenarios
-from flipwalker.design.params import MODEL_L
+from flipwalker.design.params import MODEL_L, MODEL_S
 from flipwalker.sim.joint import CableJoint
 from flipwalker.sim.model import compile_model, geometry
 
@@ -100,3 +100,25 @@ def test_turn_on_the_spot_goes_left_for_positive_speed_and_right_for_negative():
     assert left > 15
     assert run.command({"cmd": "turn", "speed": -1.0, "duration": 1.0}, timeout=3.0) == protocol.DONE
     assert _yaw(run.twin.segment_pose("a")[1]) < left - 15
+
+
+def test_a_slower_servo_still_flip_walks_when_the_legs_fold_only_at_their_push_angle():
+    # legs folded as soon as the segment passed upright dragged a slow servo's segment back (step 1 fell
+    # back every time at 3 rad/s); Model S needs the servo's speed only for the pry of steps 2 and 4
+    slow = scenarios.run_flip(MODEL_S.with_(name="S, 3 rad/s servo", servo_no_load_speed=3.0), cycles=1)
+    assert slow.outcome == protocol.DONE and slow.flips_ok == 4 and slow.flips_failed == 0
+
+
+def test_the_pry_of_steps_two_and_four_is_dynamic():
+    # held slowly at the pry angle, the bottom segment's legs lift the stacked one short of upright
+    run = scenarios.Run(MODEL_L)
+    assert run.command({"cmd": "step", "direction": "forward"}, timeout=20.0) == protocol.DONE
+    twin = run.twin
+    servo = twin.model.jnt_dofadr[twin.model.joint("a_servo").id]
+    twin.model.dof_damping[servo] = MODEL_L.servo_stall_torque / 0.5  # the back-EMF line of a 0.5 rad/s servo
+    twin.set_leg("a", run.sequencer.geometry["pry_angle"])
+    b, lifted = twin.model.body("b").id, 0.0
+    for _ in range(300):
+        twin.advance(0.02)
+        lifted = max(lifted, math.degrees(math.acos(max(-1.0, min(1.0, -twin.data.xmat[b][8])))))
+    assert 60 < lifted < 90
