@@ -28,6 +28,8 @@ PAPER = {  # as printed: Table 1 (Model S / L), Section IV
 
 FULL, QUICK = 2.5, 0.5  # m of floor per twin run: the paper's 10 body lengths; a short run for tests
 CLIMB_SEARCH = {False: (0.01, 0.0005), True: (0.02, 0.004)}  # ledge scan step and bisection resolution, m
+STEP_SEARCH = {False: ((0.0, 0.04, 0.08, 0.12), 0.01, 0.001), True: ((0.04, 0.08), 0.02, 0.005)}  # approaches,
+# step scan and resolution, m
 CAUSE = {
     "input": "input: the Design preset's value, checked against the printed table",
     "drive": "TT motor datasheet curve through the assumed TB6612FNG driver, 65 mm wheels; nothing fitted",
@@ -64,27 +66,50 @@ def twin_runs(design: Design, distance: float, seed: int = 0, progress=None) -> 
 
 
 def twin_climb(design: Design, quick: bool, seed: int = 0, progress=None) -> dict:
-    """The twin's climbing height for `design` (scenarios.climbing_height), coarser with `quick`."""
-    from flipwalker import scenarios
+    """The twin's climbing experiments for `design`, coarser with `quick`: {"ledge": climbs.climbing_height,
+    "step": climbs.highest_step}."""
+    from flipwalker import climbs
 
     scan, resolution = CLIMB_SEARCH[quick]
-    return scenarios.climbing_height(design, seed, scan, resolution,
-                                     _labelled(progress, f"{design.name}: climbing flips from ledges"))
+    approaches, step_scan, step_resolution = STEP_SEARCH[quick]
+    return {"ledge": climbs.climbing_height(design, seed, scan, resolution,
+                                            _labelled(progress, f"{design.name}: climbing flips from ledges")),
+            "step": climbs.highest_step(design, seed, approaches, step_scan, step_resolution,
+                                        _labelled(progress, f"{design.name}: walks up steps"))}
 
 
-def _climb_row(section: str, paper_h: float, climb: dict, model_h_mm: float) -> dict:
+def _climb_rows(section: str, paper_h: float, climb: dict, model_h_mm: float) -> list[dict]:
+    """The twin's two climbing figures (`climb`: twin_climb) beside h_trial."""
+    ledge, step = climb["ledge"], climb["step"]
+    rows = []
     quantity = "climbing height h: twin (eq. (3)'s flip from a ledge) vs h_trial"
-    h, failed = climb["climb_height_m"], climb["failed_height_m"]
-    runs = f"{len(climb['runs'])} seeded runs, h measured on the settled pose"
-    why = (climb["failure"] or "").split("failed: ", 1)[-1]
+    h, failed = ledge["climb_height_m"], ledge["failed_height_m"]
+    runs = f"{len(ledge['runs'])} seeded runs, h measured on the settled pose"
+    why = (ledge["failure"] or "").split("failed: ", 1)[-1]
     if h is None:
-        return _row(section, quantity, "mm", paper_h, None, "missing",
-                    f"the twin's climbing flip fails even from a flush ledge ({why}; {runs})")
-    limit = "no failure up to the deepest ledge" if failed is None else f"fails at {1e3 * failed:.1f} mm ({why})"
-    why_not_eq_3 = ("pushed slowly the twin reaches eq. (3) within a few mm, at the servo's speed the flip's "
-                    "kinetic energy carries it on (paper-errata.md)") if 1e3 * h > model_h_mm else "not explained yet"
-    return _row(section, quantity, "mm", paper_h, 1e3 * h, "twin",
-                f"twin: the gait's step from flat; {limit}; eq. (3) gives {model_h_mm:.1f} mm: {why_not_eq_3} ({runs})")
+        rows.append(_row(section, quantity, "mm", paper_h, None, "missing",
+                         f"the twin's climbing flip fails even from a flush ledge ({why}; {runs})"))
+    else:
+        limit = "no failure up to the deepest ledge" if failed is None else f"fails at {1e3 * failed:.1f} mm ({why})"
+        why_not_eq_3 = ("pushed slowly the twin reaches eq. (3) within a few mm, at the servo's speed the flip's "
+                        "kinetic energy carries it on (paper-errata.md)") if 1e3 * h > model_h_mm else "not explained yet"
+        rows.append(_row(section, quantity, "mm", paper_h, 1e3 * h, "twin",
+                         f"twin: the gait's step from flat; {limit}; eq. (3) gives {model_h_mm:.1f} mm: {why_not_eq_3} "
+                         f"({runs})"))
+    quantity = "highest step flip-walked onto from the floor (twin) vs h_trial"
+    tries = ", ".join(f"{1e3 * a:g} mm short → " + ("none" if v is None else f"{1e3 * v:.1f} mm")
+                      for a, v in step["by_approach"].items())
+    runs = f"{len(step['runs'])} seeded runs; highest step by start: {tries}"
+    if step["height_m"] is None:
+        rows.append(_row(section, quantity, "mm", paper_h, None, "missing",
+                         f"the plain cycle walks onto no step ({runs})"))
+    else:
+        fails = "" if step["failed_height_m"] is None else \
+            f", fails at {1e3 * step['failed_height_m']:.1f} mm ({step['failure'].split('failed: ', 1)[-1]})"
+        rows.append(_row(section, quantity, "mm", paper_h, 1e3 * step["height_m"], "twin",
+                         f"twin: the plain 4-step cycle from {1e3 * step['approach_m']:g} mm short of the face{fails}; "
+                         f"the paper does not say whether h_trial is the step or the hinge height ({runs})"))
+    return rows
 
 
 def _labelled(progress, label):
@@ -92,8 +117,8 @@ def _labelled(progress, label):
     return None if progress is None else (lambda done, total: progress(label, done, total))
 
 
-def table_1(key: str, design: Design, runs: dict, model: dict, ledge: dict) -> list[dict]:
-    """Table 1 for one model: dimensions, d, L, weight (inputs), h by eq. (3) and by the twin (`ledge`:
+def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -> list[dict]:
+    """Table 1 for one model: dimensions, d, L, weight (inputs), h by eq. (3) and by the twin (`climbing`:
     twin_climb), speeds from the twin and the design model (`model`: its `flip_section`)."""
     p, s = PAPER[key], f"Table 1, Model {key}"
     rows = [_input(s, q, u, p[k], v) for q, u, k, v in (
@@ -104,7 +129,7 @@ def table_1(key: str, design: Design, runs: dict, model: dict, ledge: dict) -> l
     explanation = EXPLANATION["above" if p["h_trial"] > climb["climbing_height_mm"] else "below"]
     rows.append(_row(s, "climbing height h: eq. (3) vs h_trial", "mm", p["h_trial"], climb["climbing_height_mm"],
                      "model", climb["explanation"] or explanation))
-    rows.append(_climb_row(s, p["h_trial"], ledge, climb["climbing_height_mm"]))
+    rows += _climb_rows(s, p["h_trial"], climbing, climb["climbing_height_mm"])
     flip, drive = runs["flip"], runs["drive"]
     rows.append(_row(s, "maximum flipping speed (twin)", "BL/s", p["flip_speed"], flip.speed_bl_per_s, "twin",
                      _run_status(flip, _flip_cause(design, flip))))
@@ -242,8 +267,6 @@ def not_reproduced() -> list[dict]:
              "missing: the twin models one robot; no second body, no coordination"),
         _row(s, "two robots climb the slotted wood frame", "mm", PAPER["frame"], None, missing,
              "missing: a second robot and the assistant/climber roles (the frame terrain exists)"),
-        _row(s, "climbing a step by flip-walking up to it", "mm", f"{PAPER['L']['h_trial']:g} (L)", None, missing,
-             "missing: an approach to the step in the gait; the climbing flip itself is measured in Table 1"),
     ]
 
 

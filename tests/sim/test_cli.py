@@ -33,7 +33,8 @@ def test_bad_options_give_one_line_and_exit_code_2(monkeypatch):
     for args in (["run", "flat", "--mode", "walk"], ["run", "flat", "--model", "X"],
                  ["run", "flat", "--cycles", "0"], ["model", "export", "--terrain", "lava"],
                  ["run", "flat", "--video", "out.avi"], ["run", "flat", "--view"],
-                 ["run", "climb", "--drop", "-5"], ["run", "climb", "--drop", "400"], ["run", "climb", "--model", "Q"]):
+                 ["run", "climb", "--drop", "-5"], ["run", "climb", "--drop", "400"], ["run", "climb", "--model", "Q"],
+                 ["run", "step", "--height", "0"], ["run", "step", "--approach", "-1"]):
         result = runner.invoke(app, args)
         assert result.exit_code == 2, (args, result.output)
         assert "Traceback" not in result.output
@@ -59,3 +60,10 @@ def test_run_climb_from_one_ledge_prints_the_measured_h_as_json():
     assert data["climbed"] and data["outcome"] == "done"
     assert 0.030 < data["climb_height_m"] < 0.050  # the ledge plus the hinge's height above the deck
     assert data["model_h_m"] > 0.07 and data["trial_h_m"] == 0.078
+
+
+def test_run_step_walks_onto_a_low_step_and_says_so_as_json():
+    result = runner.invoke(app, ["run", "step", "--height", "30", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["climbed"] and data["height_m"] == 0.03 and data["approach_m"] == 0.08

@@ -1,18 +1,18 @@
-"""Eq. (3)'s climbing flip in the twin: a segment hanging off a ledge flips up, and the search for the highest."""
+"""The twin's climbs: eq. (3)'s flip from a ledge, walking up a step, and the searches for the highest."""
 
 import math
 
 import pytest
 
-from flipwalker import scenarios
+from flipwalker import climbs
 from flipwalker.design.climbing import climbing_height
 from flipwalker.design.params import MODEL_L, MODEL_S
 from flipwalker.sim.model import geometry
-from flipwalker.sim.terrain import Ledge
+from flipwalker.sim.terrain import Ledge, Step
 
 
 def test_a_low_ledge_is_climbed_and_h_is_measured_on_the_settled_pose():
-    low = scenarios.run_climb(MODEL_L, drop=0.03)
+    low = climbs.run_climb(MODEL_L, drop=0.03)
     assert low.climbed and low.outcome == "done", low
     hinge_above_deck = low.climb_height_m - low.drop_m  # the interface centre sits about t/2 above the deck
     assert hinge_above_deck == pytest.approx(geometry(MODEL_L).end_radius, abs=0.004)
@@ -20,19 +20,19 @@ def test_a_low_ledge_is_climbed_and_h_is_measured_on_the_settled_pose():
 
 
 def test_a_ledge_far_above_eq_3_is_not_climbed_and_says_why():
-    high = scenarios.run_climb(MODEL_L, drop=0.12)
+    high = climbs.run_climb(MODEL_L, drop=0.12)
     assert not high.climbed and high.outcome.startswith("failed: "), high
 
 
 def test_a_ledge_too_deep_to_hang_from_is_a_failed_set_up_not_a_failed_climb():
     # Model S (110 mm segments) off a 200 mm ledge: the hanging segment drags the robot over the edge
-    deep = scenarios.run_climb(MODEL_S, drop=0.2)
+    deep = climbs.run_climb(MODEL_S, drop=0.2)
     assert not deep.climbed and deep.outcome == "failed: the hanging segment pulled the robot off the deck"
 
 
 @pytest.mark.parametrize("design", [MODEL_S, MODEL_L], ids=["S", "L"])
 def test_the_search_brackets_the_highest_climb(design):
-    found = scenarios.climbing_height(design, scan=0.02, resolution=0.004)
+    found = climbs.climbing_height(design, scan=0.02, resolution=0.004)
     h, failed = found["climb_height_m"], found["failed_height_m"]
     assert h is not None and failed is not None and h < failed < h + 0.006  # resolution in the ledge
     runs = found["runs"]
@@ -79,3 +79,24 @@ def test_pushed_slowly_the_legs_lift_the_segment_upright_just_up_to_eq_3s_height
     above_deck = geometry(slow).end_radius  # h = drop + the hinge's height above the deck
     assert _highest_lift(slow, h - 0.008 - above_deck) > 90.5
     assert _highest_lift(slow, h + 0.008 - above_deck) < 89.5
+
+
+def test_walking_up_a_low_step_ends_with_both_segments_on_top_and_a_high_one_fails():
+    low = climbs.run_step(MODEL_L, height=0.03, approach=0.08)
+    assert low.climbed and low.outcome == "done" and low.flips_failed == 0, low
+    high = climbs.run_step(MODEL_L, height=0.15, approach=0.08)
+    assert not high.climbed and high.outcome.startswith("failed: "), high
+
+
+def test_the_step_search_finds_a_height_between_its_last_climb_and_first_failure():
+    found = climbs.highest_step(MODEL_S, approaches=(0.04,), scan=0.02, resolution=0.005)
+    h, failed = found["height_m"], found["failed_height_m"]
+    assert found["approach_m"] == 0.04 and found["by_approach"] == {0.04: h}
+    assert h is not None and failed is not None and h < failed <= h + 0.005 + 1e-9
+    assert all(r["climbed"] for r in found["runs"] if r["height_m"] <= h)
+
+
+@pytest.mark.parametrize("height", [0.0, -0.01, Step.MAX_HEIGHT + 0.01, math.nan])
+def test_a_step_out_of_range_is_a_clear_error(height):
+    with pytest.raises(ValueError, match="step height"):
+        Step(height, 0.1)

@@ -1,4 +1,5 @@
-"""`flipwalker model export` and `flipwalker run`: the twin's MJCF and its measured runs.
+"""`flipwalker model export` and `flipwalker run`: the twin's MJCF and its measured runs (the climbing
+runs are in cli/climbs.py).
 
 Millimetres and degrees at this edge; SI inside. Errors are one line on stderr with exit code 2.
 """
@@ -13,6 +14,7 @@ from typing import Annotated, Optional
 
 import typer
 
+from flipwalker.cli import climbs
 from flipwalker.cli.errors import Command, Group, fail, preset
 
 MODES = ("flip", "drive")
@@ -182,58 +184,6 @@ def register(app: typer.Typer) -> None:
             table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
         Console().print(table)
 
-    @run_app.command("climb", cls=Command)
-    def climb(
-        model: Annotated[str, typer.Option(help="S or L (Table 1)")] = "L",
-        drop: Annotated[Optional[float], typer.Option(
-            help="one climb from a ledge this many mm above the floor; default: search the highest h")] = None,
-        seed: Annotated[int, typer.Option(help="seed of sensor noise and biases")] = 0,
-        as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
-    ) -> None:
-        """Measure eq. (3)'s climbing height h in the twin: the trailing segment hangs off a ledge and flips up.
-
-        h: the leading segment's hinge interface centre above the floor, measured on the settled pose.
-
-        The search raises the ledge 10 mm at a time until a climb fails, then bisects to 0.5 mm.
-        """
-        from flipwalker import scenarios
-        from flipwalker.design.climbing import climbing_height
-        from flipwalker.sim import SimulationError
-        from flipwalker.sim.terrain import Ledge
-
-        design = preset(model)
-        if drop is not None and not 0 <= drop <= 1e3 * Ledge.MAX_DROP:
-            fail(f"--drop {drop:g} mm: allowed 0 to {1e3 * Ledge.MAX_DROP:g} mm")
-        try:
-            if drop is not None:
-                data = scenarios.run_climb(design, drop / 1000.0, seed).as_dict()
-            else:
-                from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
-
-                with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                              disable=as_json, transient=True) as bar:
-                    task = bar.add_task("climbing flips from higher and higher ledges", total=None)
-                    data = scenarios.climbing_height(design, seed, progress=lambda done, _: bar.update(
-                        task, description=f"climbing flips from higher and higher ledges: {done} runs"))
-        except SimulationError as e:
-            fail(str(e))
-        data["model_h_m"] = climbing_height(design)
-        data["trial_h_m"] = design.trial.h_trial if design.trial else None
-        if as_json:
-            typer.echo(json.dumps(data))
-            return
-        mm = lambda v: "—" if v is None else f"{1e3 * v:.1f}"  # noqa: E731
-        if drop is not None:
-            typer.echo(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {mm(data['climb_height_m'])} mm, "
-                       f"hanging {'—' if data['hang_deg'] is None else format(data['hang_deg'], '.1f')} deg: "
-                       f"{'climbed' if data['climbed'] else 'did not climb'} "
-                       f"({data['outcome']})")
-        else:
-            typer.echo(f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm "
-                       f"and fails at {mm(data['failed_height_m'])} mm ({data['failure']}), "
-                       f"{len(data['runs'])} runs")
-        typer.echo(f"  eq. (3): {mm(data['model_h_m'])} mm; the paper's trial: {mm(data['trial_h_m'])} mm")
-
     @run_app.command("cot", cls=Command)
     def cot(
         model: Annotated[str, typer.Option(help="S or L (Table 1); the paper measured L")] = "L",
@@ -263,3 +213,5 @@ def register(app: typer.Typer) -> None:
                           f"{r['twin_speed_bl_per_s']:.2f}", f"{r['paper_speed_bl_per_s']:.2f}",
                           f"{r['idle_energy_j']:.0f}", f"{r['motor_energy_j']:.0f}")
         Console().print(table)
+
+    climbs.register(run_app)

@@ -79,13 +79,39 @@ class Ledge:
         return [_plane(-self.drop), deck]
 
 
+@dataclass(frozen=True)
+class Step:
+    """A step up from the floor: a block `height` m high whose face stands at x = `face` m and whose top
+    runs `length` m on (the robot starts on the floor behind it, its leading segment's front at x = l/2)."""
+
+    height: float
+    face: float
+    length: float = 0.6
+
+    MAX_HEIGHT = 0.3  # m
+
+    def __post_init__(self):
+        if not (math.isfinite(self.height) and 0.0 < self.height <= self.MAX_HEIGHT):
+            raise ValueError("step height %r m: allowed above 0 up to %g m" % (self.height, self.MAX_HEIGHT))
+        if not (math.isfinite(self.face) and math.isfinite(self.length) and self.length > 0):
+            raise ValueError("step face %r m and length %r m: must be finite, the length above 0"
+                             % (self.face, self.length))
+
+    def __str__(self):
+        return "step %.1f mm" % (1e3 * self.height)
+
+    def geoms(self, seed=0):
+        h, half = self.height, self.length / 2
+        return [_plane(), _box("step", (self.face + half, 0, h / 2), (half, 0.4, h / 2))]
+
+
 TERRAINS = {
     "floor": lambda seed: [_plane()],
     "grass": lambda seed: [_plane(friction="0.8 0.02 0.001", soft=' solref="0.02 1" solimp="0.8 0.95 0.01"')],
     "snow": lambda seed: [_plane(friction="0.15 0.005 0.0001", soft=' solref="0.05 1" solimp="0.5 0.9 0.02"')],
     "rocks": lambda seed: _stones(seed, 0.02, 160, "0.55 0.5 0.45 1"),
     "marble": lambda seed: _stones(seed, 0.035, 70, "0.92 0.92 0.9 1"),
-    "step": lambda seed: [_plane(), _box("step", (0.45, 0, 0.04), (0.2, 0.4, 0.04))],
+    "step": lambda seed: Step(0.08, 0.25, 0.4).geoms(seed),
     "gap": lambda seed: _gap(),
     "frame": lambda seed: _frame(),
 }
