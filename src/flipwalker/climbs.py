@@ -14,17 +14,17 @@ the ordinary gait (flipwalker.gait): nothing in it knows about ledges or steps.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
-from flipwalker.scenarios import Run
+from flipwalker.scenarios import Record, Run
 
 APPROACHES = (0.0, 0.04, 0.08, 0.12)  # m between the robot's front and the step's face, searched
 
 
 @dataclass
-class ClimbResult:
+class ClimbResult(Record):
     """One climbing flip from a ledge. Heights m, time s."""
 
     model: str
@@ -36,12 +36,9 @@ class ClimbResult:
     outcome: str
     sim_seconds: float
 
-    def as_dict(self) -> dict:
-        return asdict(self)
-
 
 @dataclass
-class StepResult:
+class StepResult(Record):
     """One walk up a step. Heights and distances m, time s."""
 
     model: str
@@ -52,9 +49,6 @@ class StepResult:
     flips_failed: int
     outcome: str
     sim_seconds: float
-
-    def as_dict(self) -> dict:
-        return asdict(self)
 
 
 def _settle(run, timeout=4.0):

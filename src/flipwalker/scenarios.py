@@ -18,8 +18,15 @@ from flipwalker.design.params import MODEL_L, PRESETS, Design
 GAIT_DT = 0.02  # s of body time per gait tick (50 Hz)
 
 
+class Record:
+    """A result that JSON can carry: every field, as a dict."""
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
 @dataclass
-class RunResult:
+class RunResult(Record):
     """What one measured run found. Distances m, energies J, times s."""
 
     scenario: str
@@ -38,9 +45,6 @@ class RunResult:
     wall_seconds: float
     max_joint_error_m: float
     outcome: str
-
-    def as_dict(self) -> dict:
-        return asdict(self)
 
 
 class Run:

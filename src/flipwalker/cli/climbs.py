@@ -17,29 +17,30 @@ def _mm(value) -> str:
     return "—" if value is None else f"{1e3 * value:.1f}"
 
 
-def _measure(as_json: bool, label: str, one, search):
-    """one() if it is not None, else search(progress) under a spinner; a diverged twin is one red line."""
+def _measure(design, as_json: bool, label: str, one, search):
+    """one() if it is not None, else search(progress) under a spinner, with eq. (3)'s h and the paper's
+    h_trial added (model_h_m, trial_h_m). Printed as JSON (and None returned) with `as_json`; a diverged
+    twin is one red line."""
+    from flipwalker.design.climbing import climbing_height
     from flipwalker.sim import SimulationError
 
     try:
         if one is not None:
-            return one().as_dict()
-        from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+            data = one().as_dict()
+        else:
+            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
-        with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                      disable=as_json, transient=True) as bar:
-            task = bar.add_task(label, total=None)
-            return search(lambda done, _: bar.update(task, description=f"{label}: {done} runs"))
+            with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                          disable=as_json, transient=True) as bar:
+                task = bar.add_task(label, total=None)
+                data = search(lambda done, _: bar.update(task, description=f"{label}: {done} runs"))
     except SimulationError as e:
         fail(str(e))
-
-
-def _beside_the_paper(data: dict, design) -> dict:
-    """`data` with eq. (3)'s h and the paper's h_trial added (model_h_m, trial_h_m; None without a trial)."""
-    from flipwalker.design.climbing import climbing_height
-
     data["model_h_m"] = climbing_height(design)
     data["trial_h_m"] = design.trial.h_trial if design.trial else None
+    if as_json:
+        typer.echo(json.dumps(data))
+        return None
     return data
 
 
@@ -70,12 +71,10 @@ def register(run_app: typer.Typer) -> None:
         design = preset(model)
         if drop is not None and not 0 <= drop <= 1e3 * Ledge.MAX_DROP:
             fail(f"--drop {drop:g} mm: allowed 0 to {1e3 * Ledge.MAX_DROP:g} mm")
-        data = _measure(as_json, "climbing flips from higher and higher ledges",
+        data = _measure(design, as_json, "climbing flips from higher and higher ledges",
                         None if drop is None else lambda: climbs.run_climb(design, drop / 1000.0, seed),
                         lambda progress: climbs.climbing_height(design, seed, progress=progress))
-        data = _beside_the_paper(data, design)
-        if as_json:
-            typer.echo(json.dumps(data))
+        if data is None:
             return
         if drop is not None:
             hang = "—" if data["hang_deg"] is None else f"{data['hang_deg']:.1f}"
@@ -109,13 +108,11 @@ def register(run_app: typer.Typer) -> None:
             fail(f"--height {height:g} mm: allowed above 0 up to {1e3 * Step.MAX_HEIGHT:g} mm")
         if not 0 <= approach <= 500:
             fail(f"--approach {approach:g} mm: allowed 0 to 500 mm")
-        data = _measure(as_json, "walks up higher and higher steps",
+        data = _measure(design, as_json, "walks up higher and higher steps",
                         None if height is None else
                         lambda: climbs.run_step(design, height / 1000.0, approach / 1000.0, seed),
                         lambda progress: climbs.highest_step(design, seed, progress=progress))
-        data = _beside_the_paper(data, design)
-        if as_json:
-            typer.echo(json.dumps(data))
+        if data is None:
             return
         if height is not None:
             typer.echo(f"FlipWalker {design.name}, step {height:g} mm, {approach:g} mm ahead: "
