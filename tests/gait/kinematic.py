@@ -4,7 +4,8 @@ Not physics (that is the MuJoCo twin's job): a rule of thumb with the gait's geo
 flat whose legs swing past PUSH_DEG into the ground tips over onto the other (stacked, face down); the
 bottom segment of a stack whose legs swing past -PUSH_DEG lifts the top one, which carries on turning the
 same way and lands flat beyond it. A turn takes FLIP_S; the IMUs read gravity and the pitch rate of that
-motion. `weak=True` models servos too weak to flip: nothing ever turns. `KinematicBody` is a Body over it
+motion. `weak=True` models servos too weak to flip: nothing ever turns; `props=n` stops the first n flips
+from flat upright, as a stone on rough ground does, until the segment's legs push again. `KinematicBody` is a Body over it
 for the sequencer and controller tests (the hardware edge). MicroPython-safe.
 """
 
@@ -18,8 +19,10 @@ FLIP_S = 0.5
 
 
 class KinematicFlips:
-    def __init__(self, weak=False):
+    def __init__(self, weak=False, props=0):
         self.weak = weak
+        self.props = props  # this many flips from flat stop upright, propped on an edge, until pushed again
+        self.rearmed = False  # the propped segment's legs have folded since: the next push counts
         self.pitch = {"a": 0.0, "b": 0.0}  # 0 face up, +-pi face down
         self.front = "a"  # ground truth: the segment in front
         self.turning = None  # (segment, rate rad/s, target pitch) while a flip runs
@@ -33,7 +36,7 @@ class KinematicFlips:
             if (self.pitch[s] - target) * rate >= 0:
                 self.pitch[s] = target
                 self.turning = None
-                self.flips += 1
+                self.flips += abs(abs(target) - math.pi / 2) > 0.1  # stopping upright is no flip
                 if abs(target) < 1e-9 or abs(abs(target) - 2 * math.pi) < 1e-9:  # landed flat beyond
                     self.pitch[s] = 0.0
                     self.front = s if rate > 0 else other(s)
@@ -41,12 +44,22 @@ class KinematicFlips:
         if self.weak:
             return
         push = math.radians(PUSH_DEG)
+        upright = [s for s in ("a", "b") if abs(abs(self.pitch[s]) - math.pi / 2) < 0.1]
+        if upright:  # propped: a fresh push from its own legs (folded first) tips it on over
+            s = upright[0]
+            if legs[s] <= push:
+                self.rearmed = True
+            elif self.rearmed:
+                rate = math.copysign(math.pi / FLIP_S, self.pitch[s])
+                self.turning = (s, rate, math.copysign(math.pi, rate))
+            return
         down = [s for s in ("a", "b") if abs(self.pitch[s]) > 1]
         if not down:  # flat: a segment pushing the ground tips onto the other
             for s in ("a", "b"):
                 if legs[s] > push:
                     rate = (1 if s != self.front else -1) * math.pi / FLIP_S  # trailing one flips forward
-                    self.turning = (s, rate, math.copysign(math.pi, rate))
+                    self.turning = (s, rate, math.copysign(math.pi / 2 if self.props else math.pi, rate))
+                    self.props, self.rearmed = max(0, self.props - 1), False
                     return
         else:  # stacked: the bottom segment's legs send the top one on over to the front (pitch rate > 0),
             top = down[0]  # its own legs, swung toward the bottom one, turn it back (pitch rate < 0)
@@ -74,8 +87,8 @@ class KinematicBody(Body):
 
     SPEED = math.radians(400)  # rad/s, a DS3225 at 5 V
 
-    def __init__(self, volts=3.9, weak=False, blocked=None):
-        self.flips = KinematicFlips(weak)
+    def __init__(self, volts=3.9, weak=False, blocked=None, props=0):
+        self.flips = KinematicFlips(weak, props)
         self.t = 0.0
         self.target = {"a": 0.0, "b": 0.0}
         self.angle = {"a": 0.0, "b": 0.0}

@@ -89,3 +89,19 @@ def test_a_flip_that_never_happens_is_retried_then_failed_with_the_reason():
 def test_unknown_motion_is_refused():
     with pytest.raises(ValueError):
         Sequencer(flat_body()).start({"cmd": "stop"})
+
+
+@pytest.mark.parametrize("retries, ends", [(1, protocol.DONE), (0, "failed: flip failed")])
+def test_a_segment_propped_upright_on_a_stone_is_pushed_again(retries, ends):
+    # rough ground: the flip stops with the segment upright on an edge, at rest; with a retry left the
+    # sequencer pushes once more from there instead of waiting for it to settle back
+    body = KinematicBody(props=1)
+    seq = Sequencer(body, geometry={"retries": retries})
+    seq.start(protocol.parse_command({"cmd": "step", "direction": "forward"}))
+    outcome, _ = run(seq, body)
+    assert outcome.startswith(ends), outcome
+    if ends == protocol.DONE:
+        assert seq.config["pose"] == "stacked" and seq.config["top"] == "b"
+        assert (seq.flips_ok, seq.flips_failed) == (1, 1) and body.flips.flips == 1
+    else:
+        assert "came to rest on its edge" in outcome and seq.flips_ok == 0

@@ -32,7 +32,7 @@ DEFAULTS = {
     "flip_timeout": 4.0,  # s from the push until the flip must have ended
     "settle_time": 0.25,  # s the robot must stay at rest to count as landed or fallen back
     "retract_timeout": 1.5,  # s allowed for legs to fold back
-    "retries": 1,  # further attempts after a failed flip
+    "retries": 1,  # further attempts after a failed flip (also from a segment propped on its edge)
     "stall_rate": 0.3,  # rad/s: a flipping segment turning slower than this has stalled
     "fold_at": 0.52,  # flip progress (share of the half turn) after which the pushing legs fold once they
     # have reached their push angle (a slow servo's legs, folded earlier, drag the segment back)...
@@ -222,7 +222,10 @@ class Sequencer:
                 self.flips_failed -= 1
                 self.flips_ok += 1
                 return protocol.DONE
-            if not settled or self.estimator.pose != start_pose:
+            propped = not settled and est.still["a"] and est.still["b"]  # at rest on an edge (a stone)
+            if propped and attempt < int(g["retries"]):
+                continue  # push once more from there
+            if not settled or est.pose != start_pose:
                 return "failed: flip failed (%s) and the robot did not settle back" % result
         return "failed: flip failed: %s after %d tries" % (result, 1 + int(g["retries"]))
 
