@@ -48,15 +48,20 @@ class RunResult(Record):
 
 
 class Run:
-    """A Twin with the shared Sequencer, ticked at the gait rate; `frame_hook(twin)` sees every tick."""
+    """A Twin with the shared Sequencer, ticked at the gait rate; `frame_hook(twin)` sees every tick, and
+    `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait."""
 
-    def __init__(self, design: Design = MODEL_L, terrain: str = "floor", seed: int = 0, frame_hook=None):
-        from flipwalker.gait.sequencer import Sequencer
+    def __init__(self, design: Design = MODEL_L, terrain: str = "floor", seed: int = 0, frame_hook=None,
+                 gait: dict | None = None):
+        from flipwalker.gait.sequencer import DEFAULTS, Sequencer
         from flipwalker.sim import Twin, sequencer_geometry
 
+        unknown = sorted(set(gait or {}) - set(DEFAULTS))
+        if unknown:
+            raise ValueError("unknown gait setting %s; known: %s" % (", ".join(unknown), ", ".join(sorted(DEFAULTS))))
         self.design, self.seed = design, seed
         self.twin = Twin(design=design, terrain=terrain, seed=seed)
-        self.sequencer = Sequencer(self.twin, geometry=sequencer_geometry(design))
+        self.sequencer = Sequencer(self.twin, geometry={**sequencer_geometry(design), **(gait or {})})
         self.hook = frame_hook
         self.steps_per_tick = self.twin.steps_in(GAIT_DT)
 
@@ -97,9 +102,9 @@ def _result(run: Run, scenario, mode, x0, t0, wall0, cycles, outcome) -> RunResu
 
 
 def run_flip(design: Design = MODEL_L, cycles: int = 4, seed: int = 0, terrain: str = "floor",
-             distance: float | None = None, frame_hook=None, progress=None) -> RunResult:
+             distance: float | None = None, frame_hook=None, progress=None, gait: dict | None = None) -> RunResult:
     """Flip-walk `cycles` full cycles (or until `distance` m); progress(done, total) after each flip."""
-    run = Run(design, terrain, seed, frame_hook)
+    run = Run(design, terrain, seed, frame_hook, gait)
     x0, t0, wall0 = run.twin.centroid()[0], run.twin.now(), time.perf_counter()
     outcome, flips, total = protocol.DONE, 0, 4 * cycles
     while (distance is None and flips < total) or (distance is not None and run.twin.centroid()[0] - x0 < distance):

@@ -122,3 +122,11 @@ def test_the_pry_of_steps_two_and_four_is_dynamic():
         twin.advance(0.02)
         lifted = max(lifted, math.degrees(math.acos(max(-1.0, min(1.0, -twin.data.xmat[b][8])))))
     assert 60 < lifted < 90
+
+
+def test_gait_settings_can_be_overridden_for_experiments_and_a_typo_is_an_error():
+    run = scenarios.Run(MODEL_L, gait={"settle_time": 0.1})
+    assert run.sequencer.geometry["settle_time"] == 0.1
+    assert run.sequencer.geometry["push_angle"] == pytest.approx(math.radians(133))  # the design's stays
+    with pytest.raises(ValueError, match="unknown gait setting settle"):
+        scenarios.Run(MODEL_L, gait={"settle": 0.1})
