@@ -21,7 +21,7 @@ import mujoco
 WINDOW = math.radians(3.0)  # how close to stacked (link at 90 degrees) a switch may happen
 LANDED = 0.1  # rad/s: the link's speed below which b counts as landed
 MARGIN = 0.5  # rad/s^2: the other branch must accelerate away by this much more
-VOTES = 4  # ...on this many consecutive looks (one per few steps), so a contact transient at landing cannot flip it
+VOTES = 2  # ...on this many consecutive looks (one per gait tick), so a contact transient at landing cannot flip it
 
 
 class CableJoint:

@@ -27,7 +27,7 @@ NOISE_SCALE = np.array([ACC_NOISE] * 3 + [GYRO_NOISE] * 3)
 ACC_BIAS, GYRO_BIAS = 0.08, 0.01  # bias drawn per reset within +-, m/s^2 and rad/s
 SETTLE_S = 0.4  # simulated seconds the robot settles in its initial pose at construction
 POWER_DT = 0.02  # s per power sample, taken at a random step inside each window (unbiased, see step)
-SWITCH_DT = 0.01  # s between looks at the cable joint (it acts only while b rests stacked)
+SWITCH_DT = 0.02  # s between looks at the cable joint (it acts only while b rests stacked): one per 50 Hz tick
 INA_V_LSB, INA_I_LSB = 0.00125, 0.0005  # INA226 bus-voltage LSB; current LSB with a 0.1 ohm shunt
 MAX_SPEED = 200.0  # rad/s or m/s: beyond this the simulation has diverged
 
