@@ -100,18 +100,19 @@ def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0
              max_flips: int = 12) -> StepResult:
     """Flip-walk forward at a step `height` m high whose face is `approach` m ahead of the robot, until
     both segments lie on its top (climbed) or a flip fails or `max_flips` flips have been made."""
+    from flipwalker.sim.model import geometry
     from flipwalker.sim.terrain import Step
 
     run = Run(design, terrain=Step(height, design.segment_length / 2 + approach), seed=seed)
     twin, t0 = run.twin, run.twin.now()
+    above = height + 0.5 * geometry(design).end_radius  # a segment lying on the top has its centre t/2 up
     outcome, on_top = protocol.DONE, False
     for _ in range(max_flips):
         outcome = run.command({"cmd": "step", "direction": "forward"}, timeout=20.0)
         if outcome != protocol.DONE:
             break
         lying = run.sequencer.estimator.pose == "flat"
-        on_top = lying and all(twin.segment_pose(s)[0][2] > height + 0.5 * design.interface_distance / 2
-                               for s in "ab")
+        on_top = lying and all(twin.segment_pose(s)[0][2] > above for s in "ab")
         if on_top:
             break
     if outcome == protocol.DONE and not on_top:
