@@ -189,7 +189,7 @@ def test_flood_of_1000_commands_gets_answers_and_the_twin_stays_healthy(client, 
 def test_stream_is_mjpeg_of_320x240_frames(live):
     from PIL import Image
 
-    frames, started = [], time.monotonic()
+    frames = []
     with httpx.stream("GET", live.url + "/stream", params={"token": TOKEN}, timeout=20) as response:
         assert response.status_code == 200
         assert response.headers["content-type"] == "multipart/x-mixed-replace; boundary=frame"

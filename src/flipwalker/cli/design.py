@@ -12,10 +12,9 @@ from typing import Annotated, Optional
 
 import typer
 from rich.console import Console
-from rich.markup import escape
 from rich.table import Table
 
-from flipwalker.cli.errors import Command, Group, err, fail, preset
+from flipwalker.cli.errors import Command, Group, fail, preset
 from flipwalker.design.params import DesignError
 
 MM, DEG, G_ = 1e-3, math.pi / 180.0, 1e-3
