@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from flipwalker.design.params import Design, DesignError
@@ -50,10 +51,20 @@ def climb_sweep(base: Design, offsets, legs, seed: int = 0, workers: int | None 
                 progress(i + 1, len(grid))
         return rows
     spawn = multiprocessing.get_context("spawn")  # a fresh interpreter: no MuJoCo or GL state forked
-    with ProcessPoolExecutor(max_workers=min(workers, len(grid)), mp_context=spawn) as pool:
+    with ProcessPoolExecutor(max_workers=min(workers, len(grid)), mp_context=spawn,
+                             initializer=_leave_ctrl_c_to_the_parent) as pool:
         futures = {pool.submit(_climb_point, base, d, leg, seed): i for i, (d, leg) in enumerate(grid)}
-        for done, future in enumerate(as_completed(futures), 1):
-            rows[futures[future]] = future.result()
-            if progress is not None:
-                progress(done, len(grid))
+        try:
+            for done, future in enumerate(as_completed(futures), 1):
+                rows[futures[future]] = future.result()
+                if progress is not None:
+                    progress(done, len(grid))
+        except BaseException:  # Ctrl-C or a failed point: do not run the rest of the grid first
+            pool.shutdown(cancel_futures=True)
+            raise
     return rows
+
+
+def _leave_ctrl_c_to_the_parent():
+    """Workers ignore SIGINT: Ctrl-C stops the sweep once, in the parent, not with a traceback per worker."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
