@@ -10,7 +10,7 @@ robot lying flat with segment "a" in front:
   steps 3, 4: the same with the segments' roles exchanged.
 
 With the paper's legs (longer than a segment) the top segment's folded legs meet the floor ahead in
-steps 2 and 4 and the pair topples forward: a cycle advances about 3.6 segment lengths, not 2
+steps 2 and 4 and the pair topples forward: a cycle advances about 3.5 segment lengths, not 2
 (docs/paper-errata.md). Backward from flat the legs cannot reach the floor ahead of the hinge; the
 sequencer tries and reports the failed flip.
 
