@@ -105,3 +105,14 @@ def test_a_segment_propped_upright_on_a_stone_is_pushed_again(retries, ends):
         assert (seq.flips_ok, seq.flips_failed) == (1, 1) and body.flips.flips == 1
     else:
         assert "came to rest on its edge" in outcome and seq.flips_ok == 0
+
+
+def test_a_flip_that_lands_as_it_should_just_before_the_timeout_is_done_not_failed():
+    # legs reach the ground at ~0.25 s, the turn takes 0.5 s: it lands at ~0.77 s, too late to sit still
+    # for the 0.25 s settle time before a 0.85 s timeout; on rocks such a slow landing was called a failure
+    body = KinematicBody()
+    seq = Sequencer(body, geometry={"flip_timeout": 0.85})
+    seq.start(protocol.parse_command({"cmd": "step", "direction": "forward"}))
+    outcome, _ = run(seq, body)
+    assert outcome == protocol.DONE and (seq.flips_ok, seq.flips_failed) == (1, 0)
+    assert seq.config["pose"] == "stacked" and seq.config["top"] == "b"

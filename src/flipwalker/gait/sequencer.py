@@ -206,7 +206,7 @@ class Sequencer:
                 yield from self._fold(flipper)
             self.body.set_leg(pusher, target)
             result = yield from self._watch(start_pose, goal, flipper, pusher, target, lands)
-            if result == "ok":
+            if result == "ok" or self._at_goal(goal, flipper, lands):  # (or over as it should, only late)
                 self.flips_ok += 1
                 if goal == "stacked":
                     yield from self._fold(flipper)
