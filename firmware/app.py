@@ -6,7 +6,7 @@ import asyncio
 import os
 
 from flipwalker import protocol
-from flipwalker.gait.controller import http_outcome, http_status
+from flipwalker.gait.controller import http_outcome
 from microdot import Microdot, Request, Response, redirect
 from microdot.sse import sse_response
 
@@ -99,8 +99,8 @@ async def command(request):
         obj = protocol.decode_json(request.body)
     except protocol.ProtocolError as error:
         return _error(400, str(error))
-    record = _robot["controller"].submit(obj)
-    return record, http_status(obj, record)
+    status, record = _robot["controller"].answer(obj)
+    return record, status
 
 
 async def outcome(request, command_id):

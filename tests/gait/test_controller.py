@@ -7,7 +7,7 @@ MicroPython-safe: tests/micropython runs this module inside MicroPython too.
 import math
 
 from flipwalker import protocol
-from flipwalker.gait.controller import Controller, http_status
+from flipwalker.gait.controller import Controller
 from flipwalker.gait.sequencer import Sequencer
 from kinematic import KinematicBody
 
@@ -49,9 +49,9 @@ def test_bad_input_is_rejected_with_a_reason_and_nothing_moves():
            {"cmd": ["step"]}, {"cmd": {"step": 1}}, {"cmd": "step", "direction": ["forward"]}]
     ids = []
     for obj in bad:
-        record = controller.submit(obj)
+        code, record = controller.answer(obj)
         assert record["status"] == protocol.REJECTED and record["reason"], obj
-        assert http_status(obj, record) == 400
+        assert code == 400
         ids.append(record["id"])
     assert ids == list(range(1, len(bad) + 1))
     run(controller, body, 0.5)
@@ -61,8 +61,8 @@ def test_bad_input_is_rejected_with_a_reason_and_nothing_moves():
 
 def test_one_flip_walk_cycle_runs_to_done_through_the_real_sequencer():
     controller, body = make()
-    record = controller.submit({"cmd": "flip_forward"})  # 4 flips: one cycle
-    assert record["status"] == protocol.RUNNING and http_status({"cmd": "flip_forward"}, record) == 202
+    code, record = controller.answer({"cmd": "flip_forward"})  # 4 flips: one cycle
+    assert record["status"] == protocol.RUNNING and code == 202
     assert controller.telemetry()["mode"] == "flipping"
     took = run_until_idle(controller, body)
     assert status(controller, record) == protocol.DONE, controller.outcome(record["id"])
@@ -92,9 +92,9 @@ def test_motion_queues_behind_the_running_one_up_to_queue_max():
     first = controller.submit({"cmd": "leg", "segment": "a", "angle": 90})
     waiting = [controller.submit({"cmd": "leg", "segment": "b", "angle": 10.0 * k}) for k in range(protocol.QUEUE_MAX)]
     assert [r["status"] for r in waiting] == [protocol.QUEUED] * protocol.QUEUE_MAX
-    extra = controller.submit({"cmd": "step"})
+    code, extra = controller.answer({"cmd": "step"})
     assert extra["status"] == protocol.REJECTED and "queue full" in extra["reason"]
-    assert http_status({"cmd": "step"}, extra) == 409
+    assert code == 409
     assert controller.telemetry()["queue"] == protocol.QUEUE_MAX
     run_until_idle(controller, body)
     assert status(controller, first) == protocol.DONE
@@ -150,9 +150,9 @@ def test_estop_latches_until_clear():
     telemetry = controller.telemetry()
     assert telemetry["estop"] is True and telemetry["mode"] == "estop"
     for obj in ({"cmd": "drive", "left": 0.2, "right": 0.2}, {"cmd": "step"}, {"cmd": "leg", "segment": "b", "angle": 5}):
-        record = controller.submit(obj)
+        code, record = controller.answer(obj)
         assert record["status"] == protocol.REJECTED and "emergency stop" in record["reason"]
-        assert http_status(obj, record) == 409
+        assert code == 409
     run(controller, body, 0.5)
     assert controller.submit({"cmd": "stop"})["status"] == protocol.DONE  # stop still works, the latch stays
     assert controller.telemetry()["estop"] is True

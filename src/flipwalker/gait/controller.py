@@ -31,8 +31,22 @@ class Controller:
 
     # -- commands -------------------------------------------------------------------------------------
 
+    def answer(self, obj):
+        """(HTTP status, record) both APIs answer POST /api/command with: 400 a protocol error, 409 refused
+        by state (queue full, e-stop latched, low battery), 200 already final, 202 queued or running."""
+        record, malformed = self._submit(obj)
+        if malformed:
+            return 400, record
+        if record["status"] == protocol.REJECTED:
+            return 409, record
+        return (200 if record["status"] in protocol.FINAL else 202), record
+
     def submit(self, obj):
         """Take one decoded JSON value; return a copy of its record. Never raises for bad input."""
+        return self._submit(obj)[0]
+
+    def _submit(self, obj):
+        """submit's work; returns (record copy, True if obj broke the protocol)."""
         name = obj.get("cmd") if isinstance(obj, dict) else None
         known = isinstance(name, str) and name in protocol.COMMANDS
         record = {"id": self._next_id, "cmd": name if known else None,
@@ -43,7 +57,7 @@ class Controller:
             command = protocol.parse_command(obj)
         except protocol.ProtocolError as error:
             self._finish(record, protocol.REJECTED, str(error))
-            return dict(record)
+            return dict(record), True
         name = command["cmd"]
         if name == "stop":
             self._cancel_all("stop")
@@ -65,7 +79,7 @@ class Controller:
             else:
                 self._queue.append((record, command))
                 self._advance()
-        return dict(record)
+        return dict(record), False
 
     def _refusal(self, name):
         """Why a motion command cannot be taken now, or None."""
@@ -239,18 +253,6 @@ class Controller:
 
 def _rounded(values):
     return [round(v, 4) for v in values]
-
-
-def http_status(obj, record):
-    """The HTTP status both APIs answer for submit(obj)'s record: 400 a protocol error, 409 refused by
-    state (queue full, e-stop latched, low battery), 200 already final, 202 queued or running."""
-    if record["status"] == protocol.REJECTED:
-        try:
-            protocol.parse_command(obj)
-        except protocol.ProtocolError:
-            return 400
-        return 409
-    return 200 if record["status"] in protocol.FINAL else 202
 
 
 def http_outcome(command_id, record):

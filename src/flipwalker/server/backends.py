@@ -12,7 +12,7 @@ import httpx
 from anyio import to_thread
 
 from flipwalker import protocol
-from flipwalker.gait.controller import http_outcome, http_status
+from flipwalker.gait.controller import http_outcome
 
 
 class BackendError(Exception):
@@ -32,8 +32,7 @@ class TwinBackend:
         self.runner = runner
 
     async def command(self, obj):
-        record = await to_thread.run_sync(self.runner.submit, obj)
-        return http_status(obj, record), record
+        return await to_thread.run_sync(self.runner.answer, obj)
 
     async def outcome(self, command_id):
         return http_outcome(command_id, await to_thread.run_sync(self.runner.outcome, command_id))

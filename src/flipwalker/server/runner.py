@@ -100,10 +100,11 @@ class TwinRunner:
         return bool(self._threads) and all(t.is_alive() for t in self._threads)
 
     # -- the HTTP side ------------------------------------------------------------------------------
-    def submit(self, obj):
-        """controller.submit under the twin lock; never raises for bad input."""
+    def answer(self, obj):
+        """controller.answer under the twin lock: (HTTP status, record); never raises for bad input."""
         with self.twin.lock:
-            return jsonable(self.controller.submit(obj))
+            status, record = self.controller.answer(obj)
+        return status, jsonable(record)
 
     def outcome(self, command_id):
         with self.twin.lock:
