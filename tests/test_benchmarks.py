@@ -1,0 +1,33 @@
+"""Every benchmark still runs (with its smallest arguments) and prints its figures. No speed is asserted
+here: the figures are for docs/performance.md, and a shared test machine's timings would only be noise."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
+
+RUNS = {
+    "design.py": (["--n", "20", "--repeat", "1"], "ratio"),
+    "twin.py": (["--cycles", "1", "--repeats", "1"], "bare / twin step rate"),
+    "camera.py": (["--frames", "2", "--repeats", "1"], "onboard camera, 320 x 240"),  # a machine without
+    # Mesa says "cannot render" per backend (tests/sim/test_twin.py checks that rendering works)
+    "gait_speed.py": (["--settle", "0.25"], "fastest stable cycle"),
+    "serve.py": (["--seconds", "1", "--requests", "10"], "round trip stop"),
+}
+
+
+def test_every_benchmark_is_covered():
+    assert sorted(p.name for p in BENCHMARKS.glob("*.py")) == sorted(RUNS)
+
+
+@pytest.mark.parametrize("script", sorted(RUNS))
+def test_the_benchmark_runs_and_prints_its_figures(script):
+    args, expected = RUNS[script]
+    done = subprocess.run([sys.executable, str(BENCHMARKS / script), *args], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert expected in done.stdout, done.stdout[-2000:]
+    assert "Traceback" not in done.stderr, done.stderr[-2000:]
