@@ -167,6 +167,12 @@ def presented_token(header, query):
     return query
 
 
+def failure_reason(outcome):
+    """The reason in a motion's "failed: <reason>" outcome (an outcome without that prefix, as it is)."""
+    prefix = FAILED + ":"
+    return outcome[len(prefix):].strip() if outcome.startswith(prefix) else outcome
+
+
 def token_refused(given):
     """The 401 text for a request that presented `given` (None: no token) instead of the right one."""
     how = "send '%s: Bearer <token>' or ?%s=<token>" % (TOKEN_HEADER, TOKEN_QUERY)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 
+from flipwalker import protocol
 from flipwalker.design import transport
 from flipwalker.design.params import PRESETS, Design
 from flipwalker.design.report import EXPLANATION, climbing_section, flip_section
@@ -78,38 +79,36 @@ def twin_climb(design: Design, quick: bool, seed: int = 0, progress=None) -> dic
                                         _labelled(progress, f"{design.name}: walks up steps"))}
 
 
-def _climb_rows(section: str, paper_h: float, climb: dict, model_h_mm: float) -> list[dict]:
-    """The twin's two climbing figures (`climb`: twin_climb) beside h_trial."""
-    ledge, step = climb["ledge"], climb["step"]
-    rows = []
+def _ledge_row(section: str, paper_h: float, ledge: dict, model_h_mm: float) -> dict:
+    """The twin's climbing flip from a ledge (climbs.climbing_height) beside h_trial and eq. (3)."""
     quantity = "climbing height h: twin (eq. (3)'s flip from a ledge) vs h_trial"
     h, failed = ledge["climb_height_m"], ledge["failed_height_m"]
     runs = f"{len(ledge['runs'])} seeded runs, h measured on the settled pose"
-    why = (ledge["failure"] or "").split("failed: ", 1)[-1]
+    why = protocol.failure_reason(ledge["failure"] or "")
     if h is None:
-        rows.append(_row(section, quantity, "mm", paper_h, None, "missing",
-                         f"the twin's climbing flip fails even from a flush ledge ({why}; {runs})"))
-    else:
-        limit = "no failure up to the deepest ledge" if failed is None else f"fails at {1e3 * failed:.1f} mm ({why})"
-        why_not_eq_3 = ("pushed slowly the twin reaches eq. (3) within a few mm, at the servo's speed the flip's "
-                        "kinetic energy carries it on (paper-errata.md)") if 1e3 * h > model_h_mm else "not explained yet"
-        rows.append(_row(section, quantity, "mm", paper_h, 1e3 * h, "twin",
-                         f"twin: the gait's step from flat; {limit}; eq. (3) gives {model_h_mm:.1f} mm: {why_not_eq_3} "
-                         f"({runs})"))
+        return _row(section, quantity, "mm", paper_h, None, "missing",
+                    f"the twin's climbing flip fails even from a flush ledge ({why}; {runs})")
+    limit = "no failure up to the deepest ledge" if failed is None else f"fails at {1e3 * failed:.1f} mm ({why})"
+    why_not_eq_3 = ("pushed slowly the twin reaches eq. (3) within a few mm, at the servo's speed the flip's "
+                    "kinetic energy carries it on (paper-errata.md)") if 1e3 * h > model_h_mm else "not explained yet"
+    return _row(section, quantity, "mm", paper_h, 1e3 * h, "twin",
+                f"twin: the gait's step from flat; {limit}; eq. (3) gives {model_h_mm:.1f} mm: {why_not_eq_3} "
+                f"({runs})")
+
+
+def _step_row(section: str, paper_h: float, step: dict) -> dict:
+    """The highest step the plain cycle walks onto (climbs.highest_step) beside h_trial."""
     quantity = "highest step flip-walked onto from the floor (twin) vs h_trial"
     tries = ", ".join(f"{1e3 * a:g} mm short → " + ("none" if v is None else f"{1e3 * v:.1f} mm")
                       for a, v in step["by_approach"].items())
     runs = f"{len(step['runs'])} seeded runs; highest step by start: {tries}"
     if step["height_m"] is None:
-        rows.append(_row(section, quantity, "mm", paper_h, None, "missing",
-                         f"the plain cycle walks onto no step ({runs})"))
-    else:
-        fails = "" if step["failed_height_m"] is None else \
-            f", fails at {1e3 * step['failed_height_m']:.1f} mm ({step['failure'].split('failed: ', 1)[-1]})"
-        rows.append(_row(section, quantity, "mm", paper_h, 1e3 * step["height_m"], "twin",
-                         f"twin: the plain 4-step cycle from {1e3 * step['approach_m']:g} mm short of the face{fails}; "
-                         f"the paper does not say whether h_trial is the step or the hinge height ({runs})"))
-    return rows
+        return _row(section, quantity, "mm", paper_h, None, "missing", f"the plain cycle walks onto no step ({runs})")
+    fails = "" if step["failed_height_m"] is None else \
+        f", fails at {1e3 * step['failed_height_m']:.1f} mm ({protocol.failure_reason(step['failure'])})"
+    return _row(section, quantity, "mm", paper_h, 1e3 * step["height_m"], "twin",
+                f"twin: the plain 4-step cycle from {1e3 * step['approach_m']:g} mm short of the face{fails}; "
+                f"the paper does not say whether h_trial is the step or the hinge height ({runs})")
 
 
 def _labelled(progress, label):
@@ -129,7 +128,8 @@ def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -
     explanation = EXPLANATION["above" if p["h_trial"] > climb["climbing_height_mm"] else "below"]
     rows.append(_row(s, "climbing height h: eq. (3) vs h_trial", "mm", p["h_trial"], climb["climbing_height_mm"],
                      "model", climb["explanation"] or explanation))
-    rows += _climb_rows(s, p["h_trial"], climbing, climb["climbing_height_mm"])
+    rows += [_ledge_row(s, p["h_trial"], climbing["ledge"], climb["climbing_height_mm"]),
+             _step_row(s, p["h_trial"], climbing["step"])]
     flip, drive = runs["flip"], runs["drive"]
     rows.append(_row(s, "maximum flipping speed (twin)", "BL/s", p["flip_speed"], flip.speed_bl_per_s, "twin",
                      _run_status(flip, _flip_cause(design, flip))))

@@ -13,7 +13,8 @@ import typer
 from flipwalker.cli.errors import Command, fail, preset
 
 
-def _mm(value) -> str:
+def mm(value) -> str:
+    """Metres as millimetres to 0.1 (None: not measured, a dash)."""
     return "—" if value is None else f"{1e3 * value:.1f}"
 
 
@@ -45,7 +46,7 @@ def _measure(design, as_json: bool, label: str, one, search):
 
 
 def _paper(data: dict) -> str:
-    return f"  eq. (3): {_mm(data['model_h_m'])} mm; the paper's trial: {_mm(data['trial_h_m'])} mm"
+    return f"  eq. (3): {mm(data['model_h_m'])} mm; the paper's trial: {mm(data['trial_h_m'])} mm"
 
 
 def register(run_app: typer.Typer) -> None:
@@ -78,11 +79,11 @@ def register(run_app: typer.Typer) -> None:
             return
         if drop is not None:
             hang = "—" if data["hang_deg"] is None else f"{data['hang_deg']:.1f}"
-            typer.echo(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {_mm(data['climb_height_m'])} mm, "
+            typer.echo(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {mm(data['climb_height_m'])} mm, "
                        f"hanging {hang} deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})")
         else:
-            typer.echo(f"FlipWalker {design.name}: the twin climbs to h = {_mm(data['climb_height_m'])} mm "
-                       f"and fails at {_mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs")
+            typer.echo(f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm "
+                       f"and fails at {mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs")
         typer.echo(_paper(data))
 
     @run_app.command("step", cls=Command)
@@ -119,9 +120,9 @@ def register(run_app: typer.Typer) -> None:
                        f"{'climbed' if data['climbed'] else 'did not climb'} in {data['flips_ok']} flips "
                        f"({data['outcome']})")
         else:
-            tries = ", ".join(f"{1e3 * a:g} mm: {_mm(h)}" for a, h in data["by_approach"].items())
+            tries = ", ".join(f"{1e3 * a:g} mm: {mm(h)}" for a, h in data["by_approach"].items())
             approach_mm = "—" if data["approach_m"] is None else f"{1e3 * data['approach_m']:g}"
-            typer.echo(f"FlipWalker {design.name}: walks onto a {_mm(data['height_m'])} mm step from {approach_mm} mm "
-                       f"ahead and fails at {_mm(data['failed_height_m'])} mm ({data['failure']}); highest by "
+            typer.echo(f"FlipWalker {design.name}: walks onto a {mm(data['height_m'])} mm step from {approach_mm} mm "
+                       f"ahead and fails at {mm(data['failed_height_m'])} mm ({data['failure']}); highest by "
                        f"approach: {tries}; {len(data['runs'])} runs")
         typer.echo(_paper(data))

@@ -12,6 +12,8 @@ from typing import Annotated, Optional
 
 import typer
 
+from flipwalker import protocol
+from flipwalker.cli.climbs import mm
 from flipwalker.cli.errors import Command, Group, fail, preset
 
 MAX_POINTS = 400
@@ -33,10 +35,6 @@ def values_mm(option: str, text: str) -> list[float]:
     if not all(math.isfinite(v) and v > 0 for v in mm) or len(mm) > MAX_POINTS:
         fail(f"--{option} {text!r}: every value must be a positive length in mm, at most {MAX_POINTS} of them")
     return [v / 1000.0 for v in mm]
-
-
-def mm(value) -> str:
-    return "—" if value is None else f"{1e3 * value:.1f}"
 
 
 def _figure(path: Path, rows: list, base_name: str) -> None:
@@ -123,7 +121,7 @@ def register(app: typer.Typer) -> None:
                 continue
             diff = "—" if r["twin_h_m"] is None else f"{1e3 * (r['twin_h_m'] - r['model_h_m']):+.1f}"
             table.add_row(mm(r["servo_offset_m"]), mm(r["leg_length_m"]), mm(r["model_h_m"]), mm(r["twin_h_m"]),
-                          diff, (r["failure"] or "no failure").split("failed: ", 1)[-1])
+                          diff, protocol.failure_reason(r["failure"] or "no failure"))
         Console().print(table)
         if plot is not None:
             typer.echo(f"wrote {plot}")

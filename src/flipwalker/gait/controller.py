@@ -150,10 +150,7 @@ class Controller:
             if result == protocol.DONE:
                 self._finish(running[0], protocol.DONE)
             else:
-                reason = str(result)
-                if reason.startswith(protocol.FAILED + ":"):
-                    reason = reason[len(protocol.FAILED) + 1:].strip()
-                self._fail(running[0], reason)
+                self._fail(running[0], protocol.failure_reason(str(result)))
                 return
         self._advance()
 
