@@ -107,11 +107,11 @@ def main(cycles=2, seed=0, repeats=5):
               % (1e6 / bare_rate, _spread(bare_s)))
         print("  bare / twin step rate: %.2fx (target <= 1.5x)" % (bare_rate / twin_rate))
     box = reference_step()
-    twin_cpu = min(t[0] for t in twin_times) / steps
+    boxes = min(t[0] for t in twin_times) / steps / box  # a Twin step in box steps
     print("this machine: a box resting on a plane steps in %.2f us (CPU); a Twin step costs %.1f of those,"
-          % (1e6 * box, twin_cpu / box))
+          % (1e6 * box, boxes))
     print("  so 100x real time needs a machine that steps that box in %.2f us or less"
-          % (1e6 * timed.twin.timestep / 100 / (twin_cpu / box)))
+          % (1e6 * timed.twin.timestep / 100 / boxes))
 
 
 if __name__ == "__main__":

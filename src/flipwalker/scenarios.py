@@ -162,4 +162,3 @@ def cost_of_transport(design: Design = MODEL_L, seed: int = 0, distance: float =
                      "energy_j": run.energy_j, "idle_energy_j": idle, "motor_energy_j": run.energy_j - idle,
                      "sim_seconds": run.sim_seconds, "distance_m": run.distance_m, "outcome": run.outcome}
     return out
-

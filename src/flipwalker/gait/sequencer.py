@@ -255,8 +255,8 @@ class Sequencer:
             turning = est.pose == "flipping"
             stalled = _since(leg_still and turning and est.turning_rate(flipper) < g["stall_rate"],
                              stalled, now)
-            past = est.progress(flipper) > g["fold_at"]
-            if not folded and turning and ((past and (at_limit or est.progress(flipper) > g["coast_at"]))
+            progress = est.progress(flipper)
+            if not folded and turning and ((progress > g["fold_at"] and (at_limit or progress > g["coast_at"]))
                                            or (stalled is not None and now - stalled > hold)):
                 # past the vertical the flip needs no more push, and legs that have stopped (at their
                 # limit or stalled) under a segment that has stopped turning cannot push it further:
