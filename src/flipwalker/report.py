@@ -121,7 +121,7 @@ def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -
     twin_climb), speeds from the twin and the design model (`model`: its `flip_section`)."""
     p, s = PAPER[key], f"Table 1, Model {key}"
     rows = [_input(s, q, u, p[k], v) for q, u, k, v in (
-        ("length", "mm", "length", design.length * 1e3), ("width", "mm", "width", design.width * 1e3),
+        ("length", "mm", "length", design.segment_length * 1e3), ("width", "mm", "width", design.width * 1e3),
         ("height", "mm", "height", design.height * 1e3), ("d (servo offset)", "mm", "d", design.servo_offset * 1e3),
         ("L (leg length)", "mm", "L", design.leg_length * 1e3), ("weight", "g", "weight", design.mass * 1e3))]
     climb = climbing_section(design.with_(trial=None))  # eq. (3) alone: the trial is compared from PAPER
@@ -147,7 +147,7 @@ def _flip_cause(design: Design, run) -> str:
     if not run.flips_ok:
         return "no flip completed"
     per_flip = run.sim_seconds / (run.flips_ok + run.flips_failed)
-    return (f"twin: {run.advance_per_cycle_m / design.length:.2f} BL per 4-flip cycle, {per_flip:.2f} s per flip; "
+    return (f"twin: {run.advance_per_cycle_m / design.segment_length:.2f} BL per 4-flip cycle, {per_flip:.2f} s per flip; "
             "the paper gives neither its advance per cycle nor its flip timing")
 
 
@@ -185,7 +185,7 @@ def section_iv_c(design: Design, runs: dict) -> list[dict]:
         p = paper[mode]
         idle = design.idle_power * run.sim_seconds
         scale = run.distance_m / p.distance  # the paper's energies over the distance the twin covered
-        cause = (f"twin {run.speed_bl_per_s:.2f} vs paper {p.speed / PRESETS['L'].length:.2f} BL/s: "
+        cause = (f"twin {run.speed_bl_per_s:.2f} vs paper {p.speed / PRESETS["L"].segment_length:.2f} BL/s: "
                  f"idle {idle:.0f} J vs {p.idle_energy * scale:.0f} J, motors {run.energy_j - idle:.0f} J vs "
                  f"{(p.energy - p.idle_energy) * scale:.0f} J; datasheet motor model, nothing fitted")
         rows += [_row(s, f"CoT {mode} (twin)", "-", p.cot, run.cost_of_transport, "twin",

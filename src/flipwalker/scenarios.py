@@ -93,7 +93,7 @@ def _result(run: Run, scenario, mode, x0, t0, wall0, cycles, outcome) -> RunResu
     return RunResult(
         scenario=scenario, model=design.name, mode=mode, seed=run.seed, distance_m=distance,
         advance_per_cycle_m=distance / cycles if cycles else 0.0, speed_m_per_s=speed,
-        speed_bl_per_s=speed / design.length, flips_ok=run.sequencer.flips_ok,
+        speed_bl_per_s=speed / design.segment_length, flips_ok=run.sequencer.flips_ok,
         flips_failed=run.sequencer.flips_failed, energy_j=energy,
         cost_of_transport=transport.cost_of_transport(energy, design.mass, distance) if distance > 1e-6
         else float("inf"),

@@ -31,12 +31,12 @@ class Trial:
 class Design:
     """A FlipWalker design: two equal segments joined by a Jacob's-ladder cable joint.
 
-    Symbols follow the paper (Section III, Fig. 3(a)). The robot lies flat as two segments end to end, so
-    `length` is two segment lengths.
+    Symbols follow the paper (Section III, Fig. 3(a)). Table 1's length is one segment's (its legs fold
+    inside it; docs/paper-errata.md E8), and one segment is the body length (BL) of every speed.
     """
 
     name: str = "custom"
-    length: float = 0.250  # robot length, both segments end to end (Table 1 dimensions, first figure), m
+    segment_length: float = 0.250  # one segment, end to end = 1 BL (Table 1 dimensions, first figure), m
     width: float = 0.075  # robot width (Table 1, second figure), m
     height: float = 0.100  # robot height (Table 1, third figure), m
     mass: float = 0.77778  # total mass of both segments, kg (Table 1 "Weight")
@@ -48,7 +48,7 @@ class Design:
     servo_stall_torque: float = 2.06  # tau_m, DS3225 stall torque, N m (21 kg cm, datasheet at 4.8-5 V)
     servo_no_load_speed: float = math.radians(60.0) / 0.15  # DS3225 no-load speed at 5 V, rad/s
     leg_tip_radius: float = 0.006  # rounded leg tip (the paper names it, gives no value; our choice), m
-    wheel_radius: float = 0.0325  # TT-motor wheel, 65 mm diameter, m
+    wheel_radius: float = 0.030  # TT-motor wheel, 60 mm: clears the floor with a upside down on b (E8), m
     wheel_track: float = 0.1535  # distance between the two wheels (paper, Section IV-A), m
     battery_voltage: float = 3.7  # one 18650 cell, nominal, V
     battery_capacity: float = 3.0 * 3600.0  # one 18650 cell, 3000 mA h, in coulombs
@@ -57,11 +57,6 @@ class Design:
 
     def __post_init__(self) -> None:
         _validate(self)
-
-    @property
-    def segment_length(self) -> float:
-        """Length of one segment (half the robot), m."""
-        return self.length / 2.0
 
     @property
     def segment_mass(self) -> float:
@@ -84,7 +79,7 @@ class Design:
 
 
 MIN_MASS, MAX_MASS = 0.01, 1000.0  # kg: two segments carrying their servos (one DS3225 alone is 60 g)
-_POSITIVE_LENGTHS = ("length", "width", "height", "r", "R", "leg_length", "servo_offset",
+_POSITIVE_LENGTHS = ("segment_length", "width", "height", "r", "R", "leg_length", "servo_offset",
                      "leg_tip_radius", "wheel_radius", "wheel_track")
 _POSITIVE_OTHERS = ("mass", "servo_stall_torque", "servo_no_load_speed", "battery_voltage",
                     "battery_capacity")
@@ -100,8 +95,8 @@ def _validate(d: Design) -> None:
         value = getattr(d, name)
         if not isinstance(value, (int, float)) or isinstance(value, bool) or value <= 0:
             raise DesignError(name, value, "a number > 0")
-    if d.length > 10.0:
-        raise DesignError("length", d.length, "0 < length <= 10 m")
+    if d.segment_length > 10.0:
+        raise DesignError("segment_length", d.segment_length, "0 < segment_length <= 10 m")
     if not MIN_MASS <= d.mass <= MAX_MASS:  # below, the flip ODE turns stiff beyond any use; above, no robot of this kind
         raise DesignError("mass", d.mass, "%g kg <= mass <= %g kg" % (MIN_MASS, MAX_MASS))
     if not 0 < d.servo_rom <= 2 * math.pi:
@@ -113,20 +108,20 @@ def _validate(d: Design) -> None:
                           f"longer than the servo offset d = {d.servo_offset!r} m (its mount)")
     if d.r >= d.R:
         raise DesignError("r", d.r, f"0 < r < R = {d.R!r} m (internal radius below external)")
-    if d.servo_offset + d.R > d.segment_length:
-        raise DesignError("servo_offset", d.servo_offset,
-                          f"d + R <= segment length {d.segment_length!r} m (servo inside its segment)")
+    if d.servo_offset + d.leg_length + d.R > d.segment_length:
+        raise DesignError("leg_length", d.leg_length,
+                          f"d + L + R <= segment length {d.segment_length!r} m (legs fold inside their segment)")
 
 
 MODEL_S = Design(
-    name="S", length=0.220, width=0.075, height=0.100, mass=0.70843,
+    name="S", segment_length=0.220, width=0.075, height=0.100, mass=0.70843,
     leg_length=0.1435, servo_offset=0.0268, leg_tip_radius=0.003,
     trial=Trial(flip_speed_bl_per_s=0.2, drive_speed_bl_per_s=1.10, h_trial=0.0425),
 )
 """Model S of Table 1 (shorter legs). The leg-tip radius is ours: the paper says only that S's was smaller."""
 
 MODEL_L = Design(
-    name="L", length=0.250, width=0.075, height=0.100, mass=0.77778,
+    name="L", segment_length=0.250, width=0.075, height=0.100, mass=0.77778,
     leg_length=0.1735, servo_offset=0.0268, leg_tip_radius=0.006,
     trial=Trial(flip_speed_bl_per_s=0.2, drive_speed_bl_per_s=0.95, h_trial=0.0780),
 )

@@ -79,7 +79,7 @@ def predictions(design: Design = MODEL_L, distance: float = PAPER_DISTANCE) -> l
     out = []
     for mode, cot in PAPER_COT.items():
         e = energy(cot, design.mass, distance)
-        v = speeds[mode] * design.length
+        v = speeds[mode] * design.segment_length
         t = distance / v
         out.append(Prediction(mode, cot, distance, v, e, t, e / t, design.idle_power * t))
     return out

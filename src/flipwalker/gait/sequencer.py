@@ -37,7 +37,7 @@ DEFAULTS = {
     "fold_at": 0.52,  # flip progress (share of the half turn) after which the pushing legs fold once they
     # have reached their push angle (a slow servo's legs, folded earlier, drag the segment back)...
     "coast_at": 0.7,  # ...or at once: by then the segment has outrun them
-    "segment_length": 0.125,  # m (for progress reports only)
+    "segment_length": 0.250,  # m (for progress reports only)
 }
 
 CYCLE_STEP = {("flat", "a"): 1, ("stacked", "b"): 2, ("flat", "b"): 3, ("stacked", "a"): 4}

@@ -10,15 +10,18 @@ behind a when flat), -1 the front pair (b lies in front). At the stacked pose bo
 same pose. There, once b has landed (joint speed near zero), `CableJoint.settle` compares the joint's
 acceleration away from the stack on both branches under the forces acting now (gravity, legs, contacts)
 and moves the pivot to the other pair when that branch would move away faster - the passive switch of
-the toy's cables. Nothing here reads the gait. The switch maps position and velocity exactly, so energy
-has no jump; the link's anchor moves, b does not.
+the toy's cables. Nothing here reads the gait. The two branches meet only at the exact stack: a bend
+delta away from it, b's pose lies about 4 e delta off the other branch (15.8 mm at 2.4 degrees for a
+250 mm segment). So a switch waits until that gap is below SNAP (the window scales with 1 / e), then
+maps b's motion onto the other branch and projects it onto that branch's rolling constraint: b moves
+by at most SNAP, its velocity is mapped exactly, the constraint holds exactly after the switch.
 """
 
 import math
 
 import mujoco
 
-WINDOW = math.radians(3.0)  # how close to stacked (link at 90 degrees) a switch may happen
+SNAP = 0.0002  # m: the largest gap between the two branches' poses of b that a switch may close
 LANDED = 0.1  # rad/s: the link's speed below which b counts as landed
 MARGIN = 0.5  # rad/s^2: the other branch must accelerate away by this much more
 VOTES = 2  # ...on this many consecutive looks (one per gait tick), so a contact transient at landing cannot flip it
@@ -98,9 +101,23 @@ class CableJoint:
     # -- the switch --------------------------------------------------------------------------------
 
     def near_stack(self, data):
-        """True when b is stacked on a, slow enough that the cable pair may change."""
+        """True when b is stacked on a, slow enough that the cable pair may change (a cheap first look:
+        4 e delta is the gap the other branch would leave, to first order)."""
         ql = float(data.qpos[self.q[0]])
-        return abs(ql - math.pi / 2) < WINDOW and abs(float(data.qvel[self.v[0]])) < LANDED
+        return 4 * self.e * abs(ql - math.pi / 2) < 2 * SNAP and abs(float(data.qvel[self.v[0]])) < LANDED
+
+    def gap(self, q):
+        """How far joint coordinates (link, slide, b) are off their branch's rolling pose, m."""
+        ql, sl, qb = q
+        return abs(sl) + (self.rho + self.e) * abs(qb - ql)
+
+    @staticmethod
+    def projected(q, v):
+        """The nearest coordinates on the rolling constraint (slide 0, b's hinge = link) that keep b's
+        angle (link + b), and the speeds with the constraint's velocity (slide 0, equal rates)."""
+        ql, qb = 0.5 * (q[0] + q[2]), 0.5 * (q[0] + q[2])
+        vl = 0.5 * (v[0] + v[2])
+        return [ql, 0.0, qb], [vl, 0.0, vl]
 
     def _away(self, data):
         """Acceleration of the joint away from the stack (towards this branch's flat pose), rad/s^2."""
@@ -112,8 +129,12 @@ class CableJoint:
             self._votes = 0
             return False
         m, alt, s = self.model, self._scratch, self.branch
-        here = self._away(data)
         q_new, v_new = self.mapped(data, -s)
+        if self.gap(q_new) > SNAP:
+            self._votes = 0
+            return False
+        q_new, v_new = self.projected(q_new, v_new)
+        here = self._away(data)
         alt.time = data.time
         alt.qpos[:] = data.qpos
         alt.qvel[:] = data.qvel
@@ -135,6 +156,5 @@ class CableJoint:
 
     def error(self, data):
         """How far b is from the ideal rolling pose, m: link stretch plus the roll mismatch at b's far end."""
-        ql, sl, qb = (float(data.qpos[i]) for i in self.q)
-        return abs(sl) + (self.rho + self.e) * abs(qb - ql)
+        return self.gap([float(data.qpos[i]) for i in self.q])
 

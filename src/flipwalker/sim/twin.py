@@ -27,7 +27,8 @@ NOISE_SCALE = np.array([ACC_NOISE] * 3 + [GYRO_NOISE] * 3)
 ACC_BIAS, GYRO_BIAS = 0.08, 0.01  # bias drawn per reset within +-, m/s^2 and rad/s
 SETTLE_S = 0.4  # simulated seconds the robot settles in its initial pose at construction
 POWER_DT = 0.02  # s per power sample, taken at a random step inside each window (unbiased, see step)
-SWITCH_DT = 0.02  # s between looks at the cable joint (it acts only while b rests stacked): one per 50 Hz tick
+SWITCH_DT = 0.02  # s between looks at the cable joint while b is not resting stacked (one per 50 Hz tick);
+# while it rests stacked the joint is looked at every step: a push opens it within one tick
 INA_V_LSB, INA_I_LSB = 0.00125, 0.0005  # INA226 bus-voltage LSB; current LSB with a 0.1 ohm shunt
 MAX_SPEED = 200.0  # rad/s or m/s: beyond this the simulation has diverged
 
@@ -142,9 +143,9 @@ class Twin(Body):
         return self.power.rail_power((ta - c * wa, tb - c * wb), (wa, wb), (tl, tr), (wl, wr))
 
     def _look(self):
-        """Every SWITCH_DT: let the cable pair switch if the forces say so."""
+        """Let the cable pair switch if the forces say so; look again next step while b rests stacked."""
         self.joint.settle(self.data)
-        self._to_look = self._stride
+        self._to_look = 1 if self.joint.near_stack(self.data) else self._stride
 
     def _account(self):
         """Draw one window of energy at the rail power sampled now, note the joint error, pick the next step."""
