@@ -1,9 +1,10 @@
 """The Jacob's-ladder cable joint: two rolling circles whose pivot pair switches at the stacked pose.
 
-Model: segment a is free; a light link is hinged at one of a's interface centres; b is hinged at the
-link's tip (at b's matching interface centre). Joint equalities make b's hinge follow the link's angle
-(two equal circles rolling on each other: b turns twice as fast as the link) and hold the link at its
-length |AB| = r + R (a slide joint kept at zero, so the state can represent any pose of b exactly).
+Model: segment a is free; a light rigid link of length |AB| = r + R is hinged at one of a's interface
+centres; b is hinged at the link's tip (at b's matching interface centre). A joint equality makes b's
+hinge follow the link's angle (two equal circles rolling on each other: b turns twice as fast as the
+link). The planar kinematics below carry the link's stretch as a third coordinate so that any pose of b
+can be written in either branch's terms; the model holds it at zero.
 
 Which pair of ends the cables pivot about is the branch: +1 the rear pair (a's rear, b's front: b lies
 behind a when flat), -1 the front pair (b lies in front). At the stacked pose both branches give b the
@@ -24,7 +25,7 @@ import mujoco
 SNAP = 0.0002  # m: the largest gap between the two branches' poses of b that a switch may close
 LANDED = 0.1  # rad/s: the link's speed below which b counts as landed
 MARGIN = 0.5  # rad/s^2: the other branch must accelerate away by this much more
-VOTES = 2  # ...on this many consecutive looks (one per gait tick), so a contact transient at landing cannot flip it
+VOTES = 1  # ...on this many consecutive looks (one per gait tick): the first look after a push decides
 
 
 class CableJoint:
@@ -36,10 +37,9 @@ class CableJoint:
         self.link = model.body("cable_link").id
         self.b = model.body("b").id
         self.j_hinge = model.joint("cable_hinge").id
-        self.j_slide = model.joint("cable_slide").id
         self.j_b = model.joint("b_hinge").id
-        self.q = [int(model.jnt_qposadr[j]) for j in (self.j_hinge, self.j_slide, self.j_b)]
-        self.v = [int(model.jnt_dofadr[j]) for j in (self.j_hinge, self.j_slide, self.j_b)]
+        self.q = [int(model.jnt_qposadr[j]) for j in (self.j_hinge, self.j_b)]
+        self.v = [int(model.jnt_dofadr[j]) for j in (self.j_hinge, self.j_b)]
         self._scratch = mujoco.MjData(model)
         self.switches = 0
         self._votes = 0
@@ -52,7 +52,6 @@ class CableJoint:
         m.body_pos[self.link] = (-s * e, 0.0, 0.0)
         m.body_ipos[self.link] = (-s * rho, 0.0, 0.0)
         m.jnt_axis[self.j_hinge] = (0.0, s, 0.0)
-        m.jnt_axis[self.j_slide] = (-s, 0.0, 0.0)
         m.body_pos[self.b] = (-s * (2 * rho + e), 0.0, 0.0)
         m.jnt_pos[self.j_b] = (s * e, 0.0, 0.0)
         m.jnt_axis[self.j_b] = (0.0, s, 0.0)
@@ -79,14 +78,15 @@ class CableJoint:
         return ql, length - 2 * self.rho, qsum - ql
 
     def state(self, data):
-        """The joint's coordinates and speeds (link, slide, b) in `data`."""
-        return [float(data.qpos[i]) for i in self.q], [float(data.qvel[i]) for i in self.v]
+        """The joint's coordinates and speeds (link, slide, b) in `data`; the rigid link's slide is 0."""
+        (ql, qb), (vl, vb) = ([float(data.qpos[i]) for i in self.q], [float(data.qvel[i]) for i in self.v])
+        return [ql, 0.0, qb], [vl, 0.0, vb]
 
     def _put(self, data, q, v):
-        """Write joint coordinates and speeds (link, slide, b) into `data` (inverse of `state`)."""
-        for i in range(3):
-            data.qpos[self.q[i]] = q[i]
-            data.qvel[self.v[i]] = v[i]
+        """Write joint coordinates and speeds (link, slide 0, b) into `data` (inverse of `state`)."""
+        for i, k in ((0, 0), (1, 2)):
+            data.qpos[self.q[i]] = q[k]
+            data.qvel[self.v[i]] = v[k]
 
     def mapped(self, data, s_new):
         """(qpos, qvel) of the joint on branch s_new for the present motion of b (exact, no jump)."""
@@ -155,6 +155,6 @@ class CableJoint:
         return False
 
     def error(self, data):
-        """How far b is from the ideal rolling pose, m: link stretch plus the roll mismatch at b's far end."""
-        return self.gap([float(data.qpos[i]) for i in self.q])
+        """How far b is from the ideal rolling pose, m: the roll mismatch at b's far end."""
+        return self.gap(self.state(data)[0])
 

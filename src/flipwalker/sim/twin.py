@@ -27,8 +27,9 @@ NOISE_SCALE = np.array([ACC_NOISE] * 3 + [GYRO_NOISE] * 3)
 ACC_BIAS, GYRO_BIAS = 0.08, 0.01  # bias drawn per reset within +-, m/s^2 and rad/s
 SETTLE_S = 0.4  # simulated seconds the robot settles in its initial pose at construction
 POWER_DT = 0.02  # s per power sample, taken at a random step inside each window (unbiased, see step)
-SWITCH_DT = 0.02  # s between looks at the cable joint while b is not resting stacked (one per 50 Hz tick);
-# while it rests stacked the joint is looked at every step: a push opens it within one tick
+SWITCH_DT = 0.02  # s between looks at the cable joint (it acts only while b rests stacked): one per 50 Hz
+# tick, one step after the tick's commands (a push opens the joint within the tick; after one 5 ms step the
+# branches are still within joint.SNAP of each other)
 INA_V_LSB, INA_I_LSB = 0.00125, 0.0005  # INA226 bus-voltage LSB; current LSB with a 0.1 ohm shunt
 MAX_SPEED = 200.0  # rad/s or m/s: beyond this the simulation has diverged
 
@@ -143,9 +144,9 @@ class Twin(Body):
         return self.power.rail_power((ta - c * wa, tb - c * wb), (wa, wb), (tl, tr), (wl, wr))
 
     def _look(self):
-        """Let the cable pair switch if the forces say so; look again next step while b rests stacked."""
+        """Every SWITCH_DT: let the cable pair switch if the forces say so."""
         self.joint.settle(self.data)
-        self._to_look = 1 if self.joint.near_stack(self.data) else self._stride
+        self._to_look = self._stride
 
     def _account(self):
         """Draw one window of energy at the rail power sampled now, note the joint error, pick the next step."""
@@ -159,7 +160,7 @@ class Twin(Body):
     def _schedule(self):
         """Start the look and power-sample cadence afresh (construction, reset), seeded like the noise."""
         self._sampler = random.Random(self.seed)
-        self._to_look = self._stride
+        self._to_look = 1  # the first step after a gait tick that starts at a multiple of SWITCH_DT
         self._offset = self._sampler.randint(1, self._window)
         self._to_sample = self._offset
 
