@@ -7,13 +7,14 @@ tick from that recorded state and steps the same compiled model with a plain `fo
 `mujoco.mj_step`, one call per step (only the stepping is timed), so both see the same contacts.
 Times are this thread's CPU time (what the seconds of a dedicated core would be: a shared machine
 deschedules us, and CPU time does not count that) and wall time beside it. Prints the best of N and the
-spread, and the ratios against the targets (>= 100x real time, Twin within 1.5x of bare stepping).
-Last, the machine's own speed: how long a box resting on a plane takes per step, and so how fast a
-machine must be for the Twin to reach 100x (the ratio of the two costs carries over between machines
-only roughly: caches and vector units differ).
+spread, and the ratios against the targets. Last, the machine's own speed: how long a box resting on a
+plane takes per step. Machines differ about 2x, so the real-time factor is compared as
+`real_time_factor x box_step_us / 3.3` (the figure on a machine whose box steps in 3.3 us; target >= 200),
+beside `twin_over_bare` (target <= 1.35). `--json` prints those figures as one object.
 """
 
 import argparse
+import json
 import os
 import time
 
@@ -82,7 +83,12 @@ def _spread(values):
     return "best %.3f, median %.3f, worst %.3f s" % (min(values), sorted(values)[len(values) // 2], max(values))
 
 
-def main(cycles=2, seed=0, repeats=5):
+REFERENCE_BOX_US = 3.3  # the box step of the machine the targets are stated for, us
+TARGET_RTF, TARGET_OVER_BARE = 200.0, 1.35
+
+
+def measure(cycles=2, seed=0, repeats=5):
+    """The figures as a dict (CPU time, best of `repeats`)."""
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
     run, log = record(cycles, seed)
@@ -93,25 +99,35 @@ def main(cycles=2, seed=0, repeats=5):
         twin_times.append(times)
         bare_times.append(bare(run, log))
     steps = int(round(sim / timed.twin.timestep))
-    print("flip-walking, Model L, %d cycles, seed %d, one core, best of %d, timestep %.1f ms, %d flips done of %d"
-          % (cycles, seed, repeats, 1e3 * timed.twin.timestep, sum(o == "done" for o in outcomes), len(outcomes)))
-    for i, clock in enumerate(("CPU", "wall")):
-        twin_s = [t[i] for t in twin_times]
-        bare_s = [t[i] for t in bare_times]
-        twin_rate, bare_rate = steps / min(twin_s), len(log) * run.steps_per_tick / min(bare_s)
-        print("%s time:" % clock)
-        print("  simulated %.2f s in %.3f s: %.0fx real time (target >= 100x)" % (sim, min(twin_s), sim / min(twin_s)))
-        print("  twin (physics + gait + sensors + power + joint switch): %6.1f us/step; %s"
-              % (1e6 / twin_rate, _spread(twin_s)))
-        print("  bare mujoco.mj_step loop, same model and states:       %6.1f us/step; %s"
-              % (1e6 / bare_rate, _spread(bare_s)))
-        print("  bare / twin step rate: %.2fx (target <= 1.5x)" % (bare_rate / twin_rate))
     box = reference_step()
-    boxes = min(t[0] for t in twin_times) / steps / box  # a Twin step in box steps
-    print("this machine: a box resting on a plane steps in %.2f us (CPU); a Twin step costs %.1f of those,"
-          % (1e6 * box, boxes))
-    print("  so 100x real time needs a machine that steps that box in %.2f us or less"
-          % (1e6 * timed.twin.timestep / 100 / boxes))
+    twin_cpu, bare_cpu = min(t[0] for t in twin_times), min(t[0] for t in bare_times)
+    rtf = sim / twin_cpu
+    return {
+        "model": "L", "cycles": cycles, "seed": seed, "repeats": repeats, "timestep_s": timed.twin.timestep,
+        "flips_done": sum(o == "done" for o in outcomes), "flips": len(outcomes), "sim_seconds": sim,
+        "real_time_factor": rtf, "box_step_us": 1e6 * box,
+        "real_time_factor_at_reference": rtf * 1e6 * box / REFERENCE_BOX_US,
+        "twin_step_us": 1e6 * twin_cpu / steps, "bare_step_us": 1e6 * bare_cpu / (len(log) * run.steps_per_tick),
+        "twin_over_bare": (twin_cpu / steps) / (bare_cpu / (len(log) * run.steps_per_tick)),
+        "twin_cpu_s": [t[0] for t in twin_times], "bare_cpu_s": [t[0] for t in bare_times],
+        "twin_wall_s": [t[1] for t in twin_times], "bare_wall_s": [t[1] for t in bare_times],
+    }
+
+
+def report(r):
+    print("flip-walking, Model L, %d cycles, seed %d, one core, best of %d, timestep %.1f ms, %d flips done of %d"
+          % (r["cycles"], r["seed"], r["repeats"], 1e3 * r["timestep_s"], r["flips_done"], r["flips"]))
+    print("  simulated %.2f s in %.3f s CPU: %.0fx real time" % (r["sim_seconds"], min(r["twin_cpu_s"]),
+                                                             r["real_time_factor"]))
+    print("  twin (physics + gait + sensors + power + joint switch): %6.1f us/step; %s"
+          % (r["twin_step_us"], _spread(r["twin_cpu_s"])))
+    print("  bare mujoco.mj_step loop, same model and states:       %6.1f us/step; %s"
+          % (r["bare_step_us"], _spread(r["bare_cpu_s"])))
+    print("  twin / bare step time: %.2fx (target <= %.2fx)" % (r["twin_over_bare"], TARGET_OVER_BARE))
+    print("  wall time of the twin: %s" % _spread(r["twin_wall_s"]))
+    print("this machine: a box resting on a plane steps in %.2f us (CPU)" % r["box_step_us"])
+    print("  real time factor x box step / %.1f us: %.0fx (target >= %.0fx)"
+          % (REFERENCE_BOX_US, r["real_time_factor_at_reference"], TARGET_RTF))
 
 
 if __name__ == "__main__":
@@ -119,5 +135,10 @@ if __name__ == "__main__":
     parser.add_argument("--cycles", type=int, default=2)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args()
-    main(args.cycles, args.seed, args.repeats)
+    result = measure(args.cycles, args.seed, args.repeats)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        report(result)

@@ -35,7 +35,7 @@ def _lowest_leg_point(joint, design, turn, angle):
     segment lies flat on its ends)."""
     g = geometry(design)
     bend = math.pi / 2 - turn / 2  # the joint's link turns half as far as the segment (rolling)
-    x, z, th = joint.pose(-1, (bend, 0.0, bend))
+    x, z, th = joint.pose(-1, (bend, bend))
     lowest = float("inf")
     for share in (0.25, 0.5, 0.75, 1.0):
         r = share * (design.leg_length - design.leg_tip_radius)
@@ -115,7 +115,8 @@ def test_the_pry_of_steps_two_and_four_is_dynamic():
     assert run.command({"cmd": "step", "direction": "forward"}, timeout=20.0) == protocol.DONE
     twin = run.twin
     servo = twin.model.jnt_dofadr[twin.model.joint("a_servo").id]
-    twin.model.dof_damping[servo] = MODEL_L.servo_stall_torque / 0.5  # the back-EMF line of a 0.5 rad/s servo
+    for model in (twin.model, twin.joint.alt_model):  # the back-EMF line of a 0.5 rad/s servo
+        model.dof_damping[servo] = MODEL_L.servo_stall_torque / 0.5
     twin.set_leg("a", run.sequencer.geometry["pry_angle"])
     b, lifted = twin.model.body("b").id, 0.0
     for _ in range(300):

@@ -70,12 +70,13 @@ class PowerModel:
         self.volts = open_circuit_voltage(self.soc)
         self.amps = self.idle_w / self.volts
 
-    def rail_power(self, servo_torques, servo_speeds, wheel_torques, wheel_speeds):
-        """Electrical power on the 5 V rail for the motors' present torques (N m) and speeds (rad/s)."""
-        amps = 0.0
-        for tau, w in zip(servo_torques, servo_speeds):
-            amps += abs(tau) / self.servo_kt + SERVO_NO_LOAD_A * min(1.0, abs(w) / self.servo_w0)
-        for tau, w in zip(wheel_torques, wheel_speeds):
+    def rail_power(self, motors):
+        """Electrical power on the 5 V rail, W, for (torque N m, speed rad/s) of the two servos then the two
+        wheel motors."""
+        (ta, wa), (tb, wb), (tl, wl), (tr, wr) = motors
+        kt, w0 = self.servo_kt, self.servo_w0
+        amps = (abs(ta) + abs(tb)) / kt + SERVO_NO_LOAD_A * (min(1.0, abs(wa) / w0) + min(1.0, abs(wb) / w0))
+        for tau, w in ((tl, wl), (tr, wr)):
             if tau != 0.0 or w != 0.0:
                 amps += abs(tau) / self.tt_kt + TT_NO_LOAD_A * min(1.0, abs(w) / self.tt_w0)
         return RAIL_V * amps

@@ -141,7 +141,7 @@ class Twin(Body):
         ta, tb, tl, tr = self._motors(self.data.actuator_force.tolist())
         wa, wb, wl, wr = self._speeds(self.data.qvel.tolist())
         c = self._servo_damping
-        return self.power.rail_power((ta - c * wa, tb - c * wb), (wa, wb), (tl, tr), (wl, wr))
+        return self.power.rail_power(((ta - c * wa, wa), (tb - c * wb, wb), (tl, wl), (tr, wr)))
 
     def _look(self):
         """Every SWITCH_DT: let the cable pair switch if the forces say so."""
@@ -154,14 +154,14 @@ class Twin(Body):
         err = self.joint.error(self.data)
         if err > self.max_joint_error:
             self.max_joint_error = err
-        offset = self._sampler.randint(1, self._window)
+        offset = 1 + int(self._sampler.random() * self._window)
         self._to_sample, self._offset = self._window - self._offset + offset, offset
 
     def _schedule(self):
         """Start the look and power-sample cadence afresh (construction, reset), seeded like the noise."""
         self._sampler = random.Random(self.seed)
         self._to_look = 1  # the first step after a gait tick that starts at a multiple of SWITCH_DT
-        self._offset = self._sampler.randint(1, self._window)
+        self._offset = 1 + int(self._sampler.random() * self._window)
         self._to_sample = self._offset
 
     def _check(self):
