@@ -7,7 +7,7 @@
 - `run_step`: flip-walking up a step from the floor, the robot's front `approach` m short of its face
   (the operator's choice in the paper's trials: the panel has no approach logic, nor has the gait).
 
-`climbing_height` and `highest_step` raise the ledge or the step until a run fails, then bisect. Both use
+`measured_climbing_height` and `highest_step` raise the ledge or the step until a run fails, then bisect. Both use
 the ordinary gait (flipwalker.gait): nothing in it knows about ledges or steps.
 """
 
@@ -28,6 +28,7 @@ class ClimbResult(Record):
     """One climbing flip from a ledge. Heights m, time s."""
 
     model: str
+    segment_length_m: float
     drop_m: float
     climb_height_m: float | None  # h of eq. (3): the stationary segment's hinge interface centre above the
     # floor (None: the robot never came to rest on the ledge)
@@ -42,6 +43,7 @@ class StepResult(Record):
     """One walk up a step. Heights and distances m, time s."""
 
     model: str
+    segment_length_m: float
     height_m: float
     approach_m: float
     climbed: bool  # both segments came to rest on the step's top
@@ -61,7 +63,7 @@ def _settle(run, timeout=4.0):
     return True
 
 
-def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0) -> ClimbResult:
+def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, ground: str = "floor") -> ClimbResult:
     """Eq. (3)'s climbing flip from a ledge `drop` m above the floor; climbed: it ended stacked on top.
 
     A pose the gait cannot read as lying (the hanging segment beyond the estimator's face-up tilt) or the
@@ -75,12 +77,12 @@ def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0) -> Cl
 
     g = geometry(design)
     edge = -g.e - 0.25 * g.end_radius  # the leading segment's rounded rear end rests on the deck
-    run = Run(design, terrain=Ledge(drop, edge), seed=seed)
+    run = Run(design, terrain=Ledge(drop, edge, ground), seed=seed)
     twin = run.twin
     t0 = twin.now()
 
     def result(climbed, outcome, h=None, hang=None):
-        return ClimbResult(design.name, drop, h, hang, climbed, outcome, twin.now() - t0)
+        return ClimbResult(design.name, design.segment_length, drop, h, hang, climbed, outcome, twin.now() - t0)
 
     if not _settle(run):
         return result(False, "failed: the robot did not come to rest on the ledge")
@@ -97,13 +99,13 @@ def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0) -> Cl
 
 
 def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0.08, seed: int = 0,
-             max_flips: int = 12) -> StepResult:
+             max_flips: int = 12, ground: str = "floor") -> StepResult:
     """Flip-walk forward at a step `height` m high whose face is `approach` m ahead of the robot, until
     both segments lie on its top (climbed) or a flip fails or `max_flips` flips have been made."""
     from flipwalker.sim.model import geometry
     from flipwalker.sim.terrain import Step
 
-    run = Run(design, terrain=Step(height, design.segment_length / 2 + approach), seed=seed)
+    run = Run(design, terrain=Step(height, design.segment_length / 2 + approach, ground=ground), seed=seed)
     twin, t0 = run.twin, run.twin.now()
     above = height + 0.5 * geometry(design).end_radius  # a segment lying on the top has its centre t/2 up
     outcome, on_top = protocol.DONE, False
@@ -118,8 +120,8 @@ def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0
     if outcome == protocol.DONE and not on_top:
         outcome = "failed: not on the step after %d flips" % max_flips
     seq = run.sequencer
-    return StepResult(design.name, height, approach, on_top, seq.flips_ok, seq.flips_failed, outcome,
-                      twin.now() - t0)
+    return StepResult(design.name, design.segment_length, height, approach, on_top, seq.flips_ok,
+                      seq.flips_failed, outcome, twin.now() - t0)
 
 
 def _highest(attempt, scan, resolution, limit):
@@ -159,8 +161,8 @@ def _counted(run_one, progress):
     return attempt, runs
 
 
-def climbing_height(design: Design = MODEL_L, seed: int = 0, scan: float = 0.01, resolution: float = 0.0005,
-                    progress=None) -> dict:
+def measured_climbing_height(design: Design = MODEL_L, seed: int = 0, scan: float = 0.01,
+                             resolution: float = 0.0005, progress=None, ground: str = "floor") -> dict:
     """The highest h the twin's climbing flip reaches: ledges `scan` m apart up to the first that fails,
     then bisection to `resolution` m. progress(done, None) after each run.
 
@@ -170,16 +172,17 @@ def climbing_height(design: Design = MODEL_L, seed: int = 0, scan: float = 0.01,
     """
     from flipwalker.sim.terrain import Ledge
 
-    attempt, runs = _counted(lambda drop: run_climb(design, drop, seed), progress)
+    attempt, runs = _counted(lambda drop: run_climb(design, drop, seed, ground), progress)
     best, worst = _highest(attempt, scan, resolution, Ledge.MAX_DROP)
-    return {"climb_height_m": best[1].climb_height_m if best else None,
+    return {"model": design.name, "segment_length_m": design.segment_length,
+            "climb_height_m": best[1].climb_height_m if best else None,
             "failed_height_m": worst[1].climb_height_m if worst else None,
             "failure": worst[1].outcome if worst else None,
             "runs": [r.as_dict() for r in runs]}
 
 
 def highest_step(design: Design = MODEL_L, seed: int = 0, approaches=APPROACHES, scan: float = 0.01,
-                 resolution: float = 0.001, progress=None) -> dict:
+                 resolution: float = 0.001, progress=None, ground: str = "floor") -> dict:
     """The highest step the robot flip-walks onto, from the best of `approaches` (m short of the face):
     for each, steps from `scan` m up `scan` apart until one fails, then bisection to `resolution` m.
 
@@ -188,14 +191,15 @@ def highest_step(design: Design = MODEL_L, seed: int = 0, approaches=APPROACHES,
     """
     from flipwalker.sim.terrain import Step
 
-    attempt, runs = _counted(lambda h, approach: run_step(design, h, approach, seed), progress)
+    attempt, runs = _counted(lambda h, approach: run_step(design, h, approach, seed, ground=ground), progress)
     found = {}
     for approach in approaches:  # heights from `scan` up: a step must have a height
         found[approach] = _highest(lambda x: attempt(scan + x, approach), scan, resolution, Step.MAX_HEIGHT - scan)
     climbed = {a: best[1].height_m for a, (best, _) in found.items() if best is not None}
     top = max(climbed, key=climbed.get) if climbed else None
     worst = found[top][1] if top is not None else None
-    return {"height_m": climbed.get(top), "approach_m": top,
+    return {"model": design.name, "segment_length_m": design.segment_length,
+            "height_m": climbed.get(top), "approach_m": top,
             "failed_height_m": worst[1].height_m if worst else None,
             "failure": worst[1].outcome if worst else None,
             "by_approach": {a: climbed.get(a) for a in approaches},

@@ -67,20 +67,20 @@ def twin_runs(design: Design, distance: float, seed: int = 0, progress=None) -> 
 
 
 def twin_climb(design: Design, quick: bool, seed: int = 0, progress=None) -> dict:
-    """The twin's climbing experiments for `design`, coarser with `quick`: {"ledge": climbs.climbing_height,
+    """The twin's climbing experiments for `design`, coarser with `quick`: {"ledge": climbs.measured_climbing_height,
     "step": climbs.highest_step}."""
     from flipwalker import climbs
 
     scan, resolution = CLIMB_SEARCH[quick]
     approaches, step_scan, step_resolution = STEP_SEARCH[quick]
-    return {"ledge": climbs.climbing_height(design, seed, scan, resolution,
+    return {"ledge": climbs.measured_climbing_height(design, seed, scan, resolution,
                                             _labelled(progress, f"{design.name}: climbing flips from ledges")),
             "step": climbs.highest_step(design, seed, approaches, step_scan, step_resolution,
                                         _labelled(progress, f"{design.name}: walks up steps"))}
 
 
 def _ledge_row(section: str, paper_h: float, ledge: dict, model_h_mm: float) -> dict:
-    """The twin's climbing flip from a ledge (climbs.climbing_height) beside h_trial and eq. (3)."""
+    """The twin's climbing flip from a ledge (climbs.measured_climbing_height) beside h_trial and eq. (3)."""
     quantity = "climbing height h: twin (eq. (3)'s flip from a ledge) vs h_trial"
     h, failed = ledge["climb_height_m"], ledge["failed_height_m"]
     runs = f"{len(ledge['runs'])} seeded runs, h measured on the settled pose"
@@ -185,7 +185,7 @@ def section_iv_c(design: Design, runs: dict) -> list[dict]:
         p = paper[mode]
         idle = design.idle_power * run.sim_seconds
         scale = run.distance_m / p.distance  # the paper's energies over the distance the twin covered
-        cause = (f"twin {run.speed_bl_per_s:.2f} vs paper {p.speed / PRESETS["L"].segment_length:.2f} BL/s: "
+        cause = (f"twin {run.speed_bl_per_s:.2f} vs paper {p.speed / PRESETS['L'].segment_length:.2f} BL/s: "
                  f"idle {idle:.0f} J vs {p.idle_energy * scale:.0f} J, motors {run.energy_j - idle:.0f} J vs "
                  f"{(p.energy - p.idle_energy) * scale:.0f} J; datasheet motor model, nothing fitted")
         rows += [_row(s, f"CoT {mode} (twin)", "-", p.cot, run.cost_of_transport, "twin",

@@ -31,6 +31,8 @@ class RunResult(Record):
 
     scenario: str
     model: str
+    segment_length_m: float
+    terrain: str
     mode: str
     seed: int
     distance_m: float
@@ -91,7 +93,8 @@ def _result(run: Run, scenario, mode, x0, t0, wall0, cycles, outcome) -> RunResu
     energy = twin.power.energy
     speed = distance / sim if sim > 0 else 0.0
     return RunResult(
-        scenario=scenario, model=design.name, mode=mode, seed=run.seed, distance_m=distance,
+        scenario=scenario, model=design.name, segment_length_m=design.segment_length, terrain=str(twin.terrain),
+        mode=mode, seed=run.seed, distance_m=distance,
         advance_per_cycle_m=distance / cycles if cycles else 0.0, speed_m_per_s=speed,
         speed_bl_per_s=speed / design.segment_length, flips_ok=run.sequencer.flips_ok,
         flips_failed=run.sequencer.flips_failed, energy_j=energy,
@@ -156,7 +159,8 @@ def cost_of_transport(design: Design = MODEL_L, seed: int = 0, distance: float =
                       ("drive", run_drive(design, distance=distance, seed=seed))):
         paper_cot, paper_speed = paper[mode]
         idle = design.idle_power * run.sim_seconds
-        out[mode] = {"twin_cot": run.cost_of_transport, "paper_cot": paper_cot,
+        out[mode] = {"model": design.name, "segment_length_m": design.segment_length,
+                     "twin_cot": run.cost_of_transport, "paper_cot": paper_cot,
                      "gap": run.cost_of_transport / paper_cot - 1.0,
                      "twin_speed_bl_per_s": run.speed_bl_per_s, "paper_speed_bl_per_s": paper_speed,
                      "energy_j": run.energy_j, "idle_energy_j": idle, "motor_energy_j": run.energy_j - idle,

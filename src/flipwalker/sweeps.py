@@ -1,6 +1,6 @@
 """Floor 5: sweeps of the twin over a design space, one process per design point.
 
-`climb_sweep` measures the twin's climbing height (flipwalker.climbs.climbing_height) for every (d, L)
+`climb_sweep` measures the twin's climbing height (flipwalker.climbs.measured_climbing_height) for every (d, L)
 of a grid around a base design, beside eq. (3)'s h for the same point: Fig. 3(b)'s surface, checked by
 physics. Each point is an independent seeded run, so the points spread over worker processes
 (concurrent.futures); the results come back in grid order whatever order the workers finish in.
@@ -29,7 +29,7 @@ def _climb_point(base: Design, offset: float, leg: float, seed: int) -> dict:
                             leg_length=leg, trial=None)
     except DesignError as e:
         return {**point, "error": str(e), "model_h_m": None, "twin_h_m": None, "failure": None, "runs": 0}
-    found = climbs.climbing_height(design, seed, SCAN, RESOLUTION)
+    found = climbs.measured_climbing_height(design, seed, SCAN, RESOLUTION)
     return {**point, "error": None, "model_h_m": climbing_height(design), "twin_h_m": found["climb_height_m"],
             "failure": found["failure"], "runs": len(found["runs"])}
 

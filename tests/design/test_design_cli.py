@@ -7,7 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from flipwalker.cli import app
-from flipwalker.cli.design import FIELDS
+from flipwalker.cli.designs import FIELDS
 
 runner = CliRunner()
 SQRT2 = math.sqrt(2.0)
@@ -41,8 +41,9 @@ def test_json_keys_and_values():
         2.06 / data["min_flip_torque_nm"], rel=1e-3)
     assert data["flip_servo"]["made_it"] and data["flip_time_s"] == data["flip_servo"]["flip_time_s"]
     return_stroke = (3 * math.pi / 4) / (math.radians(60) / 0.15)  # theta_max at the DS3225's no-load speed
-    cycle = 4 * (data["flip_time_s"] + return_stroke)  # four flips per body length
-    assert data["flip_walk_bound_bl_s"] == pytest.approx(1 / cycle, abs=1e-3)
+    cycle = 4 * (data["flip_time_s"] + return_stroke)  # four flips per two body lengths (segments)
+    assert data["flip_walk_bound_bl_s"] == pytest.approx(2 / cycle, abs=1e-3)
+    assert data["segment_length_mm"] == 250.0
     assert [p["mode"] for p in data["cost_of_transport"]] == ["flipping", "driving"]
     assert run_json("--model", "s")["cost_of_transport"] is None  # the paper measured CoT on Model L only
 
@@ -63,7 +64,7 @@ def test_overrides_are_in_edge_units_and_make_a_custom_design():
 @pytest.mark.parametrize("args, needle", [
     (["--leg", "10"], "--leg 10 mm"), (["--leg", "-5"], "--leg"), (["--offset", "0"], "--offset"),
     (["--mass", "nan"], "--mass"), (["--rom", "400"], "--rom 400 deg"), (["--width", "-1"], "--width"),
-    (["--inner-radius", "25"], "--inner-radius"), (["--stall-torque", "0"], "--stall-torque"),
+    (["--inner-radius", "25"], "--inner-radius"), (["--servo-torque", "0"], "--servo-torque"),
     (["--battery-capacity", "-3000"], "--battery-capacity"), (["--idle-power", "-1"], "--idle-power"),
     (["--leg", "abc"], "--leg"), (["--model", "X"], "--model"), (["--bogus", "1"], "--bogus"),
     (["--restitution", "1"], "restitution"), (["--damping", "-1"], "damping"),

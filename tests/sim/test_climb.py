@@ -32,7 +32,7 @@ def test_a_ledge_too_deep_to_hang_from_is_a_failed_set_up_not_a_failed_climb():
 
 @pytest.mark.parametrize("design", [MODEL_S, MODEL_L], ids=["S", "L"])
 def test_the_search_brackets_the_highest_climb(design):
-    found = climbs.climbing_height(design, scan=0.02, resolution=0.004)
+    found = climbs.measured_climbing_height(design, scan=0.02, resolution=0.004)
     h, failed = found["climb_height_m"], found["failed_height_m"]
     assert h is not None and failed is not None and h < failed < h + 0.006  # resolution in the ledge
     runs = found["runs"]

@@ -10,7 +10,11 @@ from typing import Annotated, Optional
 
 import typer
 
-from flipwalker.cli.errors import Command, fail, preset
+from flipwalker.cli.designs import with_design
+from flipwalker.cli.errors import Command, fail
+from flipwalker.sim.terrain import SURFACES
+
+GROUND = Annotated[str, typer.Option("--terrain", help="the ground's surface: " + ", ".join(SURFACES))]
 
 
 def mm(value) -> str:
@@ -45,6 +49,11 @@ def _measure(design, as_json: bool, label: str, one, search):
     return data
 
 
+def _check_ground(terrain: str) -> None:
+    if terrain not in SURFACES:
+        fail(f"--terrain {terrain!r}: a climb or a step stands on a flat ground: {', '.join(SURFACES)}")
+
+
 def _paper(data: dict) -> str:
     return f"  eq. (3): {mm(data['model_h_m'])} mm; the paper's trial: {mm(data['trial_h_m'])} mm"
 
@@ -53,8 +62,10 @@ def register(run_app: typer.Typer) -> None:
     """Add `climb` and `step` to the `run` group."""
 
     @run_app.command("climb", cls=Command)
+    @with_design
     def climb(
-        model: Annotated[str, typer.Option(help="S or L (Table 1)")] = "L",
+        design,
+        terrain: GROUND = "floor",
         drop: Annotated[Optional[float], typer.Option(
             help="one climb from a ledge this many mm above the floor; default: search the highest h")] = None,
         seed: Annotated[int, typer.Option(help="seed of sensor noise and biases")] = 0,
@@ -69,12 +80,13 @@ def register(run_app: typer.Typer) -> None:
         from flipwalker import climbs
         from flipwalker.sim.terrain import Ledge
 
-        design = preset(model)
+        _check_ground(terrain)
         if drop is not None and not 0 <= drop <= 1e3 * Ledge.MAX_DROP:
             fail(f"--drop {drop:g} mm: allowed 0 to {1e3 * Ledge.MAX_DROP:g} mm")
         data = _measure(design, as_json, "climbing flips from higher and higher ledges",
-                        None if drop is None else lambda: climbs.run_climb(design, drop / 1000.0, seed),
-                        lambda progress: climbs.climbing_height(design, seed, progress=progress))
+                        None if drop is None else lambda: climbs.run_climb(design, drop / 1000.0, seed, terrain),
+                        lambda progress: climbs.measured_climbing_height(design, seed, progress=progress,
+                                                                         ground=terrain))
         if data is None:
             return
         if drop is not None:
@@ -87,8 +99,10 @@ def register(run_app: typer.Typer) -> None:
         typer.echo(_paper(data))
 
     @run_app.command("step", cls=Command)
+    @with_design
     def step(
-        model: Annotated[str, typer.Option(help="S or L (Table 1)")] = "L",
+        design,
+        terrain: GROUND = "floor",
         height: Annotated[Optional[float], typer.Option(
             help="one walk at a step this many mm high; default: search the highest step")] = None,
         approach: Annotated[float, typer.Option(
@@ -104,15 +118,15 @@ def register(run_app: typer.Typer) -> None:
         from flipwalker import climbs
         from flipwalker.sim.terrain import Step
 
-        design = preset(model)
+        _check_ground(terrain)
         if height is not None and not 0 < height <= 1e3 * Step.MAX_HEIGHT:
             fail(f"--height {height:g} mm: allowed above 0 up to {1e3 * Step.MAX_HEIGHT:g} mm")
         if not 0 <= approach <= 500:
             fail(f"--approach {approach:g} mm: allowed 0 to 500 mm")
         data = _measure(design, as_json, "walks up higher and higher steps",
                         None if height is None else
-                        lambda: climbs.run_step(design, height / 1000.0, approach / 1000.0, seed),
-                        lambda progress: climbs.highest_step(design, seed, progress=progress))
+                        lambda: climbs.run_step(design, height / 1000.0, approach / 1000.0, seed, ground=terrain),
+                        lambda progress: climbs.highest_step(design, seed, progress=progress, ground=terrain))
         if data is None:
             return
         if height is not None:

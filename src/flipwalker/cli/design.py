@@ -6,31 +6,16 @@ Millimetres, degrees and grams at this edge; the design model inside works in SI
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 from rich.console import Console
 from rich.table import Table
 
-from flipwalker.cli.errors import Command, Group, fail, preset
+from flipwalker.cli.designs import MM, design_error, with_design
+from flipwalker.cli.errors import Command, Group, fail
 from flipwalker.design.params import DesignError
-
-MM, DEG, G_ = 1e-3, math.pi / 180.0, 1e-3
-
-# option name -> (Design field, factor from the edge unit to SI, edge unit)
-FIELDS = {
-    "length": ("length", MM, "mm"), "width": ("width", MM, "mm"), "height": ("height", MM, "mm"),
-    "mass": ("mass", G_, "g"), "inner_radius": ("r", MM, "mm"), "outer_radius": ("R", MM, "mm"),
-    "leg": ("leg_length", MM, "mm"), "offset": ("servo_offset", MM, "mm"), "rom": ("servo_rom", DEG, "deg"),
-    "stall_torque": ("servo_stall_torque", 1.0, "N m"),
-    "no_load_speed": ("servo_no_load_speed", DEG, "deg/s"),
-    "tip_radius": ("leg_tip_radius", MM, "mm"), "wheel_radius": ("wheel_radius", MM, "mm"),
-    "wheel_track": ("wheel_track", MM, "mm"), "battery_voltage": ("battery_voltage", 1.0, "V"),
-    "battery_capacity": ("battery_capacity", 3.6, "mA h"), "idle_power": ("idle_power", 1.0, "W"),
-}
-OPTION_OF_FIELD = {spec[0]: name for name, spec in FIELDS.items()}
 
 out = Console(soft_wrap=True)
 
@@ -39,54 +24,17 @@ app = typer.Typer(cls=Group, invoke_without_command=True, no_args_is_help=False,
                   help="The paper's design model (Section III): climbing height, flip torque, time, CoT.")
 
 
-def design_error(e: DesignError, given: dict) -> str:
-    """A DesignError in the user's terms: the option and value as typed, then the model's own message (SI)."""
-    name = OPTION_OF_FIELD.get(e.field)
-    if name is None:
-        return str(e)
-    typed = f" {given[name]:g} {FIELDS[name][2]}" if name in given else ""
-    return f"--{name.replace('_', '-')}{typed}: {e}"
-
-
-def Opt(name: str, what: str):
-    """A float option for one Design field; its help names the meaning and the unit at this edge."""
-    return typer.Option(help=f"{what}, in {FIELDS[name][2]} (default: the preset's)", show_default=False)
-
-
 @app.callback()
+@with_design
 def report(
     ctx: typer.Context,
-    model: Annotated[str, typer.Option(help="preset to start from: S or L (Table 1)")] = "L",
-    length: Annotated[Optional[float], Opt("length", "robot length, both segments end to end")] = None,
-    width: Annotated[Optional[float], Opt("width", "robot width")] = None,
-    height: Annotated[Optional[float], Opt("height", "robot height (flip-plane thickness)")] = None,
-    mass: Annotated[Optional[float], Opt("mass", "total mass of both segments")] = None,
-    inner_radius: Annotated[Optional[float], Opt("inner_radius", "r, inner radius of the end")] = None,
-    outer_radius: Annotated[Optional[float], Opt("outer_radius", "R, outer radius of the end")] = None,
-    leg: Annotated[Optional[float], Opt("leg", "L, leg length from the servo axis to the tip")] = None,
-    offset: Annotated[Optional[float], Opt("offset", "d, servo offset from the interface centre A")] = None,
-    rom: Annotated[Optional[float], Opt("rom", "servo range of motion; theta_max = rom / 2")] = None,
-    stall_torque: Annotated[Optional[float], Opt("stall_torque", "servo stall torque tau_m")] = None,
-    no_load_speed: Annotated[Optional[float], Opt("no_load_speed", "servo no-load speed")] = None,
-    tip_radius: Annotated[Optional[float], Opt("tip_radius", "leg-tip radius")] = None,
-    wheel_radius: Annotated[Optional[float], Opt("wheel_radius", "wheel radius")] = None,
-    wheel_track: Annotated[Optional[float], Opt("wheel_track", "distance between the wheels")] = None,
-    battery_voltage: Annotated[Optional[float], Opt("battery_voltage", "battery voltage")] = None,
-    battery_capacity: Annotated[Optional[float], Opt("battery_capacity", "battery capacity")] = None,
-    idle_power: Annotated[Optional[float], Opt("idle_power", "idle electrical draw")] = None,
+    design,
+    design_options,
     damping: Annotated[float, typer.Option(help="viscous loss of the flip ODE, in N m s/rad")] = 0.0,
     restitution: Annotated[float, typer.Option(help="restitution at landing, 0 <= e < 1")] = 0.0,
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object instead of tables")] = False,
 ) -> None:
     """Print the design report of a preset (Table 1), with any field overridden (mm, deg, g at this edge)."""
-    given = {k: v for k, v in locals().items() if k in FIELDS and v is not None}
-    base = preset(model)
-    changes = {FIELDS[k][0]: v * FIELDS[k][1] for k, v in given.items()}
-    changes = {f: v for f, v in changes.items() if not math.isclose(v, getattr(base, f), rel_tol=1e-9)}
-    try:
-        design = base.with_(name=f"custom (from {base.name})", trial=None, **changes) if changes else base
-    except DesignError as e:
-        fail(design_error(e, given))
     ctx.obj = design
     if ctx.invoked_subcommand is not None:
         return
@@ -95,7 +43,7 @@ def report(
     try:
         data = design_report(design, damping=damping, restitution=restitution)
     except DesignError as e:
-        fail(design_error(e, given))
+        fail(design_error(e, design_options))
     if as_json:
         typer.echo(json.dumps(data))
     else:

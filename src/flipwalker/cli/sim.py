@@ -15,7 +15,9 @@ from typing import Annotated, Optional
 import typer
 
 from flipwalker.cli import climbs
+from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, Group, fail, preset
+from flipwalker.sim.terrain import TERRAINS
 
 MODES = ("flip", "drive")
 
@@ -104,8 +106,10 @@ def register(app: typer.Typer) -> None:
             typer.echo(str(path))
 
     @run_app.command("flat", cls=Command)
+    @with_design
     def flat(
-        model: Annotated[str, typer.Option(help="S or L (Table 1)")] = "L",
+        design,
+        terrain: Annotated[str, typer.Option(help="ground: " + ", ".join(TERRAINS))] = "floor",
         cycles: Annotated[int, typer.Option(min=1, max=100, help="flip-walking cycles of 4 flips")] = 4,
         mode: Annotated[str, typer.Option(help="flip (flip-walk) or drive (2.5 m on the wheels)")] = "flip",
         distance: Annotated[Optional[float], typer.Option(
@@ -115,12 +119,14 @@ def register(app: typer.Typer) -> None:
         view: Annotated[bool, typer.Option("--view", help="watch in the passive MuJoCo viewer")] = False,
         as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     ) -> None:
-        """Flip-walk (or drive) Model L or S on the epoxy floor and print the measured figures."""
+        """Flip-walk (or drive) Model L or S, or any variant, on the epoxy floor (or --terrain) and print the
+        measured figures."""
+        if terrain not in TERRAINS:
+            fail(f"--terrain {terrain!r}: allowed {', '.join(TERRAINS)}")
         if mode not in MODES:
             fail(f"--mode {mode!r}: allowed {', '.join(MODES)}")
         if distance is not None and not 0 < distance <= 50000:
             fail(f"--distance {distance:g} mm: allowed 0 < distance <= 50000")
-        design = preset(model)
         hooks, closers = [], []
         if video is not None:
             if video.suffix.lower() != ".mp4":
@@ -155,9 +161,10 @@ def register(app: typer.Typer) -> None:
             try:
                 if mode == "drive":
                     result = scenarios.run_drive(design, distance=(distance or 2500.0) / 1000.0, seed=seed,
-                                                 frame_hook=frame_hook if hooks else None, progress=progress)
+                                                 terrain=terrain, frame_hook=frame_hook if hooks else None,
+                                                 progress=progress)
                 else:
-                    result = scenarios.run_flip(design, cycles=cycles, seed=seed,
+                    result = scenarios.run_flip(design, cycles=cycles, seed=seed, terrain=terrain,
                                                 distance=None if distance is None else distance / 1000.0,
                                                 frame_hook=frame_hook if hooks else None, progress=progress)
             except SimulationError as e:
@@ -174,10 +181,10 @@ def register(app: typer.Typer) -> None:
         from rich.console import Console
         from rich.table import Table
 
-        table = Table(title=f"FlipWalker {design.name} on the floor: {mode}, seed {seed}")
+        table = Table(title=f"FlipWalker {design.name} on the {terrain}: {mode}, seed {seed}")
         table.add_column("figure")
         table.add_column("value", justify="right")
-        for key in ("speed_bl_per_s", "advance_per_cycle_m", "distance_m", "flips_ok", "flips_failed",
+        for key in ("segment_length_m", "speed_bl_per_s", "advance_per_cycle_m", "distance_m", "flips_ok", "flips_failed",
                     "cost_of_transport", "energy_j", "sim_seconds", "wall_seconds", "max_joint_error_m",
                     "outcome"):
             value = data[key]
@@ -185,16 +192,17 @@ def register(app: typer.Typer) -> None:
         Console().print(table)
 
     @run_app.command("cot", cls=Command)
+    @with_design
     def cot(
-        model: Annotated[str, typer.Option(help="S or L (Table 1); the paper measured L")] = "L",
+        design,
         seed: Annotated[int, typer.Option(help="seed of sensor noise and biases")] = 0,
         as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     ) -> None:
-        """Predict the cost of transport over 2.5 m, flipping and driving, beside the paper's figures."""
+        """Predict the cost of transport over 2.5 m, flipping and driving, beside the paper's figures (which
+        are Model L's)."""
         from flipwalker import scenarios
         from flipwalker.sim import SimulationError
 
-        design = preset(model)
         try:
             data = scenarios.cost_of_transport(design, seed=seed)
         except SimulationError as e:
@@ -208,7 +216,7 @@ def register(app: typer.Typer) -> None:
         table = Table(title=f"Cost of transport, FlipWalker {design.name}, 2.5 m of floor (twin: prediction)")
         for col in ("mode", "twin CoT", "paper CoT", "gap", "twin BL/s", "paper BL/s", "idle J", "motors J"):
             table.add_column(col, justify="right")
-        for mode, r in data.items():
+        for mode, r in data.items():  # (each carries model and segment_length_m for scripts)
             table.add_row(mode, f"{r['twin_cot']:.2f}", f"{r['paper_cot']:.2f}", f"{r['gap']:+.0%}",
                           f"{r['twin_speed_bl_per_s']:.2f}", f"{r['paper_speed_bl_per_s']:.2f}",
                           f"{r['idle_energy_j']:.0f}", f"{r['motor_energy_j']:.0f}")

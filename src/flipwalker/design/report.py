@@ -76,13 +76,13 @@ def flip_section(design: Design, damping: float = 0.0, restitution: float = 0.0)
 def flip_walk_bound(design: Design, flip_time: float | None) -> float | None:
     """Our estimate of the fastest flip-walk, body lengths per second (the paper measured 0.2).
 
-    A cycle is four flips and moves the robot one body length (each segment passes the other twice);
-    each flip takes the simulated servo-limited flip plus the leg's return stroke at no-load speed.
-    Operator pauses and settling are left out, so this is an upper bound.
+    A cycle is four flips and moves the robot two body lengths (each segment passes the other twice; a
+    body length is one segment); each flip takes the simulated servo-limited flip plus the leg's return
+    stroke at no-load speed. Operator pauses and settling are left out, so this is an upper bound.
     """
     if flip_time is None:
         return None
-    return 1.0 / (4.0 * (flip_time + design.theta_max / design.servo_no_load_speed))
+    return 2.0 / (4.0 * (flip_time + design.theta_max / design.servo_no_load_speed))
 
 
 def transport_section(design: Design) -> list[dict] | None:
@@ -97,7 +97,8 @@ def transport_section(design: Design) -> list[dict] | None:
 
 def design_report(design: Design, damping: float = 0.0, restitution: float = 0.0) -> dict:
     """The whole report as one JSON-ready dict (mm, degrees, N m, s)."""
-    return {"model": design.name, "leg_mm": _mm(design.leg_length), "offset_mm": _mm(design.servo_offset),
+    return {"model": design.name, "segment_length_mm": _mm(design.segment_length),
+            "leg_mm": _mm(design.leg_length), "offset_mm": _mm(design.servo_offset),
             **climbing_section(design), **flip_section(design, damping, restitution),
             "cost_of_transport": transport_section(design)}
 

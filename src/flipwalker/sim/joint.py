@@ -23,9 +23,12 @@ import math
 
 import mujoco
 
-SNAP = 0.0002  # m: the largest gap between the two branches' poses of b that a switch may close
+SNAP = 0.0005  # m: the largest gap between the two branches' poses of b that a switch may close
 LANDED = 0.1  # rad/s: the link's speed below which b counts as landed
 MARGIN = 0.5  # rad/s^2: the other branch must accelerate away by this much more
+OPENING = 0.005  # rad/s: the joint moving away from the stack this fast has begun to open: decide now,
+OPENED = 0.5  # rad/s: ...for a joint that began to open within the last step (a push that reached b
+# mid-step opens it at 0.15 rad/s and 0.3 mm in one 5 ms step)
 AT_REST = 0.02  # rad/s or m/s: every speed below this, with the commands unchanged, leaves the forces and
 # so a look's verdict as they were (a look is one forward pass of the model on the other branch)
 VOTES = 1  # ...on this many consecutive looks (one per gait tick): the first look after a push decides
@@ -97,19 +100,29 @@ class CableJoint:
 
     # -- the switch --------------------------------------------------------------------------------
 
-    def near_stack(self, data):
-        """True when b is stacked on a, slow enough that the cable pair may change (a cheap first look:
-        4 e delta is the gap the other branch would leave, to first order)."""
+    def near_stack(self, data, speed=LANDED):
+        """True when b is stacked on a, slower than `speed` rad/s, so that the cable pair may change (a cheap
+        first look: 4 e delta is the gap the other branch would leave, to first order)."""
         ql = float(data.qpos[self.q[0]])
-        return 4 * self.e * abs(ql - math.pi / 2) < 2 * SNAP and abs(float(data.qvel[self.v[0]])) < LANDED
+        return 4 * self.e * abs(ql - math.pi / 2) < 2 * SNAP and abs(float(data.qvel[self.v[0]])) < speed
+
+    def watch(self, data):
+        """Between looks, while b rests stacked: decide at once if the joint begins to open (a push that
+        reached b mid-tick). Returns whether b is still near the stack (worth watching the next step)."""
+        if not self.near_stack(data, OPENED):
+            return False
+        if -float(data.qvel[self.v[0]]) > OPENING:
+            self.settle(data, OPENED)
+        return True
 
     def _away(self, data):
         """Acceleration of the joint away from the stack (towards this branch's flat pose), rad/s^2."""
         return -float(data.qacc[self.v[0]])
 
-    def settle(self, data):
-        """At the stacked pose, move the pivot to the other end pair if the forces say so; True if moved."""
-        if not self.near_stack(data):
+    def settle(self, data, speed=LANDED):
+        """At the stacked pose (joint slower than `speed`), move the pivot to the other end pair if the
+        forces say so; True if moved."""
+        if not self.near_stack(data, speed):
             self._votes, self._unchanged = 0, None
             return False
         at_rest = max(map(abs, data.qvel.tolist())) < AT_REST

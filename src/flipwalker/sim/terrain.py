@@ -12,16 +12,30 @@ from dataclasses import dataclass
 from flipwalker.sim.model import GROUND_CONTACT as GROUND
 
 FLOOR_FRICTION = "0.3 0.005 0.0001"  # MuJoCo takes the larger of the two geoms' coefficients
+SURFACES = {  # the flat grounds: friction and softness (solref/solimp) of each
+    "floor": (FLOOR_FRICTION, ""),
+    "grass": ("0.8 0.02 0.001", ' solref="0.02 1" solimp="0.8 0.95 0.01"'),
+    "snow": ("0.15 0.005 0.0001", ' solref="0.05 1" solimp="0.5 0.9 0.02"'),
+}
 
 
-def _plane(z=0.0, friction=FLOOR_FRICTION, soft=""):
+def surface(name):
+    """(friction, softness attributes) of a flat ground; ValueError names the known ones."""
+    if name not in SURFACES:
+        raise ValueError("unknown surface %r; known: %s" % (name, ", ".join(sorted(SURFACES))))
+    return SURFACES[name]
+
+
+def _plane(z=0.0, ground="floor"):
+    friction, soft = surface(ground)
     return ('<geom name="floor" type="plane" pos="0 0 %.4f" size="0 0 0.05" material="floor" '
             'friction="%s" %s condim="3"%s/>' % (z, friction, GROUND, soft))
 
 
-def _box(name, pos, size, rgba="0.55 0.45 0.35 1", friction=FLOOR_FRICTION):
+def _box(name, pos, size, rgba="0.55 0.45 0.35 1", ground="floor"):
+    friction, soft = surface(ground)
     return ('<geom name="%s" type="box" pos="%.4f %.4f %.4f" size="%.4f %.4f %.4f" rgba="%s" '
-            'friction="%s" %s/>' % ((name,) + tuple(pos) + tuple(size) + (rgba, friction, GROUND)))
+            'friction="%s" %s%s/>' % ((name,) + tuple(pos) + tuple(size) + (rgba, friction, GROUND, soft)))
 
 
 def _stones(seed, radius, count, rgba):
@@ -36,17 +50,20 @@ def _stones(seed, radius, count, rgba):
     return out
 
 
+START_FRONT = 0.2  # m: where the robot's starting platform ends, ahead of its front end (at x = l/2 <= 0.125)
+
+
 def _gap(width=0.18, depth=0.1):
-    """Two platforms with a gap between them (paper Fig. 5: 180 mm, wider than the wheel track)."""
-    near = _box("near", (-0.5, 0, -depth / 2), (0.6, 0.4, depth / 2))
-    far = _box("far", (0.1 + width + 0.6, 0, -depth / 2), (0.6, 0.4, depth / 2))
+    """Two platforms with a gap between them (paper Fig. 5: 180 mm, wider than the wheel distance)."""
+    near = _box("near", (START_FRONT - 0.6, 0, -depth / 2), (0.6, 0.4, depth / 2))
+    far = _box("far", (START_FRONT + width + 0.6, 0, -depth / 2), (0.6, 0.4, depth / 2))
     return [_plane(-depth), near, far]
 
 
 def _frame(beam=0.04, slot=0.03, depth=0.1):
     """A slotted wooden frame: beams across the path with open slots between (Section IV-B)."""
-    out = [_plane(-depth), _box("deck", (-0.45, 0, -depth / 2), (0.5, 0.4, depth / 2))]
-    x, i = 0.05 + slot, 0
+    out = [_plane(-depth), _box("deck", (START_FRONT - 0.5, 0, -depth / 2), (0.5, 0.4, depth / 2))]
+    x, i = START_FRONT + slot, 0
     while x < 1.8:
         out.append(_box("beam%d" % i, (x + beam / 2, 0, -depth / 2), (beam / 2, 0.4, depth / 2)))
         x += beam + slot
@@ -62,21 +79,23 @@ class Ledge:
 
     drop: float
     edge: float
+    ground: str = "floor"  # the deck's and the floor's surface (SURFACES)
 
-    MAX_DROP = 0.3  # m: beyond two segment lengths nothing hangs down to the floor any more
+    MAX_DROP = 0.3  # m: beyond a segment's length (0.25 m) nothing hangs down to the floor any more
 
     def __post_init__(self):
         if not (math.isfinite(self.drop) and 0.0 <= self.drop <= self.MAX_DROP):
             raise ValueError("ledge drop %r m: allowed 0 to %g m" % (self.drop, self.MAX_DROP))
         if not math.isfinite(self.edge):
             raise ValueError("ledge edge %r m: must be finite" % (self.edge,))
+        surface(self.ground)
 
     def __str__(self):
         return "ledge %.1f mm" % (1e3 * self.drop)
 
     def geoms(self, seed=0):
-        deck = _box("deck", (self.edge + 0.6, 0, -0.05), (0.6, 0.4, 0.05))
-        return [_plane(-self.drop), deck]
+        deck = _box("deck", (self.edge + 0.6, 0, -0.05), (0.6, 0.4, 0.05), ground=self.ground)
+        return [_plane(-self.drop, self.ground), deck]
 
 
 @dataclass(frozen=True)
@@ -87,6 +106,7 @@ class Step:
     height: float
     face: float
     length: float = 0.6
+    ground: str = "floor"  # the floor's and the step's surface (SURFACES)
 
     MAX_HEIGHT = 0.3  # m
 
@@ -96,22 +116,24 @@ class Step:
         if not (math.isfinite(self.face) and math.isfinite(self.length) and self.length > 0):
             raise ValueError("step face %r m and length %r m: must be finite, the length above 0"
                              % (self.face, self.length))
+        surface(self.ground)
 
     def __str__(self):
         return "step %.1f mm" % (1e3 * self.height)
 
     def geoms(self, seed=0):
         h, half = self.height, self.length / 2
-        return [_plane(), _box("step", (self.face + half, 0, h / 2), (half, 0.4, h / 2))]
+        return [_plane(0.0, self.ground),
+                _box("step", (self.face + half, 0, h / 2), (half, 0.4, h / 2), ground=self.ground)]
 
 
 TERRAINS = {
     "floor": lambda seed: [_plane()],
-    "grass": lambda seed: [_plane(friction="0.8 0.02 0.001", soft=' solref="0.02 1" solimp="0.8 0.95 0.01"')],
-    "snow": lambda seed: [_plane(friction="0.15 0.005 0.0001", soft=' solref="0.05 1" solimp="0.5 0.9 0.02"')],
+    "grass": lambda seed: [_plane(ground="grass")],
+    "snow": lambda seed: [_plane(ground="snow")],
     "rocks": lambda seed: _stones(seed, 0.02, 160, "0.55 0.5 0.45 1"),
     "marble": lambda seed: _stones(seed, 0.035, 70, "0.92 0.92 0.9 1"),
-    "step": lambda seed: Step(0.08, 0.25, 0.4).geoms(seed),
+    "step": lambda seed: Step(0.08, START_FRONT, 0.4).geoms(seed),
     "gap": lambda seed: _gap(),
     "frame": lambda seed: _frame(),
 }

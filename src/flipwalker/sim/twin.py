@@ -111,17 +111,19 @@ class Twin(Body):
         """Advance the physics n steps; raises SimulationError if it diverges.
 
         The steps run in C, in runs between the two things Python does: a look at the cable joint every
-        SWITCH_DT (as the switch needs), and one sample of power and joint error per POWER_DT window, at
+        SWITCH_DT (as the switch needs; step by step while b rests stacked), and one sample of power and joint error per POWER_DT window, at
         a step drawn at random inside the window (stratified sampling: an unbiased energy integral, where
         a fixed phase would lock onto the gait's 50 Hz setpoint changes and bias it by a few per cent).
         """
         m, d = self.model, self.data
         while n > 0:
-            k = min(n, self._to_look, self._to_sample)
+            k = 1 if self._watch else min(n, self._to_look, self._to_sample)
             mujoco.mj_step(m, d, k)
             n -= k
             self._to_look -= k
             self._to_sample -= k
+            if self._watch:
+                self._watch = self.joint.watch(d)
             if not self._to_sample:
                 self._account()
             if not self._to_look:
@@ -144,8 +146,10 @@ class Twin(Body):
         return self.power.rail_power(((ta - c * wa, wa), (tb - c * wb, wb), (tl, wl), (tr, wr)))
 
     def _look(self):
-        """Every SWITCH_DT: let the cable pair switch if the forces say so."""
+        """Every SWITCH_DT: let the cable pair switch if the forces say so; while b rests stacked, watch
+        the joint every step until the next look."""
         self.joint.settle(self.data)
+        self._watch = self.joint.near_stack(self.data)
         self._to_look = self._stride
 
     def _account(self):
@@ -161,6 +165,7 @@ class Twin(Body):
         """Start the look and power-sample cadence afresh (construction, reset), seeded like the noise."""
         self._sampler = random.Random(self.seed)
         self._to_look = 1  # the first step after a gait tick that starts at a multiple of SWITCH_DT
+        self._watch = False
         self._offset = 1 + int(self._sampler.random() * self._window)
         self._to_sample = self._offset
 
