@@ -12,10 +12,10 @@ G = 9.81
 
 
 def test_com_and_inertia_by_hand():
-    # Model L: segment 125 mm, R = 20 mm, so r = 62.5 - 20 = 42.5 mm; box 125 x 100 mm of 388.89 g.
-    assert flipping.com_distance(MODEL_L) == pytest.approx(0.0425)
+    # Model L: segment 250 mm, R = 20 mm, so r = 125 - 20 = 105 mm; box 250 x 32 mm of 388.89 g.
+    assert flipping.com_distance(MODEL_L) == pytest.approx(0.105)
     m = 0.77778 / 2
-    assert flipping.inertia(MODEL_L) == pytest.approx(m * (0.125**2 + 0.1**2) / 12 + m * 0.0425**2)
+    assert flipping.inertia(MODEL_L) == pytest.approx(m * (0.25**2 + 0.032**2) / 12 + m * 0.105**2)
 
 
 def test_cutoff_angle_solves_the_coupling_on_the_physical_branch():
@@ -45,7 +45,7 @@ def test_leg_ratio_is_the_derivative_of_leg_angle():
 
 
 def test_min_torque_and_margin_by_hand():
-    m, r = 0.77778 / 2, 0.0425
+    m, r = 0.77778 / 2, 0.105
     g = math.atan2(0.1735 * math.sin(3 * math.pi / 4), 0.0268 + 0.1735 * math.cos(3 * math.pi / 4))
     tau = m * G * r * (1 - math.sin(g)) / (3 * math.pi / 4)
     assert math.degrees(g) == pytest.approx(128.01, abs=0.01)

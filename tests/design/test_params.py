@@ -43,7 +43,7 @@ def test_leg_shorter_than_its_mount():
 
 
 @pytest.mark.parametrize("changes, name", [
-    ({"r": 0.02}, "r"), ({"servo_offset": 0.11}, "servo_offset"), ({"length": 11.0}, "length"),
+    ({"r": 0.02}, "r"), ({"servo_offset": 0.11}, "leg_length"), ({"segment_length": 11.0}, "segment_length"),
     ({"mass": True}, "mass"), ({"leg_length": "long"}, "leg_length"),
 ])
 def test_other_ranges(changes, name):
@@ -52,8 +52,17 @@ def test_other_ranges(changes, name):
     assert e.value.field == name
 
 
+def test_the_legs_must_fold_inside_their_segment():
+    # d + L + R: Model L's 26.8 + 173.5 + 20 = 220.3 mm fit its 250 mm segment; 60 mm more do not
+    MODEL_L.with_(leg_length=0.2032)
+    with pytest.raises(DesignError, match="legs fold inside their segment") as e:
+        MODEL_L.with_(leg_length=0.2335)
+    assert e.value.field == "leg_length"
+
+
 def test_presets_reproduce_table_1():
-    assert (MODEL_S.length, MODEL_L.length) == (0.220, 0.250)
+    assert (MODEL_S.segment_length, MODEL_L.segment_length) == (0.220, 0.250)  # one segment each (E8)
+    assert MODEL_L.segment_thickness == pytest.approx(0.032)
     assert MODEL_S.servo_offset == MODEL_L.servo_offset == 0.0268
     assert (MODEL_S.leg_length, MODEL_L.leg_length) == (0.1435, 0.1735)
     assert (MODEL_S.trial.h_trial, MODEL_L.trial.h_trial) == (0.0425, 0.0780)

@@ -16,11 +16,12 @@ def _energy(twin):
     return float(data.energy.sum())
 
 
-def test_too_little_leg_torque_falls_back_without_a_switch():
-    run = scenarios.Run(MODEL_L.with_(name="weak", servo_stall_torque=0.12))
+def test_too_little_leg_torque_cannot_lift_the_segment_and_nothing_switches():
+    # below the lift-off torque (0.35 N m for a 250 mm segment, docs/paper-errata.md E6) the legs stall
+    run = scenarios.Run(MODEL_L.with_(name="weak", servo_stall_torque=0.3))
     twin, seq = run.twin, run.sequencer
     outcome = run.command(STEP, timeout=20.0)
-    assert outcome.startswith("failed: flip failed: segment b fell back")
+    assert outcome.startswith("failed: flip failed: segment b did not lift off (legs of b stalled at")
     assert twin.joint.switches == 0 and twin.joint.branch == 1
     assert seq.config["pose"] == "flat"
 
@@ -33,9 +34,9 @@ def test_enough_torque_lands_stacked_and_the_next_push_goes_over_the_other_pair(
     jumps = []
     settle = twin.joint.settle
 
-    def watched(data):
+    def watched(data, *speed):
         before = _energy(twin)
-        moved = settle(data)
+        moved = settle(data, *speed)
         if moved:
             jumps.append(abs(_energy(twin) - before))
         return moved
@@ -48,5 +49,7 @@ def test_enough_torque_lands_stacked_and_the_next_push_goes_over_the_other_pair(
     xa, xb = twin.segment_pose("a")[0][0], twin.segment_pose("b")[0][0]
     assert xb - xa == pytest.approx(MODEL_L.segment_length, abs=0.01)  # b now lies in front of a
     assert twin.joint.branch == -1 and twin.joint.switches > switches
-    assert jumps and max(jumps) < 1e-4  # J; the robot's potential energy changes by ~0.1 J per flip
+    # J: b is put on the other branch's rolling pose, at most joint.SNAP (0.5 mm) away: m g SNAP = 1.9 mJ
+    # bounds the jump (0.12 mJ measured); the robot's potential energy changes by ~0.3 J per flip
+    assert jumps and max(jumps) < 1e-3
     assert twin.max_joint_error < 1e-3

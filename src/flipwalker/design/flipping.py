@@ -18,8 +18,8 @@ with the leg torque only during the stroke (theta <= theta_max), optional viscou
 restitution e when the segment lands at gamma = pi. The paper leaves both losses out.
 
 Choices (the paper gives no values): r = segment_length / 2 - R, the box centre measured from the
-end-circle centre the segment turns about; I is that of a uniform box (segment length x design height)
-about the pivot, m (l^2 + t^2) / 12 + m r^2.
+end-circle centre the segment turns about; I is that of a uniform box (segment length x segment
+thickness t = r + R) about the pivot, m (l^2 + t^2) / 12 + m r^2.
 """
 
 from __future__ import annotations
@@ -42,8 +42,8 @@ def com_distance(design: Design) -> float:
 
 
 def inertia(design: Design) -> float:
-    """I: a uniform box segment (segment_length x height) about its end-circle axis, kg m^2."""
-    m, l, t, r = design.segment_mass, design.segment_length, design.height, com_distance(design)
+    """I: a uniform box segment (segment_length x segment_thickness) about its end-circle axis, kg m^2."""
+    m, l, t, r = design.segment_mass, design.segment_length, design.segment_thickness, com_distance(design)
     return m * (l * l + t * t) / 12.0 + m * r * r
 
 

@@ -38,7 +38,7 @@ class Design:
     name: str = "custom"
     segment_length: float = 0.250  # one segment, end to end = 1 BL (Table 1 dimensions, first figure), m
     width: float = 0.075  # robot width (Table 1, second figure), m
-    height: float = 0.100  # robot height (Table 1, third figure), m
+    height: float = 0.100  # robot height, two segments stacked (Table 1, third figure; E8), m
     mass: float = 0.77778  # total mass of both segments, kg (Table 1 "Weight")
     r: float = 0.012  # r_a = r_b, internal radius of the rounded segment end, m
     R: float = 0.020  # R_a = R_b, external radius of the rounded segment end, m
@@ -57,6 +57,12 @@ class Design:
 
     def __post_init__(self) -> None:
         _validate(self)
+
+    @property
+    def segment_thickness(self) -> float:
+        """t = r + R: a segment's slab, as thick as its rounded ends, so two stacked put their interface
+        centres the paper's |AB| = 32 mm apart (docs/paper-errata.md E8), m."""
+        return self.r + self.R
 
     @property
     def segment_mass(self) -> float:

@@ -243,7 +243,7 @@ class Sequencer:
         t0 = self.body.now()
         hold = g["settle_time"]
         left_start = folded = False
-        at_goal = back = stalled = resting = wrong = None  # since when each condition has held
+        at_goal = back = stalled = stuck = resting = wrong = None  # since when each condition has held
         last_leg, last_t = self.body.leg_angle(pusher), t0
         while True:
             now = self.body.now()
@@ -255,6 +255,7 @@ class Sequencer:
             turning = est.pose == "flipping"
             stalled = _since(leg_still and turning and est.turning_rate(flipper) < g["stall_rate"],
                              stalled, now)
+            stuck = _since(leg_still and not at_limit and not left_start, stuck, now)  # pushing, nothing moves
             progress = est.progress(flipper)
             if not folded and turning and ((progress > g["fold_at"] and (at_limit or progress > g["coast_at"]))
                                            or (stalled is not None and now - stalled > hold)):
@@ -276,6 +277,9 @@ class Sequencer:
                 return "segment %s fell back" % flipper
             if resting is not None and now - resting >= 2 * hold:
                 return "segment %s came to rest on its edge" % flipper
+            if stuck is not None and now - stuck >= 2 * hold:
+                return "segment %s did not lift off (legs of %s stalled at %.0f deg)" % (
+                    flipper, pusher, math.degrees(leg))
             if now - t0 > g["flip_timeout"]:
                 return "segment %s did not land within %.1f s" % (flipper, g["flip_timeout"])
             yield None
