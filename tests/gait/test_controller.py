@@ -72,11 +72,18 @@ def test_one_flip_walk_cycle_runs_to_done_through_the_real_sequencer():
     assert config["pose"] == "flat" and config["lead"] == "a", config
 
 
-def test_backward_steps_and_a_flip_that_cannot_happen_fails_with_the_sequencers_reason():
+def test_backward_from_flat_is_refused_at_once_and_a_flip_that_cannot_happen_fails_with_the_sequencers_reason():
     controller, body = make()
-    back = controller.submit({"cmd": "flip_backward", "steps": 2})
+    code, back = controller.answer({"cmd": "flip_backward", "steps": 2})
+    assert (code, back["status"]) == (409, protocol.REJECTED) and "cannot flip backward from flat" in back["reason"]
+    assert body.flips.flips == 0 and controller.telemetry()["mode"] != "error"
+    controller.submit({"cmd": "step"})
     run_until_idle(controller, body)
-    assert status(controller, back) == protocol.DONE and body.flips.front == "b"
+    code, twice = controller.answer({"cmd": "flip_backward", "steps": 2})  # off the stack, then flat
+    assert code == 409 and "send steps=1" in twice["reason"]
+    back = controller.submit({"cmd": "step", "direction": "backward"})
+    run_until_idle(controller, body)
+    assert status(controller, back) == protocol.DONE and body.flips.front == "a" and body.flips.flips == 2
     controller, body = make(weak=True)
     flip = controller.submit({"cmd": "step"})
     queued = controller.submit({"cmd": "step"})

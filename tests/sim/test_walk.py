@@ -21,12 +21,16 @@ def test_four_cycles_flip_walk_without_a_failed_flip(flips):
     assert flips.max_joint_error_m < 1e-3
 
 
-def test_each_cycle_advances_at_least_two_segment_lengths(flips):
-    # leap-frogging moves each segment over the other: 2 segment lengths per cycle is the kinematic
-    # ideal; with the paper's legs the pair also topples forward in steps 2 and 4 (the next test shows
-    # why; docs/paper-errata.md), so the twin walks further, and the issue's "within 5 %" stays open
-    assert flips.advance_per_cycle_m >= 0.95 * 2 * MODEL_L.segment_length
-    assert flips.speed_bl_per_s >= MODEL_L.trial.flip_speed_bl_per_s  # the paper's 0.2 BL/s or faster
+@pytest.mark.parametrize("design", [MODEL_L, MODEL_S, MODEL_L.with_(name="near L", leg_length=0.165,
+                                                                    servo_offset=0.025)], ids=["L", "S", "near L"])
+def test_each_cycle_advances_two_segment_lengths(design):
+    # leap-frogging moves each segment over the other: 2 segment lengths per cycle is the kinematic ideal,
+    # and with the legs folded inside their segment nothing else moves the pair (docs/paper-errata.md E8)
+    run = scenarios.run_flip(design, cycles=3, seed=0)
+    assert run.outcome == protocol.DONE and run.flips_failed == 0
+    assert run.advance_per_cycle_m == pytest.approx(2 * design.segment_length, rel=0.05)
+    assert run.max_joint_error_m < 1e-3
+    assert run.speed_bl_per_s >= 0.2  # the paper's 0.2 BL/s or faster
 
 
 def _lowest_leg_point(joint, design, turn, angle):
@@ -45,17 +49,14 @@ def _lowest_leg_point(joint, design, turn, angle):
     return lowest
 
 
-def test_in_step_two_the_top_segments_legs_cannot_stay_off_the_floor_with_the_papers_leg_length():
-    # the legs (173.5 mm) reach past the far end of their segment, which is its pivot in step 2: folded,
-    # they would sink into the floor ahead, and half way over no angle near folded clears it either;
-    # legs no longer than about 100 mm would clear it folded
-    joint = CableJoint(compile_model(MODEL_L), geometry(MODEL_L).e, geometry(MODEL_L).end_radius)
+@pytest.mark.parametrize("design", [MODEL_L, MODEL_S, MODEL_L.with_(name="longest", leg_length=0.2032)],
+                         ids=["L", "S", "longest legs that fold inside"])
+def test_in_step_two_the_top_segments_folded_legs_stay_off_the_floor(design):
+    # the legs fold inside their segment, short of its far end, the pivot of step 2 (Table 1's length is
+    # one segment: E8); read as half of it, the paper's legs reached 91 mm past the end and sank 69 mm
+    joint = CableJoint(compile_model(design), geometry(design).e, geometry(design).end_radius)
     turns = [math.radians(t) for t in range(0, 181, 3)]
-    assert min(_lowest_leg_point(joint, MODEL_L, t, 0.0) for t in turns) < -0.05
-    half_way = [_lowest_leg_point(joint, MODEL_L, math.pi / 2, math.radians(a)) for a in range(-50, 51, 5)]
-    assert max(half_way) < 0
-    short = MODEL_L.with_(name="short legs", leg_length=0.095)
-    assert min(_lowest_leg_point(joint, short, t, 0.0) for t in turns) > 0
+    assert min(_lowest_leg_point(joint, design, t, 0.0) for t in turns) > 0
 
 
 def test_same_seed_same_run_bit_for_bit(flips):
@@ -69,13 +70,17 @@ def test_driving_speed_is_near_the_papers():
     assert run.speed_bl_per_s == pytest.approx(MODEL_L.trial.drive_speed_bl_per_s, rel=0.25)
 
 
-def test_backward_flip_from_flat_is_reported_as_failed():
-    # the leading segment's legs first meet the floor 85 mm behind its rear hinge (at +4.5 degrees); the
-    # floor ahead of it would need 175.5 degrees, beyond the servo's 135 (docs/paper-errata.md)
+def test_backward_from_flat_vaults_the_pair_forward_so_the_sequencer_refuses_it():
+    # the leading segment's legs meet the floor 24 mm ahead of its rear hinge: that push lifts its rear
+    # end, not its front, and the pair vaults forward over a's front end (docs/paper-errata.md E8)
     run = scenarios.Run(MODEL_L)
+    x0 = run.twin.centroid()[0]
+    with pytest.raises(ValueError, match="cannot flip backward from flat"):
+        run.sequencer.start(protocol.parse_command({"cmd": "step", "direction": "backward"}))
+    run.sequencer.refusal = lambda command: None  # what the push does, tried anyway
     outcome = run.command({"cmd": "step", "direction": "backward"}, timeout=20.0)
-    assert outcome.startswith("failed: flip failed"), outcome
-    assert run.sequencer.flips_ok == 0
+    assert outcome == "failed: segment a turned over forward, not backward"
+    assert run.twin.centroid()[0] - x0 > MODEL_L.segment_length  # forward, not back
 
 
 def test_a_backward_step_off_the_stack_turns_the_top_segment_back_behind():
@@ -94,12 +99,21 @@ def _yaw(quat):
 
 
 def test_turn_on_the_spot_goes_left_for_positive_speed_and_right_for_negative():
+    # flat, segment b drags its rounded ends 250 mm behind the wheels: 4.9 deg in 1 s at full duty
     run = scenarios.Run(MODEL_L)
     assert run.command({"cmd": "turn", "speed": 1.0, "duration": 1.0}, timeout=3.0) == protocol.DONE
     left = _yaw(run.twin.segment_pose("a")[1])
-    assert left > 15
+    assert left > 2.5
     assert run.command({"cmd": "turn", "speed": -1.0, "duration": 1.0}, timeout=3.0) == protocol.DONE
-    assert _yaw(run.twin.segment_pose("a")[1]) < left - 15
+    assert _yaw(run.twin.segment_pose("a")[1]) < left - 2.5
+
+
+def test_stacked_the_robot_turns_on_its_wheels_fast():
+    # b on top of a: the wheels carry the weight and nothing drags (168 deg in 1 s): reorient stacked
+    run = scenarios.Run(MODEL_L)
+    assert run.command({"cmd": "step", "direction": "forward"}, timeout=20.0) == protocol.DONE
+    assert run.command({"cmd": "turn", "speed": 1.0, "duration": 0.5}, timeout=3.0) == protocol.DONE
+    assert _yaw(run.twin.segment_pose("a")[1]) > 40
 
 
 def test_a_slower_servo_still_flip_walks_when_the_legs_fold_only_at_their_push_angle():
@@ -109,8 +123,9 @@ def test_a_slower_servo_still_flip_walks_when_the_legs_fold_only_at_their_push_a
     assert slow.outcome == protocol.DONE and slow.flips_ok == 4 and slow.flips_failed == 0
 
 
-def test_the_pry_of_steps_two_and_four_is_dynamic():
-    # held slowly at the pry angle, the bottom segment's legs lift the stacked one short of upright
+def test_the_pry_of_steps_two_and_four_needs_no_speed():
+    # held slowly at the pry angle, the bottom segment's legs lift the stacked one past upright and over:
+    # with legs folded inside their segment the pry reaches (it fell 3-5 deg short at half the length)
     run = scenarios.Run(MODEL_L)
     assert run.command({"cmd": "step", "direction": "forward"}, timeout=20.0) == protocol.DONE
     twin = run.twin
@@ -122,7 +137,7 @@ def test_the_pry_of_steps_two_and_four_is_dynamic():
     for _ in range(300):
         twin.advance(0.02)
         lifted = max(lifted, math.degrees(math.acos(max(-1.0, min(1.0, -twin.data.xmat[b][8])))))
-    assert 60 < lifted < 90
+    assert lifted > 170
 
 
 def test_gait_settings_can_be_overridden_for_experiments_and_a_typo_is_an_error():

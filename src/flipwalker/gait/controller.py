@@ -71,7 +71,7 @@ class Controller:
             self.last_error = None
             self._finish(record, protocol.DONE)
         else:
-            refusal = self._refusal(name)
+            refusal = self._refusal(command)
             if refusal:
                 self._finish(record, protocol.REJECTED, refusal)
             elif name in protocol.DRIVE_COMMANDS:
@@ -81,8 +81,10 @@ class Controller:
                 self._advance()
         return dict(record), False
 
-    def _refusal(self, name):
-        """Why a motion command cannot be taken now, or None."""
+    def _refusal(self, command):
+        """Why a motion command cannot be taken now, or None (the sequencer's say on the present pose, when
+        the command would start now)."""
+        name = command["cmd"]
         if self._estop:
             return "emergency stop latched: send 'clear' first"
         if self._power:
@@ -93,6 +95,8 @@ class Controller:
                 return "busy: a gait motion is running or waiting; drive when it is done or send 'stop'"
         elif len(self._queue) >= protocol.QUEUE_MAX:
             return "queue full: %d motion commands already waiting" % protocol.QUEUE_MAX
+        if self._current is None and not self._queue:
+            return self.sequencer.refusal(command)
         return None
 
     def _drive(self, record, command):

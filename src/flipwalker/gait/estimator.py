@@ -93,9 +93,13 @@ class Estimator:
         """Update which segment leads when a flip from stacked ends flat (the top one moved)."""
         was, was_top = self._before
         if was == "stacked" and pose == "flat" and was_top is not None:
-            forward = self._turned[was_top] >= 0.0
-            self.lead = was_top if forward else other(was_top)
+            self.lead = was_top if self.turned_forward(was_top) else other(was_top)
         self._before = None
+
+    def turned_forward(self, segment):
+        """Whether `segment`'s last turn over (more than TURNED between two rests) went forward: a positive
+        pitch rate, as when the trailing segment flips over the leading one."""
+        return self._turned[segment] >= 0.0
 
     def flipping_segment(self):
         """The segment that is turning over now (the one that has turned most), or None."""

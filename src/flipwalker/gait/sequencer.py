@@ -9,10 +9,11 @@ robot lying flat with segment "a" in front:
           vertical about the far end pair; it lands in front (flat, roles swapped).
   steps 3, 4: the same with the segments' roles exchanged.
 
-With the paper's legs (longer than a segment) the top segment's folded legs meet the floor ahead in
-steps 2 and 4 and the pair topples forward: a cycle advances about 3.5 segment lengths, not 2
-(docs/paper-errata.md). Backward from flat the legs cannot reach the floor ahead of the hinge; the
-sequencer tries and reports the failed flip.
+The legs fold inside their segment (Table 1's length is one segment), so each flip moves the flipped
+segment by one segment length and a cycle advances about 2 segment lengths (docs/paper-errata.md E8).
+Backward from flat the leading segment's legs meet the floor just ahead of its rear hinge, and that push
+vaults the pair forward over its front end instead: the sequencer refuses backward flips from flat
+(`refusal`), and a backward step is possible only off the stack.
 
 A flip that falls back is retried (geometry "retries") and then reported as "failed: <reason>".
 MicroPython-safe: only math and the gait/protocol modules.
@@ -71,8 +72,30 @@ class Sequencer:
     def config(self):
         return self.estimator.config()
 
+    def refusal(self, command):
+        """Why `command` cannot work from the robot's present pose (a sentence), or None.
+
+        Backward from flat is impossible with one servo per segment (module docstring): only a backward
+        step off the stack is, and after it the robot lies flat.
+        """
+        name, pose = command["cmd"], self.estimator.pose
+        backward = name == "flip_backward" or (name == "step" and command["direction"] == "backward")
+        if not backward:
+            return None
+        if pose == "flat":
+            return ("cannot flip backward from flat: the leading segment's legs would vault the pair forward "
+                    "over its front end; flip forward, or step backward from the stacked pose")
+        if pose == "stacked" and name == "flip_backward" and command["steps"] > 1:
+            return ("only one backward step, off the stack, is possible: it leaves the robot flat, from "
+                    "where it cannot flip backward; send steps=1")
+        return None
+
     def start(self, command):
-        """Begin a validated motion or drive command (see protocol.COMMANDS); replaces a running drive."""
+        """Begin a validated motion or drive command (see protocol.COMMANDS); replaces a running drive.
+        ValueError (with the reason) for a command the present pose rules out (see refusal)."""
+        reason = self.refusal(command)
+        if reason:
+            raise ValueError(reason)
         name = command["cmd"]
         if name == "drive":
             task = self._drive(command["left"], command["right"], command["duration"])
@@ -193,9 +216,6 @@ class Sequencer:
             what = "%s lifts %s off the stack" % (other(flipper), flipper)
             if not forward:  # its own legs, swung toward the bottom one, turn it back over the near pair
                 pusher, what = flipper, "%s pushes off %s, back" % (flipper, other(flipper))
-        # the segment that must lead once a flip from the stack has landed (checked, not assumed: in
-        # the twin the bottom segment's legs always send the top one over to the front)
-        lands = flipper if forward else other(flipper)
         key = (start_pose, est.lead if start_pose == "flat" else est.top)
         label = "step %d/4: %s" % (CYCLE_STEP.get(key, 0), what)
         if steps > 1:
@@ -205,8 +225,8 @@ class Sequencer:
             if pusher == other(flipper) and start_pose == "stacked":  # the top's legs fold first, not to catch
                 yield from self._fold(flipper)
             self.body.set_leg(pusher, target)
-            result = yield from self._watch(start_pose, goal, flipper, pusher, target, lands)
-            if result == "ok" or self._at_goal(goal, flipper, lands):  # (or over as it should, only late)
+            result = yield from self._watch(start_pose, goal, flipper, pusher, target, forward)
+            if result == "ok" or self._at_goal(goal, flipper, forward):  # (or over as it should, only late)
                 self.flips_ok += 1
                 if goal == "stacked":
                     yield from self._fold(flipper)
@@ -218,7 +238,7 @@ class Sequencer:
             self._phase = label + ": %s, folding legs" % result
             yield from self._fold(pusher)
             settled = yield from self._wait_settled(g["flip_timeout"])
-            if settled and self._at_goal(goal, flipper, lands):  # it went over after all, once the legs folded
+            if settled and self._at_goal(goal, flipper, forward):  # it went over after all, once the legs folded
                 self.flips_failed -= 1
                 self.flips_ok += 1
                 return protocol.DONE
@@ -229,14 +249,27 @@ class Sequencer:
                 return "failed: flip failed (%s) and the robot did not settle back" % result
         return "failed: flip failed: %s after %d tries" % (result, 1 + int(g["retries"]))
 
-    def _at_goal(self, goal, flipper, lands):
-        """Whether the flip has ended as it should: stacked with `flipper` on top, or flat with `lands` in front."""
+    def _at_goal(self, goal, flipper, forward):
+        """Whether the flip has ended as it should, checked, not assumed: stacked with `flipper` on top,
+        turned over the right way, or flat with the segment in front that the direction puts there."""
         est = self.estimator
+        if est.pose != goal:
+            return False
         if goal == "flat":
-            return est.pose == goal and est.lead == lands
-        return est.pose == goal and est.top == flipper
+            return est.lead == (flipper if forward else other(flipper))
+        return est.top == flipper and est.turned_forward(flipper) == forward
 
-    def _watch(self, start_pose, goal, flipper, pusher, target, lands):
+    def _wrong_way(self, goal, flipper, forward):
+        """How a flip that ended in its goal pose went wrong."""
+        if goal == "flat":
+            where = ("behind", "in front") if forward else ("in front", "behind")
+            return "segment %s landed %s, not %s" % (flipper, where[0], where[1])
+        if self.estimator.top != flipper:
+            return "segment %s ended on top, not %s" % (other(flipper), flipper)
+        way = ("backward", "forward") if forward else ("forward", "backward")
+        return "segment %s turned over %s, not %s" % (flipper, way[0], way[1])
+
+    def _watch(self, start_pose, goal, flipper, pusher, target, forward):
         """Follow one flip attempt; returns 'ok' or the reason it failed."""
         g = self.geometry
         est = self.estimator
@@ -264,15 +297,14 @@ class Sequencer:
                 # fold them, so the pusher sits down and gravity decides (landed or fell back)
                 folded = True
                 self.body.set_leg(pusher, g["rest_angle"])
-            at_goal = _since(self._at_goal(goal, flipper, lands), at_goal, now)
+            at_goal = _since(self._at_goal(goal, flipper, forward), at_goal, now)
             back = _since(est.pose == start_pose and (left_start or folded or at_limit), back, now)
             resting = _since(folded and turning and est.still["a"] and est.still["b"], resting, now)
             if at_goal is not None and now - at_goal >= hold:
                 return "ok"
             wrong = _since(est.pose == goal and at_goal is None, wrong, now)
             if wrong is not None and now - wrong >= hold:
-                where = ("behind", "in front") if lands == flipper else ("in front", "behind")
-                return "segment %s landed %s, not %s" % (flipper, where[0], where[1])
+                return self._wrong_way(goal, flipper, forward)
             if back is not None and now - back >= 2 * hold:
                 return "segment %s fell back" % flipper
             if resting is not None and now - resting >= 2 * hold:
