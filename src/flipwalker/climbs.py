@@ -3,7 +3,10 @@
 - `run_climb`: eq. (3)'s climbing flip, set up literally. The robot lies on a deck with its trailing
   segment hanging over the edge down to the floor; the gait's step from flat makes that segment push the
   floor and flip up onto the other. h (the paper's climbing height: the stationary segment's hinge
-  interface centre above the floor) is measured on the settled pose.
+  interface centre above the floor) is measured on the settled pose: the obstacle the robot climbs. The
+  hinge is also measured where eq. (3) states it, as the climbing segment passes upright (or at its
+  highest, when it does not): a slow push tilts the deck segment back over the edge, and the hinge then
+  stands about 17 mm (L) / 19 mm (S) lower than at rest (`upright_height_m`).
 - `run_step`: flip-walking up a step from the floor, the robot's front `approach` m short of its face
   (the operator's choice in the paper's trials: the panel has no approach logic, nor has the gait).
 
@@ -31,7 +34,8 @@ class ClimbResult(Record):
     segment_length_m: float
     drop_m: float
     climb_height_m: float | None  # h of eq. (3): the stationary segment's hinge interface centre above the
-    # floor (None: the robot never came to rest on the ledge)
+    # floor on the settled pose before the push (None: the robot never came to rest on the ledge)
+    upright_height_m: float | None  # the same as the climbing segment passes upright, or at its highest
     hang_deg: float | None  # how far the climbing segment hangs down from the level before its push
     climbed: bool
     outcome: str
@@ -80,22 +84,43 @@ def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, groun
     run = Run(design, terrain=Ledge(drop, edge, ground), seed=seed)
     twin = run.twin
     t0 = twin.now()
+    ida, idb = twin.model.body("a").id, twin.model.body("b").id
 
-    def result(climbed, outcome, h=None, hang=None):
-        return ClimbResult(design.name, design.segment_length, drop, h, hang, climbed, outcome, twin.now() - t0)
+    def hinge_height():
+        a = twin.data.xmat[ida].reshape(3, 3)
+        return float((twin.data.xpos[ida] + a @ np.array([-g.e, 0.0, 0.0]))[2]) + drop
+
+    def lift():
+        """How far the climbing segment's axis stands above the horizontal, deg (90: upright over the hinge)."""
+        away = -twin.data.xmat[idb].reshape(3, 3)[:, 0]  # from the hinge toward b's far end
+        return math.degrees(math.atan2(away[2], -away[0]))
+
+    def result(climbed, outcome, rest=None, upright=None, hang=None):
+        return ClimbResult(design.name, design.segment_length, drop, rest, upright, hang, climbed, outcome,
+                           twin.now() - t0)
 
     if not _settle(run):
         return result(False, "failed: the robot did not come to rest on the ledge")
-    a, b = (twin.data.xmat[twin.model.body(s).id].reshape(3, 3) for s in "ab")
-    hinge = twin.data.xpos[twin.model.body("a").id] + a @ np.array([-g.e, 0.0, 0.0])
-    h, hang = float(hinge[2]) + drop, math.degrees(math.acos(min(1.0, float(b[2, 2]))))
-    if hinge[2] < 0.0:  # below the deck's top: the rear end went over the edge
-        return result(False, "failed: the hanging segment pulled the robot off the deck", h, hang)
+    b = twin.data.xmat[idb].reshape(3, 3)
+    rest, hang = hinge_height(), math.degrees(math.acos(min(1.0, float(b[2, 2]))))
+    if rest < drop:  # below the deck's top: the rear end went over the edge
+        return result(False, "failed: the hanging segment pulled the robot off the deck", rest, rest, hang)
     if b[2, 2] < UP:
         return result(False, "failed: the segment hangs %.0f deg, steeper than the gait reads as lying" % hang,
-                      h, hang)
+                      rest, rest, hang)
+    seen = {"best": -90.0, "h": rest, "upright": None}
+
+    def watch(_twin):
+        angle = lift()
+        if seen["upright"] is None and angle >= 90.0:
+            seen["upright"] = hinge_height()
+        if angle > seen["best"]:
+            seen["best"], seen["h"] = angle, hinge_height()
+
+    run.hook = watch
     outcome = run.command({"cmd": "step", "direction": "forward"}, timeout=20.0)
-    return result(outcome == protocol.DONE, outcome, h, hang)
+    upright = seen["upright"] if seen["upright"] is not None else seen["h"]
+    return result(outcome == protocol.DONE, outcome, rest, upright, hang)
 
 
 def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0.08, seed: int = 0,

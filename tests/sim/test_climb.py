@@ -16,18 +16,21 @@ def test_a_low_ledge_is_climbed_and_h_is_measured_on_the_settled_pose():
     assert low.climbed and low.outcome == "done", low
     hinge_above_deck = low.climb_height_m - low.drop_m  # the interface centre sits about t/2 above the deck
     assert hinge_above_deck == pytest.approx(geometry(MODEL_L).end_radius, abs=0.004)
-    assert 5 < low.hang_deg < 20  # the trailing segment hangs from the hinge down to the floor
+    assert 4 < low.hang_deg < 12  # the trailing 250 mm segment hangs from the hinge down to the floor
 
 
 def test_a_ledge_far_above_eq_3_is_not_climbed_and_says_why():
-    high = climbs.run_climb(MODEL_L, drop=0.12)
+    high = climbs.run_climb(MODEL_L, drop=0.14)
     assert not high.climbed and high.outcome.startswith("failed: "), high
 
 
 def test_a_ledge_too_deep_to_hang_from_is_a_failed_set_up_not_a_failed_climb():
-    # Model S (110 mm segments) off a 200 mm ledge: the hanging segment drags the robot over the edge
-    deep = climbs.run_climb(MODEL_S, drop=0.2)
+    # Model S (220 mm segments) off a 250 mm ledge: the hanging segment drags the robot over the edge; off
+    # 200 mm it hangs nearly vertical, beyond what the gait reads as lying
+    deep = climbs.run_climb(MODEL_S, drop=0.25)
     assert not deep.climbed and deep.outcome == "failed: the hanging segment pulled the robot off the deck"
+    steep = climbs.run_climb(MODEL_S, drop=0.2)
+    assert not steep.climbed and "steeper than the gait reads as lying" in steep.outcome
 
 
 @pytest.mark.parametrize("design", [MODEL_S, MODEL_L], ids=["S", "L"])
@@ -38,7 +41,8 @@ def test_the_search_brackets_the_highest_climb(design):
     runs = found["runs"]
     assert all(r["climbed"] for r in runs if r["climb_height_m"] <= h)  # everything below was climbed
     assert found["failure"].startswith("failed: ")
-    assert 0.6 * climbing_height(design) < h < 1.5 * climbing_height(design)  # eq. (3)'s scale, not noise
+    # the DS3225's speed flings the segment past eq. (3)'s static reach (1.7x; the next test checks the reach)
+    assert climbing_height(design) < h < 2 * climbing_height(design)
 
 
 @pytest.mark.parametrize("drop", [-0.01, Ledge.MAX_DROP + 0.01, math.nan, math.inf])
@@ -47,38 +51,46 @@ def test_a_ledge_out_of_range_is_a_clear_error(drop):
         Ledge(drop, 0.0)
 
 
-def _highest_lift(design, drop, seconds=9.0):
-    """Push the hanging segment with its legs held at the gait's push angle; the highest its axis gets
-    above the horizontal, deg (90: upright over the hinge)."""
+def _slow_push(design, drop, seconds=9.0):
+    """Push the hanging segment with its legs held at the gait's push angle: (the highest its axis gets
+    above the horizontal, deg (90: upright over the hinge), the hinge's height then, m)."""
     from flipwalker.sim import Twin, sequencer_geometry
 
     g = geometry(design)
     twin = Twin(design, terrain=Ledge(drop, -g.e - 0.25 * g.end_radius))
     twin.advance(1.0)  # hang and settle
     twin.set_leg("b", sequencer_geometry(design)["push_angle"])
-    b, best = twin.model.body("b").id, -90.0
+    a, b, best, hinge = twin.model.body("a").id, twin.model.body("b").id, -90.0, None
     for _ in range(int(seconds / 0.02)):
         twin.advance(0.02)
-        rear = -twin.data.xmat[b].reshape(3, 3)[:, 0]  # from the hinge toward b's far end
-        best = max(best, math.degrees(math.atan2(rear[2], -rear[0])))
-    return best
+        away = -twin.data.xmat[b].reshape(3, 3)[:, 0]  # from the hinge toward b's far end
+        angle = math.degrees(math.atan2(away[2], -away[0]))
+        if angle > best:
+            best = angle
+            hinge = float((twin.data.xpos[a] + twin.data.xmat[a].reshape(3, 3) @ [-g.e, 0, 0])[2]) + drop
+    return best, hinge
 
 
-def test_pushed_slowly_the_legs_lift_the_segment_upright_just_up_to_eq_3s_height():
+@pytest.mark.parametrize("design, drops", [(MODEL_L, (0.065, 0.07, 0.075, 0.08)),
+                                           (MODEL_S, (0.045, 0.05, 0.055, 0.06))], ids=["L", "S"])
+def test_pushed_slowly_the_legs_lift_the_segment_upright_just_up_to_eq_3s_height(design, drops):
     # eq. (3) is a static reach: the leg at its cut-off angle still touches the floor with the segment
-    # upright. With the servo slowed to 0.5 rad/s (no kinetic energy to speak of) the twin agrees: 8 mm
-    # below eq. (3)'s h at the gait's push angle the legs lift it past upright, 8 mm above they cannot
-    # (measured: upright up to 71.3 mm against eq. (3)'s 68.9, the 6 mm leg tip's reach); at the DS3225's
-    # 7 rad/s the flip's speed carries it far higher (the search above)
+    # upright. With the servo slowed to 0.5 rad/s (no kinetic energy to speak of) the twin agrees, with h
+    # read where eq. (3) states it, as the segment stands upright: the push tilts the deck segment back
+    # over the edge, 17-19 mm lower than at rest. Measured: upright with the hinge up to 68.8 (L) / 51.7
+    # (S) mm, not at 73.9 / 56.7, against eq. (3) at the gait's push angle 68.9 / 48.4 (the leg tip adds
+    # reach); at the DS3225's 7 rad/s the flip's speed carries it far higher (the search above)
     from flipwalker.design.climbing import height
     from flipwalker.sim import sequencer_geometry
 
-    slow = MODEL_L.with_(name="slow servo", servo_no_load_speed=0.5)
-    h = height(slow.servo_offset, slow.leg_length, theta=sequencer_geometry(slow)["push_angle"],
-               interface=slow.interface_distance)
-    above_deck = geometry(slow).end_radius  # h = drop + the hinge's height above the deck
-    assert _highest_lift(slow, h - 0.008 - above_deck) > 90.5
-    assert _highest_lift(slow, h + 0.008 - above_deck) < 89.5
+    slow = design.with_(name="slow servo", servo_no_load_speed=0.5)
+    eq3 = height(slow.servo_offset, slow.leg_length, theta=sequencer_geometry(slow)["push_angle"],
+                 interface=slow.interface_distance)
+    pushes = [_slow_push(slow, drop) for drop in drops]
+    upright = [h for angle, h in pushes if angle >= 90.0]
+    short = [h for angle, h in pushes if angle < 90.0]
+    assert upright and short and max(upright) < min(short)
+    assert eq3 - 0.002 < max(upright) < eq3 + 0.0045 < min(short) + 0.0045
 
 
 def test_walking_up_a_low_step_ends_with_both_segments_on_top_and_a_high_one_fails():
@@ -89,9 +101,9 @@ def test_walking_up_a_low_step_ends_with_both_segments_on_top_and_a_high_one_fai
 
 
 def test_the_step_search_finds_a_height_between_its_last_climb_and_first_failure():
-    found = climbs.highest_step(MODEL_S, approaches=(0.04,), scan=0.02, resolution=0.005)
+    found = climbs.highest_step(MODEL_S, approaches=(0.08,), scan=0.02, resolution=0.005)
     h, failed = found["height_m"], found["failed_height_m"]
-    assert found["approach_m"] == 0.04 and found["by_approach"] == {0.04: h}
+    assert found["approach_m"] == 0.08 and found["by_approach"] == {0.08: h}
     assert h is not None and failed is not None and h < failed <= h + 0.005 + 1e-9
     assert all(r["climbed"] for r in found["runs"] if r["height_m"] <= h)
 
