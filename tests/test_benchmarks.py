@@ -11,7 +11,7 @@ BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
 
 RUNS = {
     "design.py": (["--n", "20", "--repeat", "1"], "ratio"),
-    "twin.py": (["--cycles", "1", "--repeats", "1"], "bare / twin step rate"),
+    "twin.py": (["--cycles", "1", "--repeats", "1"], "twin / bare step time"),
     "camera.py": (["--frames", "2", "--repeats", "1"], "onboard camera, 320 x 240"),  # a machine without
     # Mesa says "cannot render" per backend (tests/sim/test_twin.py checks that rendering works)
     "gait_speed.py": (["--settle", "0.25"], "fastest stable cycle"),

@@ -68,14 +68,13 @@ def test_flip_forward_button_walks_one_cycle(panel):
     page.wait_for_selector("#log li:first-child:text('done')", timeout=60000)
     end = segments(client)
     # The gait's cycle: each segment flips over the other twice. Pivoting on the segment ends that is two
-    # segment lengths (one robot length) forward for each; the prying legs also shove the bottom segment
-    # on, so allow more, but not a robot thrown about, and only a little sideways drift.
+    # segment lengths forward for each: not a robot thrown about, and only a little sideways drift.
     for s in "ab":
         moved = [end[s]["pos"][i] - start[s]["pos"][i] for i in range(2)]
         ahead = moved[0] * heading[0] + moved[1] * heading[1]
         sideways = abs(moved[1] * heading[0] - moved[0] * heading[1])
-        assert 0.8 * MODEL_L.length < ahead < 2.5 * MODEL_L.length, (s, ahead)
-        assert sideways < 0.2 * MODEL_L.length, (s, sideways)
+        assert 1.6 * MODEL_L.segment_length < ahead < 2.4 * MODEL_L.segment_length, (s, ahead)
+        assert sideways < 0.2 * MODEL_L.segment_length, (s, sideways)
     a1, b1 = end["a"]["pos"], end["b"]["pos"]
     assert (a1[0] - b1[0]) * heading[0] + (a1[1] - b1[1]) * heading[1] > 0  # a leads again, as at the start
     config = status(client)["config"]
@@ -88,7 +87,7 @@ def test_step_button_stacks_one_segment_on_the_other(panel):
     page.wait_for_selector("#log li:first-child:text('done')", timeout=30000)
     end = segments(client)
     a, b = end["a"]["pos"], end["b"]["pos"]
-    assert math.hypot(a[0] - b[0], a[1] - b[1]) < MODEL_L.length / 4  # one above the other
+    assert math.hypot(a[0] - b[0], a[1] - b[1]) < MODEL_L.segment_length / 8  # one above the other
     assert abs(a[2] - b[2]) > 0.02
     assert status(client)["config"]["pose"] == "stacked"
     page.wait_for_selector("#pose:text('stacked')", timeout=5000)
@@ -137,10 +136,10 @@ def test_turn_buttons_turn_left_and_right(panel):
     hold(page, "left", 1.5)
     assert wait_for(lambda: abs(status(client)["wheels"]["left"]) < 0.3, protocol.DEADMAN_S + 1.0)
     left = heading(client)
-    assert left - start > 10, (start, left)  # counter-clockwise seen from above
+    assert left - start > 3, (start, left)  # counter-clockwise seen from above (flat, b drags: ~5 deg/s)
     hold(page, "right", 1.5)
     assert wait_for(lambda: abs(status(client)["wheels"]["left"]) < 0.3, protocol.DEADMAN_S + 1.0)
-    assert heading(client) - left < -10, (left, heading(client))
+    assert heading(client) - left < -3, (left, heading(client))
 
 
 def test_arrow_keys_drive_while_held(panel):
