@@ -33,7 +33,7 @@ STEP_SEARCH = {False: ((0.0, 0.04, 0.08, 0.12), 0.01, 0.001), True: ((0.04, 0.08
 # step scan and resolution, m
 CAUSE = {
     "input": "input: the Design preset's value, checked against the printed table",
-    "drive": "TT motor datasheet curve through the assumed TB6612FNG driver, 65 mm wheels; nothing fitted",
+    "drive": "TT motor datasheet curve through the assumed TB6612FNG driver, 60 mm wheels; nothing fitted",
 }
 
 
@@ -84,16 +84,19 @@ def _ledge_row(section: str, paper_h: float, ledge: dict, model_h_mm: float) -> 
     quantity = "climbing height h: twin (eq. (3)'s flip from a ledge) vs h_trial"
     h, failed = ledge["climb_height_m"], ledge["failed_height_m"]
     runs = f"{len(ledge['runs'])} seeded runs, h measured on the settled pose"
+    upright = next((r["upright_height_m"] for r in ledge["runs"] if r["climb_height_m"] == h), None)
     why = protocol.failure_reason(ledge["failure"] or "")
     if h is None:
         return _row(section, quantity, "mm", paper_h, None, "missing",
                     f"the twin's climbing flip fails even from a flush ledge ({why}; {runs})")
     limit = "no failure up to the deepest ledge" if failed is None else f"fails at {1e3 * failed:.1f} mm ({why})"
-    why_not_eq_3 = ("pushed slowly the twin reaches eq. (3) within a few mm, at the servo's speed the flip's "
-                    "kinetic energy carries it on (paper-errata.md)") if 1e3 * h > model_h_mm else "not explained yet"
+    at_upright = "" if upright is None else f"; the hinge stood at {1e3 * upright:.1f} mm as the segment passed upright"
+    why_not_eq_3 = ("pushed slowly (tests/sim/test_climb.py) the hinge reaches eq. (3)'s height within 3 mm as "
+                    "the segment stands upright; at the servo's speed the flip's kinetic energy carries it on "
+                    "(paper-errata.md)") if 1e3 * h > model_h_mm else "not explained yet"
     return _row(section, quantity, "mm", paper_h, 1e3 * h, "twin",
-                f"twin: the gait's step from flat; {limit}; eq. (3) gives {model_h_mm:.1f} mm: {why_not_eq_3} "
-                f"({runs})")
+                f"twin: the gait's step from flat; {limit}{at_upright}; eq. (3) gives {model_h_mm:.1f} mm: "
+                f"{why_not_eq_3} ({runs})")
 
 
 def _step_row(section: str, paper_h: float, step: dict) -> dict:
@@ -121,7 +124,7 @@ def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -
     twin_climb), speeds from the twin and the design model (`model`: its `flip_section`)."""
     p, s = PAPER[key], f"Table 1, Model {key}"
     rows = [_input(s, q, u, p[k], v) for q, u, k, v in (
-        ("length", "mm", "length", design.segment_length * 1e3), ("width", "mm", "width", design.width * 1e3),
+        ("length (one segment, 1 BL: E8)", "mm", "length", design.segment_length * 1e3), ("width", "mm", "width", design.width * 1e3),
         ("height", "mm", "height", design.height * 1e3), ("d (servo offset)", "mm", "d", design.servo_offset * 1e3),
         ("L (leg length)", "mm", "L", design.leg_length * 1e3), ("weight", "g", "weight", design.mass * 1e3))]
     climb = climbing_section(design.with_(trial=None))  # eq. (3) alone: the trial is compared from PAPER
@@ -136,7 +139,7 @@ def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -
     bound = model["flip_walk_bound_bl_s"]
     rows.append(_row(s, "flip-walk speed bound (design model: 4 flips + return strokes)", "BL/s",
                      p["flip_speed"], bound, "model",
-                     "flip ODE at the servo curve plus return strokes, 1 BL per cycle; no settling, no pauses"))
+                     "flip ODE at the servo curve plus return strokes, 2 BL per cycle; no settling, no pauses"))
     rows.append(_row(s, "maximum motor-driving speed (twin)", "BL/s", p["drive_speed"], drive.speed_bl_per_s,
                      "twin", _run_status(drive, CAUSE["drive"])))
     return rows
@@ -261,7 +264,7 @@ def not_reproduced() -> list[dict]:
              "softness, the transitions between surfaces"),
         _row(s, "natural snow at -4 C with the magnetic plate (Fig. 6b)", "-", "traversed", None, missing,
              "missing: the flexible contact plate and a granular, sinking ground model"),
-        _row(s, "gap crossing, wider than the 153.5 mm wheel track (Fig. 5)", "mm", PAPER["gap"], None, missing,
+        _row(s, "gap crossing, wider than the 153.5 mm between the wheels (Fig. 5)", "mm", PAPER["gap"], None, missing,
              "missing: the drive-flip-reposition-flip sequence of Fig. 5 in the gait (a plain flip-walk only)"),
         _row(s, "two robots climb an elevated stage", "mm", PAPER["stage"], None, missing,
              "missing: the twin models one robot; no second body, no coordination"),

@@ -155,7 +155,7 @@ function show(t) {
 // the base's edges: 0 lying behind it, 180 upside down on top, 360 lying in front; below 0 or above 360
 // it droops behind or in front (the joint lifted). psi is tracked from frame to frame, so a flip reads
 // as one continuous turn, and set from `lead` whenever the robot lies flat.
-const SEG = 125, THICK = 40, SERVO = 27, LEG = 150;
+const SEG = 250, THICK = 32, SERVO = 27, LEG = 174;   // Model L: one segment, t = r + R, d, L
 const rad = Math.PI / 180;
 let view = null;   // {base, psi} of the last drawing
 const still = { a: 0, b: 0 };   // pitch estimate of each segment, degrees

@@ -26,8 +26,9 @@ ACC_NOISE, GYRO_NOISE = 0.05, 0.005  # white noise per reading (MPU-6050 class),
 NOISE_SCALE = np.array([ACC_NOISE] * 3 + [GYRO_NOISE] * 3)
 ACC_BIAS, GYRO_BIAS = 0.08, 0.01  # bias drawn per reset within +-, m/s^2 and rad/s
 SETTLE_S = 0.4  # simulated seconds the robot settles in its initial pose at construction
-POWER_DT = 0.02  # s per sample of power and joint error, and per look at the cable joint (which acts only
-# while b rests stacked, and is then watched every step), at a random step inside each window (see step)
+POWER_DT = 0.02  # s per power sample, taken at a random step inside each window (unbiased, see step)
+SWITCH_DT = 0.02  # s between looks at the cable joint (it acts only while b rests stacked): one per 50 Hz
+# tick, one step after the tick's commands; while b rests stacked it is also watched every step
 INA_V_LSB, INA_I_LSB = 0.00125, 0.0005  # INA226 bus-voltage LSB; current LSB with a 0.1 ohm shunt
 MAX_SPEED = 200.0  # rad/s or m/s: beyond this the simulation has diverged
 
@@ -49,6 +50,7 @@ class Twin(Body):
         self.joint = CableJoint(self.model, g.e, g.end_radius)
         self.timestep = float(self.model.opt.timestep)
         self._window = self.steps_in(POWER_DT)
+        self._stride = self.steps_in(SWITCH_DT)
         self.lock = threading.RLock()  # re-entrant: camera_frame may be called under it
         self.power = PowerModel(design)
         self._ids()
@@ -107,22 +109,25 @@ class Twin(Body):
     def step(self, n=1):
         """Advance the physics n steps; raises SimulationError if it diverges.
 
-        The steps run in C, in runs between the visits of Python: one per POWER_DT window, at a step drawn
-        at random inside it (stratified sampling: an unbiased energy integral, where a fixed phase would
-        lock onto the gait's 50 Hz setpoint changes and bias it by a few per cent), which samples power and
-        joint error and looks at the cable joint; and while b rests stacked, one per step, which watches
-        the joint for a push that opens it (joint.CableJoint.watch).
+        The steps run in C, in runs between the things Python does: a look at the cable joint every
+        SWITCH_DT (as the switch needs), a watch on it every step while b rests stacked, and one sample of
+        power and joint error per POWER_DT window, at a step drawn at random inside the window (stratified
+        sampling: an unbiased energy integral, where a fixed phase would lock onto the gait's 50 Hz
+        setpoint changes and bias it by a few per cent). The sampling never changes the physics.
         """
         m, d = self.model, self.data
         while n > 0:
-            k = 1 if self._watch else min(n, self._to_sample)
+            k = 1 if self._watch else min(n, self._to_look, self._to_sample)
             mujoco.mj_step(m, d, k)
             n -= k
+            self._to_look -= k
             self._to_sample -= k
             if self._watch:
                 self._watch = self.joint.watch(d)
             if not self._to_sample:
-                self._sample()
+                self._account()
+            if not self._to_look:
+                self._look()
         self._check()
 
     def steps_in(self, seconds):
@@ -140,23 +145,26 @@ class Twin(Body):
         c = self._servo_damping
         return self.power.rail_power(((ta - c * wa, wa), (tb - c * wb, wb), (tl, wl), (tr, wr)))
 
-    def _sample(self):
-        """Once per window: draw its energy at the rail power sampled now, note the joint error, let the
-        cable pair switch if the forces say so (and watch it every step while b rests stacked), pick the
-        next window's step."""
-        d = self.data
+    def _look(self):
+        """Every SWITCH_DT: let the cable pair switch if the forces say so; while b rests stacked, watch
+        the joint every step until the next look."""
+        self.joint.settle(self.data)
+        self._watch = self.joint.near_stack(self.data)
+        self._to_look = self._stride
+
+    def _account(self):
+        """Draw one window of energy at the rail power sampled now, note the joint error, pick the next step."""
         self.power.draw(self._rail_power(), self._window * self.timestep)
-        err = self.joint.error(d)
+        err = self.joint.error(self.data)
         if err > self.max_joint_error:
             self.max_joint_error = err
-        self.joint.settle(d)
-        self._watch = self.joint.near_stack(d)
         offset = 1 + int(self._sampler.random() * self._window)
         self._to_sample, self._offset = self._window - self._offset + offset, offset
 
     def _schedule(self):
-        """Start the sampling cadence afresh (construction, reset), seeded like the noise."""
+        """Start the look and power-sample cadence afresh (construction, reset), seeded like the noise."""
         self._sampler = random.Random(self.seed)
+        self._to_look = 1  # the first step after a gait tick that starts at a multiple of SWITCH_DT
         self._watch = False
         self._offset = 1 + int(self._sampler.random() * self._window)
         self._to_sample = self._offset
