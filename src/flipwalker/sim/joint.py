@@ -51,6 +51,7 @@ class CableJoint:
         self.switches = 0
         self._votes = 0
         self._unchanged = None  # the commands under which a look at rest last kept the branch
+        self.quiet = False  # the last look found b at rest on the stack under those commands: nothing to watch
         self.set_branch(1)
 
     def _write(self, m, s):
@@ -122,12 +123,14 @@ class CableJoint:
     def settle(self, data, speed=LANDED):
         """At the stacked pose (joint slower than `speed`), move the pivot to the other end pair if the
         forces say so; True if moved."""
+        self.quiet = False
         if not self.near_stack(data, speed):
             self._votes, self._unchanged = 0, None
             return False
         at_rest = max(map(abs, data.qvel.tolist())) < AT_REST
         ctrl = data.ctrl.tolist()
         if at_rest and ctrl == self._unchanged:
+            self.quiet = True
             return False
         q_new, v_new, gap = self.mapped(data, -self.branch)
         if gap > SNAP:
@@ -155,5 +158,5 @@ class CableJoint:
 
     def error(self, data):
         """How far b is from the ideal rolling pose, m: the roll mismatch at b's far end."""
-        ql, qb = (float(data.qpos[i]) for i in self.q)
-        return (self.rho + self.e) * abs(qb - ql)
+        q = data.qpos
+        return (self.rho + self.e) * abs(float(q[self.q[1]]) - float(q[self.q[0]]))

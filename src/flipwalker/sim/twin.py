@@ -28,7 +28,8 @@ ACC_BIAS, GYRO_BIAS = 0.08, 0.01  # bias drawn per reset within +-, m/s^2 and ra
 SETTLE_S = 0.4  # simulated seconds the robot settles in its initial pose at construction
 POWER_DT = 0.02  # s per power sample, taken at a random step inside each window (unbiased, see step)
 SWITCH_DT = 0.02  # s between looks at the cable joint (it acts only while b rests stacked): one per 50 Hz
-# tick, one step after the tick's commands; while b rests stacked it is also watched every step
+# tick, one step after the tick's commands; while b rests stacked it is also watched every step, unless it
+# lies still under commands a look has already judged
 INA_V_LSB, INA_I_LSB = 0.00125, 0.0005  # INA226 bus-voltage LSB; current LSB with a 0.1 ohm shunt
 MAX_SPEED = 200.0  # rad/s or m/s: beyond this the simulation has diverged
 
@@ -100,7 +101,7 @@ class Twin(Body):
         self.rng = np.random.default_rng(self.seed)
         self._schedule()
         self._bias = {s: np.concatenate([self.rng.uniform(-ACC_BIAS, ACC_BIAS, 3),
-                                         self.rng.uniform(-GYRO_BIAS, GYRO_BIAS, 3)]) for s in "ab"}
+                                         self.rng.uniform(-GYRO_BIAS, GYRO_BIAS, 3)]).tolist() for s in "ab"}
         self._noise, self._noise_at = (), 0
         self.power.reset()
         self.max_joint_error = 0.0
@@ -149,7 +150,7 @@ class Twin(Body):
         """Every SWITCH_DT: let the cable pair switch if the forces say so; while b rests stacked, watch
         the joint every step until the next look."""
         self.joint.settle(self.data)
-        self._watch = self.joint.near_stack(self.data)
+        self._watch = self.joint.near_stack(self.data) and not self.joint.quiet
         self._to_look = self._stride
 
     def _account(self):
@@ -232,12 +233,14 @@ class Twin(Body):
         check_segment(segment)
         d = self.data
         if self._noise_at >= len(self._noise):  # white noise drawn in batches: same stream, less overhead
-            self._noise = self.rng.standard_normal((256, 6)) * NOISE_SCALE
+            self._noise = (self.rng.standard_normal((256, 6)) * NOISE_SCALE).tolist()
             self._noise_at = 0
         noise = self._noise[self._noise_at]
         self._noise_at += 1
-        reading = (d.sensordata[self._sensor[segment]] + self._bias[segment] + noise).tolist()
-        return tuple(reading[:3]), tuple(reading[3:])
+        first = self._sensor[segment].start
+        raw, bias = d.sensordata[first:first + 6].tolist(), self._bias[segment]
+        ax, ay, az, gx, gy, gz = (r + b + n for r, b, n in zip(raw, bias, noise))
+        return (ax, ay, az), (gx, gy, gz)
 
     def battery(self):
         """Cell volts and amps as the INA226 reports them: 1.25 mV bus LSB, 0.5 mA current LSB."""
