@@ -42,13 +42,19 @@ def tt_motor(volts=RAIL_V, r_driver=DRIVER_R_ON):
     return TT_STALL_NM * k * share, TT_NO_LOAD_RAD_S * k, TT_STALL_A * k * share
 
 
-def open_circuit_voltage(soc):
-    """Cell voltage at rest for state of charge `soc` in [0, 1]."""
+def _segment(soc):
+    """(s0, s1, v0, slope) of the discharge curve's piece that holds `soc` (clamped to [0, 1])."""
     soc = min(1.0, max(0.0, soc))
     for (s0, v0), (s1, v1) in zip(_OCV, _OCV[1:]):
         if soc <= s1:
-            return v0 + (v1 - v0) * (soc - s0) / (s1 - s0)
-    return _OCV[-1][1]
+            return s0, s1, v0, (v1 - v0) / (s1 - s0)
+    return 1.0, 1.0, _OCV[-1][1], 0.0
+
+
+def open_circuit_voltage(soc):
+    """Cell voltage at rest for state of charge `soc` in [0, 1]."""
+    s0, _, v0, slope = _segment(soc)
+    return v0 + slope * (min(1.0, max(0.0, soc)) - s0)
 
 
 class PowerModel:
@@ -66,6 +72,7 @@ class PowerModel:
 
     def reset(self):
         self.soc = self.soc0
+        self._piece = _segment(self.soc)
         self.energy = 0.0  # J drawn from the cell
         self.volts = open_circuit_voltage(self.soc)
         self.amps = self.idle_w / self.volts
@@ -84,7 +91,10 @@ class PowerModel:
     def draw(self, rail_w, dt):
         """Account `dt` seconds at `rail_w` on the rail; updates the cell's volts, amps and charge."""
         cell_w = self.idle_w + rail_w / BOOST_EFFICIENCY
-        ocv = open_circuit_voltage(self.soc)
+        s0, s1, v0, slope = self._piece
+        if not s0 <= self.soc <= s1:  # the charge left the curve's piece it was on (rarely: a few per hour)
+            s0, s1, v0, slope = self._piece = _segment(self.soc)
+        ocv = v0 + slope * (min(1.0, max(0.0, self.soc)) - s0)
         disc = ocv * ocv - 4.0 * CELL_R * cell_w
         amps = (ocv - math.sqrt(max(disc, 0.0))) / (2.0 * CELL_R)
         self.amps = amps

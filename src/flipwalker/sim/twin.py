@@ -237,10 +237,9 @@ class Twin(Body):
             self._noise_at = 0
         noise = self._noise[self._noise_at]
         self._noise_at += 1
-        first = self._sensor[segment].start
-        raw, bias = d.sensordata[first:first + 6].tolist(), self._bias[segment]
-        ax, ay, az, gx, gy, gz = (r + b + n for r, b, n in zip(raw, bias, noise))
-        return (ax, ay, az), (gx, gy, gz)
+        r, b = d.sensordata[self._sensor[segment]].tolist(), self._bias[segment]
+        return ((r[0] + b[0] + noise[0], r[1] + b[1] + noise[1], r[2] + b[2] + noise[2]),
+                (r[3] + b[3] + noise[3], r[4] + b[4] + noise[4], r[5] + b[5] + noise[5]))
 
     def battery(self):
         """Cell volts and amps as the INA226 reports them: 1.25 mV bus LSB, 0.5 mA current LSB."""
