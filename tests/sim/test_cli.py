@@ -67,3 +67,28 @@ def test_run_step_walks_onto_a_low_step_and_says_so_as_json():
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)
     assert data["climbed"] and data["height_m"] == 0.03 and data["approach_m"] == 0.08
+
+
+def test_every_run_takes_the_design_options_and_carries_the_segment_length():
+    # the variant of the issue walks the same way; a custom segment shows in the JSON of every run
+    walk = runner.invoke(app, ["run", "flat", "--leg", "165", "--offset", "25", "--cycles", "1", "--json"])
+    assert walk.exit_code == 0, walk.output
+    data = json.loads(walk.output)
+    assert data["model"] == "custom (from L)" and data["segment_length_m"] == 0.25 and data["flips_failed"] == 0
+    assert 0.45 < data["advance_per_cycle_m"] < 0.55  # two 250 mm segments
+    climb = runner.invoke(app, ["run", "climb", "--segment", "240", "--drop", "30", "--json"])
+    assert climb.exit_code == 0, climb.output
+    assert json.loads(climb.output)["segment_length_m"] == 0.24
+    step = runner.invoke(app, ["run", "step", "--model", "S", "--terrain", "grass", "--height", "30", "--json"])
+    assert step.exit_code == 0, step.output
+    assert json.loads(step.output)["segment_length_m"] == 0.22
+
+
+def test_a_design_or_terrain_the_run_cannot_build_is_one_line_naming_the_option():
+    for args, named in ((["run", "flat", "--leg", "240"], "--leg 240 mm"),
+                        (["run", "cot", "--segment", "-1"], "--segment -1 mm"),
+                        (["run", "flat", "--terrain", "lava"], "--terrain 'lava'"),
+                        (["run", "climb", "--terrain", "rocks"], "--terrain 'rocks'")):
+        result = runner.invoke(app, args)
+        assert result.exit_code == 2, (args, result.output)
+        assert len(result.output.strip().splitlines()) == 1 and named in result.output, result.output
