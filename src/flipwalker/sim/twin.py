@@ -81,8 +81,12 @@ class Twin(Body):
                 raise ValueError("model error: gyro_%s must follow acc_%s in <sensor>" % (s, s))
             self._sensor[s] = slice(acc, acc + 6)
         self._body = {s: m.body(s).id for s in "ab"}
-        bad = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS)
-        self._warnings = [(self.data.warning[w], w.name) for w in bad]  # views: reset() keeps data in place
+        bad = sorted((mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                      mujoco.mjtWarning.mjWARN_BADQACC), key=int)
+        if [int(w) for w in bad] != list(range(int(bad[0]), int(bad[0]) + 3)):
+            raise ValueError("MuJoCo's bad-state warnings are no longer adjacent: check them one by one")
+        self._bad = self.data.warning.number[int(bad[0]):int(bad[0]) + 3]  # a view: reset() keeps data in place
+        self._bad_names = [w.name for w in bad]
 
     def _snapshot(self):
         d = self.data
@@ -116,19 +120,21 @@ class Twin(Body):
         sampling: an unbiased energy integral, where a fixed phase would lock onto the gait's 50 Hz
         setpoint changes and bias it by a few per cent). The sampling never changes the physics.
         """
-        m, d = self.model, self.data
+        m, d, step = self.model, self.data, mujoco.mj_step
+        to_look, to_sample = self._to_look, self._to_sample
         while n > 0:
-            k = 1 if self._watch else min(n, self._to_look, self._to_sample)
-            mujoco.mj_step(m, d, k)
+            k = 1 if self._watch else min(n, to_look, to_sample)
+            step(m, d, k)
             n -= k
-            self._to_look -= k
-            self._to_sample -= k
+            to_look -= k
+            to_sample -= k
             if self._watch:
                 self._watch = self.joint.watch(d)
-            if not self._to_sample:
-                self._account()
-            if not self._to_look:
-                self._look()
+            if not to_sample:
+                to_sample = self._account()
+            if not to_look:
+                to_look = self._look()
+        self._to_look, self._to_sample = to_look, to_sample
         self._check()
 
     def steps_in(self, seconds):
@@ -148,19 +154,21 @@ class Twin(Body):
 
     def _look(self):
         """Every SWITCH_DT: let the cable pair switch if the forces say so; while b rests stacked, watch
-        the joint every step until the next look."""
+        the joint every step until the next look. Returns the steps to the next look."""
         self.joint.settle(self.data)
         self._watch = self.joint.near_stack(self.data) and not self.joint.quiet
-        self._to_look = self._stride
+        return self._stride
 
     def _account(self):
-        """Draw one window of energy at the rail power sampled now, note the joint error, pick the next step."""
+        """Draw one window of energy at the rail power sampled now, note the joint error, pick the next
+        window's step; returns the steps to it."""
         self.power.draw(self._rail_power(), self._window * self.timestep)
         err = self.joint.error(self.data)
         if err > self.max_joint_error:
             self.max_joint_error = err
         offset = 1 + int(self._sampler.random() * self._window)
-        self._to_sample, self._offset = self._window - self._offset + offset, offset
+        ahead, self._offset = self._window - self._offset + offset, offset
+        return ahead
 
     def _schedule(self):
         """Start the look and power-sample cadence afresh (construction, reset), seeded like the noise."""
@@ -172,9 +180,10 @@ class Twin(Body):
 
     def _check(self):
         d = self.data
-        for stat, name in self._warnings:
-            if stat.number:
-                raise SimulationError("physics diverged at t = %.3f s: MuJoCo warning %s" % (d.time, name))
+        counts = self._bad.tolist()
+        if max(counts):
+            name = self._bad_names[counts.index(max(counts))]
+            raise SimulationError("physics diverged at t = %.3f s: MuJoCo warning %s" % (d.time, name))
         qvel = d.qvel.tolist()  # finite, bounded speeds keep qpos finite too
         if not (max(map(abs, qvel)) < MAX_SPEED and math.isfinite(sum(qvel))):  # NaN fails the second
             raise SimulationError("physics diverged at t = %.3f s: non-finite or runaway state" % d.time)
