@@ -3,8 +3,8 @@
 `reproduce` gathers the rows: the design model (flipwalker.design) for Section III, measured twin runs
 (flipwalker.scenarios) for Table 1's speeds and Section IV-C's cost of transport, Table 2 as data, and the
 experiments the twin cannot run yet, listed with what is missing. Each row carries the paper's value, ours,
-their difference and a one-line cause or status. `PAPER` is the one transcription of the paper's printed
-numbers; an "ours" value always comes from a Design, the design model or a twin run, never from `PAPER`.
+their difference and a one-line cause or status. The paper's values come from `flipwalker.paper`, its one
+transcription; an "ours" value always comes from a Design, the design model or a twin run, never from it.
 `markdown` renders the rows as docs/reproduction.md. Units at this edge: mm, g, deg, BL/s, J, W.
 """
 
@@ -12,20 +12,12 @@ from __future__ import annotations
 
 import math
 
-from flipwalker import protocol
+from flipwalker import paper, protocol
 from flipwalker.design import transport
 from flipwalker.design.params import PRESETS, Design
 from flipwalker.design.report import EXPLANATION, climbing_section, flip_section
 
 COMMAND = "flipwalker report --out docs/reproduction.md"
-
-PAPER = {  # as printed: Table 1 (Model S / L), Section IV
-    "S": {"length": 220.0, "width": 75.0, "height": 100.0, "d": 26.8, "L": 143.5, "weight": 708.43,
-          "h_trial": 42.5, "flip_speed": 0.2, "drive_speed": 1.10},
-    "L": {"length": 250.0, "width": 75.0, "height": 100.0, "d": 26.8, "L": 173.5, "weight": 777.78,
-          "h_trial": 78.0, "flip_speed": 0.2, "drive_speed": 0.95},
-    "idle_power": 2.58, "gap": 180.0, "stage": 80.0, "frame": 138.70,
-}
 
 FULL, QUICK = 2.5, 0.5  # m of floor per twin run: the paper's 10 body lengths; a short run for tests
 CLIMB_SEARCH = {False: (0.01, 0.0005), True: (0.02, 0.004)}  # ledge scan step and bisection resolution, m
@@ -122,12 +114,12 @@ def _labelled(progress, label):
 def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -> list[dict]:
     """Table 1 for one model: dimensions, d, L, weight (inputs), h by eq. (3) and by the twin (`climbing`:
     twin_climb), speeds from the twin and the design model (`model`: its `flip_section`)."""
-    p, s = PAPER[key], f"Table 1, Model {key}"
+    p, s = {k: v.value for k, v in paper.TABLE_1[key].items()}, f"Table 1, Model {key}"
     rows = [_input(s, q, u, p[k], v) for q, u, k, v in (
         ("length (one segment, 1 BL: E8)", "mm", "length", design.segment_length * 1e3), ("width", "mm", "width", design.width * 1e3),
         ("height", "mm", "height", design.height * 1e3), ("d (servo offset)", "mm", "d", design.servo_offset * 1e3),
         ("L (leg length)", "mm", "L", design.leg_length * 1e3), ("weight", "g", "weight", design.mass * 1e3))]
-    climb = climbing_section(design.with_(trial=None))  # eq. (3) alone: the trial is compared from PAPER
+    climb = climbing_section(design.with_(trial=None))  # eq. (3) alone: the trial is compared from the paper
     explanation = EXPLANATION["above" if p["h_trial"] > climb["climbing_height_mm"] else "below"]
     rows.append(_row(s, "climbing height h: eq. (3) vs h_trial", "mm", p["h_trial"], climb["climbing_height_mm"],
                      "model", climb["explanation"] or explanation))
@@ -182,7 +174,7 @@ def section_iv_c(design: Design, runs: dict) -> list[dict]:
     """Section IV-C: cost of transport flipping and driving, the energies behind it, the idle draw."""
     s = "Section IV-C, cost of transport, Model L"
     paper = {p.mode: p for p in transport.predictions(PRESETS["L"], transport.PAPER_DISTANCE)}
-    rows = [_row(s, "idle power (input to the twin's power model)", "W", PAPER["idle_power"], design.idle_power,
+    rows = [_row(s, "idle power (input to the twin's power model)", "W", paper.IDLE_POWER.value, design.idle_power,
                  "input", "input: measured by the paper, used as is")]
     for mode, run in (("flipping", runs["flip"]), ("driving", runs["drive"])):
         p = paper[mode]
@@ -196,7 +188,7 @@ def section_iv_c(design: Design, runs: dict) -> list[dict]:
                  _row(s, f"energy {mode} over the run (paper: E = CoT m g d)", "J", p.energy * scale,
                       run.energy_j, "twin",
                       f"paper's figure from its CoT by eq. (17), over the twin's {run.distance_m:.2f} m"),
-                 _row(s, f"of it idle, {mode} ({PAPER['idle_power']:g} W x run time)", "J", p.idle_energy * scale, idle,
+                 _row(s, f"of it idle, {mode} ({paper.IDLE_POWER.value:g} W x run time)", "J", p.idle_energy * scale, idle,
                       "twin", "paper's run time from Table 1's speed; the twin's from its own run"),
                  _row(s, f"mean power {mode}", "W", p.mean_power, run.energy_j / run.sim_seconds, "twin",
                       "paper's derived: energy over 2.5 m at Table 1's speed")]
@@ -206,7 +198,7 @@ def section_iv_c(design: Design, runs: dict) -> list[dict]:
 def table_2(design: Design, runs: dict) -> list[dict]:
     """Table 2 as data; FlipWalker's rows with the twin's CoT and the Design's mass beside the paper's."""
     s, rows = "Table 2, CoT and weight", []
-    for peer in transport.TABLE_2:
+    for peer in paper.TABLE_2:
         name = f"{peer.name} ({peer.note})" if peer.note else peer.name
         cot = peer.cot_low if peer.cot_low == peer.cot_high else f"{peer.cot_low:g} - {peer.cot_high:g}"
         if peer.name != "FlipWalker":
@@ -215,15 +207,16 @@ def table_2(design: Design, runs: dict) -> list[dict]:
         run = runs["flip" if peer.note == "flipping" else "drive"]
         rows.append(_row(s, f"{name}: CoT (twin)", "-", cot, run.cost_of_transport, "twin",
                          "the twin's run of Section IV-C"))
-    rows.append(_row(s, "FlipWalker: weight", "kg", transport.TABLE_2[-1].mass, design.mass, "input",
-                     "input; Table 2 rounds Table 1's 777.78 g down to 0.77 kg"))
+    rows.append(_row(s, "FlipWalker: weight", "kg", paper.table_2("FlipWalker", "flipping").mass, design.mass, "input",
+                     f"input; Table 2 rounds Table 1's {paper.TABLE_1['L']['weight'].value:g} g to "
+                     f"{paper.table_2('FlipWalker', 'flipping').mass:g} kg"))
     return rows
 
 
 TERRAIN_TRIALS = {  # the twin's terrain: what the paper's prototype did there (Section IV-A, IV-B)
     "grass": "traversed (Fig. 6a)", "rocks": "traversed (Fig. 6a)", "marble": "traversed (Fig. 6a)",
-    "snow": "traversed, with a contact plate (Fig. 6b)", "gap": f"crossed {PAPER['gap']:g} mm (Fig. 5)",
-    "step": f"climbed h_trial {PAPER['L']['h_trial']:g} mm (L)", "frame": "crossed by two robots (Fig. 8)",
+    "snow": "traversed, with a contact plate (Fig. 6b)", "gap": f"crossed {paper.GAP.value:g} mm (Fig. 5)",
+    "step": f"climbed h_trial {paper.TABLE_1['L']['h_trial'].value:g} mm (L)", "frame": "crossed by two robots (Fig. 8)",
 }
 TERRAIN_TRIES = {False: (4, 5), True: (1, 1)}  # (flip-walking cycles, seeds) per terrain: full report, --quick
 
@@ -264,11 +257,12 @@ def not_reproduced() -> list[dict]:
              "softness, the transitions between surfaces"),
         _row(s, "natural snow at -4 C with the magnetic plate (Fig. 6b)", "-", "traversed", None, missing,
              "missing: the flexible contact plate and a granular, sinking ground model"),
-        _row(s, "gap crossing, wider than the 153.5 mm between the wheels (Fig. 5)", "mm", PAPER["gap"], None, missing,
+        _row(s, f"gap crossing, wider than the {paper.WHEEL_DISTANCE.value:g} mm between the wheels (Fig. 5)", "mm",
+             paper.GAP.value, None, missing,
              "missing: the drive-flip-reposition-flip sequence of Fig. 5 in the gait (a plain flip-walk only)"),
-        _row(s, "two robots climb an elevated stage", "mm", PAPER["stage"], None, missing,
+        _row(s, "two robots climb an elevated stage", "mm", paper.STAGE.value, None, missing,
              "missing: the twin models one robot; no second body, no coordination"),
-        _row(s, "two robots climb the slotted wood frame", "mm", PAPER["frame"], None, missing,
+        _row(s, "two robots climb the slotted wood frame", "mm", paper.FRAME.value, None, missing,
              "missing: a second robot and the assistant/climber roles (the frame terrain exists)"),
     ]
 

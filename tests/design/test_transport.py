@@ -28,18 +28,6 @@ def test_model_l_predictions_by_hand():
     assert flip.energy > 5 * drive.energy and 0.5 < flip.mean_power / drive.mean_power < 2
 
 
-def test_table_2_as_printed():
-    rows = {(p.name, p.note): p for p in transport.TABLE_2}
-    assert len(rows) == 8
-    assert rows[("ANYmal", "")].cot_low == 1.2 and rows[("ANYmal", "")].mass == 30
-    assert (rows[("M4", "")].cot_low, rows[("M4", "")].cot_high) == (2.6, 27.0)
-    assert (rows[("ART", "")].cot_low, rows[("ART", "")].cot_high, rows[("ART", "")].mass) == (10.6, 30.0, 9)
-    assert rows[("GOAT", "rolling")].cot_low == 0.1 and rows[("GOAT", "driving")].cot_low == 0.8
-    for mode, cot in transport.PAPER_COT.items():
-        assert rows[("FlipWalker", mode)].cot_low == cot and rows[("FlipWalker", mode)].mass == 0.77
-    assert all(p.cot_low <= p.cot_high for p in transport.TABLE_2)
-
-
 @pytest.mark.parametrize("args, name", [
     ((-1.0, 1.0, 1.0), "energy"), ((1.0, 0.0, 1.0), "mass"), ((1.0, 1.0, 0.0), "distance"),
     ((1.0, math.nan, 1.0), "mass"), ((1.0, 1.0, -2.0), "distance"),

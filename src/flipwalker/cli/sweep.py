@@ -12,7 +12,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from flipwalker import protocol
+from flipwalker import paper, protocol
 from flipwalker.cli.climbs import mm
 from flipwalker.cli.errors import Command, Group, fail, preset
 
@@ -72,7 +72,7 @@ def register(app: typer.Typer) -> None:
     @sweep_app.command("climb", cls=Command)
     def climb(
         model: Annotated[str, typer.Option(help="S or L (Table 1): the design the grid varies")] = "L",
-        offset: Annotated[str, typer.Option(help="servo offsets d, in mm (range or list)")] = "26.8",
+        offset: Annotated[str, typer.Option(help="servo offsets d, in mm (range or list)")] = f"{paper.TABLE_1['L']['d'].value:g}",
         leg: Annotated[str, typer.Option(help="leg lengths L, in mm (range or list)")] = "130:200:10",
         workers: Annotated[Optional[int], typer.Option(min=1, max=256,
                                                        help="worker processes (default: the CPUs)")] = None,

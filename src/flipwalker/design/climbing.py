@@ -34,10 +34,10 @@ INTERFACE_PAPER = 0.032
 """|AB| = r + R of the paper's prototypes (12 + 20 mm), the default interface distance of the surface, m."""
 
 D_RANGE = (0.005, 0.060)
-"""Servo offsets d the surface and the inverse search span by default, m (the paper's 26.8 mm inside)."""
+"""Servo offsets d the surface and the inverse search span by default, m (the paper's d inside)."""
 
 L_RANGE = (0.050, 0.300)
-"""Leg lengths L the surface and the inverse search span by default, m (the paper's 143.5/173.5 inside)."""
+"""Leg lengths L the surface and the inverse search span by default, m (both models' L inside)."""
 
 
 def gamma_of_alpha(alpha):

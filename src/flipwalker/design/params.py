@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields, replace
 
+from flipwalker import paper
+
 
 class DesignError(ValueError):
     """A design parameter is out of its physical range. The message names the field, value and range."""
@@ -27,6 +29,9 @@ class Trial:
     h_trial: float  # measured climbing height, m
 
 
+_L = paper.TABLE_1["L"]
+
+
 @dataclass(frozen=True)
 class Design:
     """A FlipWalker design: two equal segments joined by a Jacob's-ladder cable joint.
@@ -35,24 +40,24 @@ class Design:
     inside it; docs/paper-errata.md E8), and one segment is the body length (BL) of every speed.
     """
 
-    name: str = "custom"
-    segment_length: float = 0.250  # one segment, end to end = 1 BL (Table 1 dimensions, first figure), m
-    width: float = 0.075  # robot width (Table 1, second figure), m
-    height: float = 0.100  # robot height, two segments stacked (Table 1, third figure; E8), m
-    mass: float = 0.77778  # total mass of both segments, kg (Table 1 "Weight")
-    r: float = 0.012  # r_a = r_b, internal radius of the rounded segment end, m
-    R: float = 0.020  # R_a = R_b, external radius of the rounded segment end, m
-    leg_length: float = 0.1735  # L, leg length from servo axis C to leg tip, m
-    servo_offset: float = 0.0268  # d, distance from interface centre A to servo axis C, m
-    servo_rom: float = math.radians(270.0)  # servo range of motion; theta_max = rom / 2
+    name: str = "custom"  # the defaults are Model L's (Table 1) where the paper prints a value
+    segment_length: float = _L["length"].si  # one segment, end to end = 1 BL (Table 1's length; E8), m
+    width: float = _L["width"].si  # robot width, m
+    height: float = _L["height"].si  # robot height, two segments stacked (E8), m
+    mass: float = _L["weight"].si  # total mass of both segments, kg
+    r: float = paper.INNER_RADIUS.si  # r_a = r_b, internal radius of the rounded segment end, m
+    R: float = paper.OUTER_RADIUS.si  # R_a = R_b, external radius of the rounded segment end, m
+    leg_length: float = _L["L"].si  # L, leg length from servo axis C to leg tip, m
+    servo_offset: float = _L["d"].si  # d, distance from interface centre A to servo axis C, m
+    servo_rom: float = paper.SERVO_ROM.si  # servo range of motion; theta_max = rom / 2
     servo_stall_torque: float = 2.06  # tau_m, DS3225 stall torque, N m (21 kg cm, datasheet at 4.8-5 V)
     servo_no_load_speed: float = math.radians(60.0) / 0.15  # DS3225 no-load speed at 5 V, rad/s
     leg_tip_radius: float = 0.006  # rounded leg tip (the paper names it, gives no value; our choice), m
     wheel_radius: float = 0.030  # TT-motor wheel, 60 mm: clears the floor with a upside down on b (E8), m
-    wheel_track: float = 0.1535  # distance between the two wheels (paper, Section IV-A), m
+    wheel_track: float = paper.WHEEL_DISTANCE.si  # across segment a (Section IV-A; errata E8), m
     battery_voltage: float = 3.7  # one 18650 cell, nominal, V
     battery_capacity: float = 3.0 * 3600.0  # one 18650 cell, 3000 mA h, in coulombs
-    idle_power: float = 2.58  # ESP32 + camera + boost converter, measured by the paper, W
+    idle_power: float = paper.IDLE_POWER.si  # ESP32 + camera + boost converter, measured by the paper, W
     trial: Trial | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
@@ -119,18 +124,21 @@ def _validate(d: Design) -> None:
                           f"d + L + R <= segment length {d.segment_length!r} m (legs fold inside their segment)")
 
 
-MODEL_S = Design(
-    name="S", segment_length=0.220, width=0.075, height=0.100, mass=0.70843,
-    leg_length=0.1435, servo_offset=0.0268, leg_tip_radius=0.003,
-    trial=Trial(flip_speed_bl_per_s=0.2, drive_speed_bl_per_s=1.10, h_trial=0.0425),
-)
-"""Model S of Table 1 (shorter legs). The leg-tip radius is ours: the paper says only that S's was smaller."""
+def _preset(key: str, leg_tip_radius: float) -> Design:
+    """Model S or L of Table 1 (paper.TABLE_1); the leg-tip radius is ours (the paper says only that S's
+    was smaller)."""
+    t = paper.TABLE_1[key]
+    return Design(
+        name=key, segment_length=t["length"].si, width=t["width"].si, height=t["height"].si,
+        mass=t["weight"].si, leg_length=t["L"].si, servo_offset=t["d"].si, leg_tip_radius=leg_tip_radius,
+        trial=Trial(flip_speed_bl_per_s=t["flip_speed"].si, drive_speed_bl_per_s=t["drive_speed"].si,
+                    h_trial=t["h_trial"].si))
 
-MODEL_L = Design(
-    name="L", segment_length=0.250, width=0.075, height=0.100, mass=0.77778,
-    leg_length=0.1735, servo_offset=0.0268, leg_tip_radius=0.006,
-    trial=Trial(flip_speed_bl_per_s=0.2, drive_speed_bl_per_s=0.95, h_trial=0.0780),
-)
+
+MODEL_S = _preset("S", leg_tip_radius=0.003)
+"""Model S of Table 1 (shorter legs, the smaller leg-tip radius)."""
+
+MODEL_L = _preset("L", leg_tip_radius=0.006)
 """Model L of Table 1 (longer legs, larger leg-tip radius)."""
 
 PRESETS = {"S": MODEL_S, "L": MODEL_L}

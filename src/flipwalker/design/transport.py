@@ -1,7 +1,7 @@
-"""Cost of transport, eq. (17), Table 2's peers, and what the paper's measurements predict for our twin.
+"""Cost of transport, eq. (17), and what the paper's measurements predict for our twin (Table 2: paper.py).
 
-The paper measured Model L over 10 body lengths (2.5 m) on a flat epoxy floor: CoT 16.98 flipping and
-3.27 driving, idle draw 2.58 W. E = CoT m g d turns those into energies; the Table 1 speeds turn them into
+The paper measured Model L over 10 body lengths on a flat epoxy floor, flipping and driving, and its
+idle draw (flipwalker.paper). E = CoT m g d turns those into energies; the Table 1 speeds turn them into
 run times and mean powers. These are predictions to compare the twin's power model against, not fit targets.
 """
 
@@ -10,38 +10,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from flipwalker import paper
 from flipwalker.design.flipping import G
 from flipwalker.design.params import MODEL_L, Design, DesignError
 
-PAPER_DISTANCE = 2.5
+PAPER_DISTANCE = paper.COT_DISTANCE.si
 """The CoT trial distance, 10 body lengths of Model L, m."""
 
-PAPER_COT = {"flipping": 16.98, "driving": 3.27}
+PAPER_COT = {mode: printed.si for mode, printed in paper.COT.items()}
 """Model L's measured cost of transport per mode (Section IV-C)."""
-
-
-@dataclass(frozen=True)
-class Peer:
-    """One row of Table 2: cost of transport (a range where the paper gives one) and mass."""
-
-    name: str
-    cot_low: float
-    cot_high: float
-    mass: float  # kg
-    note: str = ""
-
-
-TABLE_2 = (
-    Peer("ANYmal", 1.2, 1.2, 30.0),
-    Peer("Cheetah-Cub", 6.9, 6.9, 1.1),
-    Peer("M4", 2.6, 27.0, 5.6),
-    Peer("GOAT", 0.1, 0.1, 1.6, "rolling"),
-    Peer("GOAT", 0.8, 0.8, 1.6, "driving"),
-    Peer("ART", 10.6, 30.0, 9.0),
-    Peer("FlipWalker", 16.98, 16.98, 0.77, "flipping"),
-    Peer("FlipWalker", 3.27, 3.27, 0.77, "driving"),
-)
-"""Table 2 as printed (its FlipWalker 0.77 kg is Table 1's 777.78 g rounded down; the abstract says 0.78)."""
 
 
 def cost_of_transport(energy: float, mass: float, distance: float) -> float:

@@ -1,6 +1,6 @@
 """Electrical model: idle draw, DS3225 servos and TT gearmotors on the 5 V boost rail, one 18650 cell.
 
-Parameters come from datasheets and the paper's one measured figure (idle 2.58 W); nothing here is fitted
+Parameters come from datasheets and the paper's one measured figure (the idle draw); nothing here is fitted
 to the paper's cost of transport, which stays a prediction to compare against.
 
 - DS3225 (5 V): stall torque and no-load speed from the Design; stall current 2.2 A (datasheet 3.0 A at

@@ -9,6 +9,7 @@ import math
 import random
 from dataclasses import dataclass
 
+from flipwalker import paper
 from flipwalker.sim.model import GROUND_CONTACT as GROUND
 
 FLOOR_FRICTION = "0.3 0.005 0.0001"  # MuJoCo takes the larger of the two geoms' coefficients
@@ -53,8 +54,8 @@ def _stones(seed, radius, count, rgba):
 START_FRONT = 0.2  # m: where the robot's starting platform ends, ahead of its front end (at x = l/2 <= 0.125)
 
 
-def _gap(width=0.18, depth=0.1):
-    """Two platforms with a gap between them (paper Fig. 5: 180 mm, wider than the wheel distance)."""
+def _gap(width=paper.GAP.si, depth=0.1):
+    """Two platforms with a gap between them (paper Fig. 5, wider than the distance between the wheels)."""
     near = _box("near", (START_FRONT - 0.6, 0, -depth / 2), (0.6, 0.4, depth / 2))
     far = _box("far", (START_FRONT + width + 0.6, 0, -depth / 2), (0.6, 0.4, depth / 2))
     return [_plane(-depth), near, far]
