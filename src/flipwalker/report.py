@@ -173,11 +173,11 @@ def section_iii_b(key: str, f: dict) -> list[dict]:
 def section_iv_c(design: Design, runs: dict) -> list[dict]:
     """Section IV-C: cost of transport flipping and driving, the energies behind it, the idle draw."""
     s = "Section IV-C, cost of transport, Model L"
-    paper = {p.mode: p for p in transport.predictions(PRESETS["L"], transport.PAPER_DISTANCE)}
+    predicted = {p.mode: p for p in transport.predictions(PRESETS["L"], transport.PAPER_DISTANCE)}
     rows = [_row(s, "idle power (input to the twin's power model)", "W", paper.IDLE_POWER.value, design.idle_power,
                  "input", "input: measured by the paper, used as is")]
     for mode, run in (("flipping", runs["flip"]), ("driving", runs["drive"])):
-        p = paper[mode]
+        p = predicted[mode]
         idle = design.idle_power * run.sim_seconds
         scale = run.distance_m / p.distance  # the paper's energies over the distance the twin covered
         cause = (f"twin {run.speed_bl_per_s:.2f} vs paper {p.speed / PRESETS['L'].segment_length:.2f} BL/s: "
