@@ -11,14 +11,14 @@ complete). The gait ships with 0.25 s, chosen for a real robot's vibrations, not
 import argparse
 import json
 
-from flipwalker import scenarios
+from flipwalker import experiments
 from flipwalker.design.params import MODEL_L
 
 
 def measure(settle):
     gait = {"settle_time": settle}
-    floor = [scenarios.run_flip(MODEL_L, cycles=4, seed=seed, gait=gait) for seed in range(4)]
-    rough = [scenarios.run_flip(MODEL_L, cycles=4, seed=seed, terrain=t, gait=gait)
+    floor = [experiments.run_flip(MODEL_L, cycles=4, seed=seed, gait=gait) for seed in range(4)]
+    rough = [experiments.run_flip(MODEL_L, cycles=4, seed=seed, terrain=t, gait=gait)
              for t in ("rocks", "marble") for seed in range(5)]
     done = [r for r in floor if r.outcome == "done"]
     return {"settle_s": settle, "floor_done": len(done), "floor_runs": len(floor),

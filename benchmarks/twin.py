@@ -22,7 +22,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco  # noqa: E402
 
-from flipwalker import scenarios  # noqa: E402
+from flipwalker import experiments  # noqa: E402
 from flipwalker.design.params import MODEL_L  # noqa: E402
 
 STEP = {"cmd": "step", "direction": "forward"}
@@ -30,7 +30,7 @@ STEP = {"cmd": "step", "direction": "forward"}
 
 def walk(cycles, seed, hook=None):
     """Flip-walk `cycles` cycles; returns (run, sim s, (cpu s, wall s), outcomes)."""
-    run = scenarios.Run(MODEL_L, seed=seed, frame_hook=hook)
+    run = experiments.Run(MODEL_L, seed=seed, frame_hook=hook)
     t0, c0, w0 = run.twin.now(), time.thread_time(), time.perf_counter()
     outcomes = [run.command(STEP, timeout=20.0) for _ in range(4 * cycles)]
     return run, run.twin.now() - t0, (time.thread_time() - c0, time.perf_counter() - w0), outcomes

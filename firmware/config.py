@@ -7,11 +7,13 @@ addresses, microseconds, ohms.
 
 import json
 
+from flipwalker import protocol
+
 DEFAULTS = {
     "token": "",  # required: every /api/* call must present it
     "wifi": {"mode": "ap", "ssid": "flipwalker", "password": "", "timeout_s": 15},  # mode: ap | sta
     "port": 80,
-    "gait_hz": 50,
+    "gait_hz": protocol.GAIT_HZ,
     "servos": {"a": {"pin": 13}, "b": {"pin": 14}},  # each may add min_us, max_us, trim_deg, invert
     "motors": {"left": {"pwm": 25, "dir": 26, "dir2": 32}, "right": {"pwm": 27, "dir": 33, "dir2": 4}},
     "wheel_rad_s": 15.7,  # no-load wheel speed at duty 1 (yellow TT gearmotor at 5 V, about 150 rpm)

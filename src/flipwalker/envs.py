@@ -1,7 +1,7 @@
 """Floor 4: a Gymnasium environment over the Twin, "FlipWalker-v0" (registered when this module is imported).
 
 Action, four numbers in [-1, 1]: the leg targets of segments a and b (times the servo's limit, +-135 deg
-for the DS3225) and the left and right wheel duties. Held for one gait tick (scenarios.GAIT_DT, 20 ms).
+for the DS3225) and the left and right wheel duties. Held for one gait tick (1 / protocol.GAIT_HZ, 20 ms).
 An action out of the box, of the wrong shape or not finite raises ValueError and moves nothing.
 
 Observation, 17 float32, only what the robot itself senses (the Body interface), so a policy learnt here
@@ -36,7 +36,7 @@ from gymnasium import spaces
 from flipwalker.design.flipping import G
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.gait.estimator import tilt
-from flipwalker.scenarios import GAIT_DT
+from flipwalker.protocol import GAIT_HZ
 from flipwalker.sim import SimulationError, Twin
 from flipwalker.sim.twin import MAX_SPEED
 
@@ -51,7 +51,7 @@ HIGH = np.array([ACC_RANGE] * 3 + [GYRO_RANGE] * 3 + [ACC_RANGE] * 3 + [GYRO_RAN
 class FlipWalkerEnv(gym.Env):
     """The twin as a Gymnasium environment; see the module docstring for spaces, reward and ending."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1.0 / GAIT_DT)}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": GAIT_HZ}
 
     def __init__(self, design: Design = MODEL_L, terrain: str = "floor", max_episode_steps: int = 500,
                  arena: float = 3.0, fall: float = 0.05, render_mode: str | None = None):
@@ -62,7 +62,7 @@ class FlipWalkerEnv(gym.Env):
         self.render_mode = render_mode
         self.twin = Twin(design=design, terrain=terrain, seed=0)
         self.design, self.max_episode_steps, self.arena, self.fall = design, max_episode_steps, arena, fall
-        self.steps_per_tick = self.twin.steps_in(GAIT_DT)
+        self.steps_per_tick = self.twin.steps_in(1.0 / GAIT_HZ)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
         self.observation_space = spaces.Box(-HIGH, HIGH, dtype=np.float32)
         self._steps, self._ended, self._start = 0, True, (0.0, 0.0, 0.0)

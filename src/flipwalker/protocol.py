@@ -24,6 +24,7 @@ MAX_BODY_BYTES = 1024  # a command larger than this is rejected with 413
 BODY_TOO_LARGE = "a command may be at most %d bytes" % MAX_BODY_BYTES  # the 413's error text
 QUEUE_MAX = 8  # motion commands waiting behind the running one; one more is rejected
 OUTCOMES_KEPT = 64  # outcomes remembered for GET /api/command/{id}
+GAIT_HZ = 50  # the gait's tick rate on both bodies (the twin's runs, the server's loop, the firmware's)
 DEADMAN_S = 0.6  # a drive or turn stops unless refreshed within this time
 MAX_DRIVE_S = 2.0  # longest duration one drive/turn command may ask for
 LOW_BATTERY_V = 3.3  # below this cell voltage all motion stops (18650 cut-off with margin)

@@ -1,7 +1,7 @@
 """Floor 5: every number of the paper this project can compute, beside the paper's value.
 
 `reproduce` gathers the rows: the design model (flipwalker.design) for Section III, measured twin runs
-(flipwalker.scenarios) for Table 1's speeds and Section IV-C's cost of transport, Table 2 as data, and the
+(flipwalker.experiments) for Table 1's speeds and Section IV-C's cost of transport, Table 2 as data, and the
 experiments the twin cannot run yet, listed with what is missing. Each row carries the paper's value, ours,
 their difference and a one-line cause or status. The paper's values come from `flipwalker.paper`, its one
 transcription; an "ours" value always comes from a Design, the design model or a twin run, never from it.
@@ -50,29 +50,29 @@ def twin_runs(design: Design, distance: float, seed: int = 0, progress=None) -> 
 
     progress(label, done, total) after each flip (total None: until the distance) or drive tick (metres).
     """
-    from flipwalker import scenarios
+    from flipwalker import experiments
 
-    return {"flip": scenarios.run_flip(design, seed=seed, distance=distance,
+    return {"flip": experiments.run_flip(design, seed=seed, distance=distance,
                                        progress=_labelled(progress, f"{design.name}: flip-walk {distance:g} m")),
-            "drive": scenarios.run_drive(design, distance=distance, seed=seed,
+            "drive": experiments.run_drive(design, distance=distance, seed=seed,
                                          progress=_labelled(progress, f"{design.name}: drive {distance:g} m"))}
 
 
 def twin_climb(design: Design, quick: bool, seed: int = 0, progress=None) -> dict:
-    """The twin's climbing experiments for `design`, coarser with `quick`: {"ledge": climbs.measured_climbing_height,
-    "step": climbs.highest_step}."""
-    from flipwalker import climbs
+    """The twin's climbing experiments for `design`, coarser with `quick`: {"ledge": experiments.measured_climbing_height,
+    "step": experiments.highest_step}."""
+    from flipwalker import experiments
 
     scan, resolution = CLIMB_SEARCH[quick]
     approaches, step_scan, step_resolution = STEP_SEARCH[quick]
-    return {"ledge": climbs.measured_climbing_height(design, seed, scan, resolution,
+    return {"ledge": experiments.measured_climbing_height(design, seed, scan, resolution,
                                             _labelled(progress, f"{design.name}: climbing flips from ledges")),
-            "step": climbs.highest_step(design, seed, approaches, step_scan, step_resolution,
+            "step": experiments.highest_step(design, seed, approaches, step_scan, step_resolution,
                                         _labelled(progress, f"{design.name}: walks up steps"))}
 
 
 def _ledge_row(section: str, paper_h: float, ledge: dict, model_h_mm: float) -> dict:
-    """The twin's climbing flip from a ledge (climbs.measured_climbing_height) beside h_trial and eq. (3)."""
+    """The twin's climbing flip from a ledge (experiments.measured_climbing_height) beside h_trial and eq. (3)."""
     quantity = "climbing height h: twin (eq. (3)'s flip from a ledge) vs h_trial"
     h, failed = ledge["climb_height_m"], ledge["failed_height_m"]
     runs = f"{len(ledge['runs'])} seeded runs, h measured on the settled pose"
@@ -92,7 +92,7 @@ def _ledge_row(section: str, paper_h: float, ledge: dict, model_h_mm: float) -> 
 
 
 def _step_row(section: str, paper_h: float, step: dict) -> dict:
-    """The highest step the plain cycle walks onto (climbs.highest_step) beside h_trial."""
+    """The highest step the plain cycle walks onto (experiments.highest_step) beside h_trial."""
     quantity = "highest step flip-walked onto from the floor (twin) vs h_trial"
     tries = ", ".join(f"{1e3 * a:g} mm short → " + ("none" if v is None else f"{1e3 * v:.1f} mm")
                       for a, v in step["by_approach"].items())
@@ -107,7 +107,7 @@ def _step_row(section: str, paper_h: float, step: dict) -> dict:
 
 
 def _labelled(progress, label):
-    """A scenarios progress(done, total) callback that reports to progress(label, done, total)."""
+    """An experiment's progress(done, total) callback that reports to progress(label, done, total)."""
     return None if progress is None else (lambda done, total: progress(label, done, total))
 
 
@@ -224,9 +224,9 @@ TERRAIN_TRIES = {False: (4, 5), True: (1, 1)}  # (flip-walking cycles, seeds) pe
 def terrain_runs(design: Design, cycles: int, seeds: range, progress=None) -> dict:
     """Flip-walk `cycles` cycles on each terrain of TERRAIN_TRIALS once per seed (the seed also lays out
     the stones); {terrain: [RunResult per seed]}."""
-    from flipwalker import scenarios
+    from flipwalker import experiments
 
-    return {t: [scenarios.run_flip(design, cycles=cycles, seed=seed, terrain=t,
+    return {t: [experiments.run_flip(design, cycles=cycles, seed=seed, terrain=t,
                                    progress=_labelled(progress, f"{design.name}: flip-walk on {t}, seed {seed}"))
                 for seed in seeds]
             for t in TERRAIN_TRIALS}
@@ -315,7 +315,7 @@ def markdown(data: dict) -> str:
              f"Generated by `{data['command']}` (seed {data['seed']}, twin runs of {data['distance_m']:g} m "
              "on the epoxy floor). Do not edit by hand: run the command again.", "",
              "Kinds: *input* is a Design field checked against the printed table; *model* comes from the "
-             "design model (`flipwalker.design`); *twin* from a measured MuJoCo run (`flipwalker.scenarios`); "
+             "design model (`flipwalker.design`); *twin* from a measured MuJoCo run (`flipwalker.experiments`); "
              "*data* is another robot's figure; *missing* is an experiment the twin cannot run yet.", ""]
     for section in data["sections"]:
         lines += [f"## {section['title']}", "", "| quantity | unit | paper | ours | ours − paper | kind | "

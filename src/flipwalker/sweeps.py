@@ -1,6 +1,6 @@
 """Floor 5: sweeps of the twin over a design space, one process per design point.
 
-`climb_sweep` measures the twin's climbing height (flipwalker.climbs.measured_climbing_height) for every (d, L)
+`climb_sweep` measures the twin's climbing height (flipwalker.experiments.measured_climbing_height) for every (d, L)
 of a grid around a base design, beside eq. (3)'s h for the same point: Fig. 3(b)'s surface, checked by
 physics. Each point is an independent seeded run, so the points spread over worker processes
 (concurrent.futures); the results come back in grid order whatever order the workers finish in.
@@ -20,7 +20,7 @@ SCAN, RESOLUTION = 0.01, 0.002  # m: ledge steps and bisection of each point's c
 
 def _climb_point(base: Design, offset: float, leg: float, seed: int) -> dict:
     """One design point: eq. (3)'s h and the twin's, or why the point is not a valid design."""
-    from flipwalker import climbs
+    from flipwalker import experiments
     from flipwalker.design.climbing import climbing_height
 
     point = {"servo_offset_m": offset, "leg_length_m": leg}
@@ -29,7 +29,7 @@ def _climb_point(base: Design, offset: float, leg: float, seed: int) -> dict:
                             leg_length=leg, trial=None)
     except DesignError as e:
         return {**point, "error": str(e), "model_h_m": None, "twin_h_m": None, "failure": None, "runs": 0}
-    found = climbs.measured_climbing_height(design, seed, SCAN, RESOLUTION)
+    found = experiments.measured_climbing_height(design, seed, SCAN, RESOLUTION)
     return {**point, "error": None, "model_h_m": climbing_height(design), "twin_h_m": found["climb_height_m"],
             "failure": found["failure"], "runs": len(found["runs"])}
 

@@ -96,7 +96,7 @@ def test_a_segment_propped_upright_on_a_stone_is_pushed_again(retries, ends):
     # rough ground: the flip stops with the segment upright on an edge, at rest; with a retry left the
     # sequencer pushes once more from there instead of waiting for it to settle back
     body = KinematicBody(props=1)
-    seq = Sequencer(body, geometry={"retries": retries})
+    seq = Sequencer(body, {"retries": retries})
     seq.start(protocol.parse_command({"cmd": "step", "direction": "forward"}))
     outcome, _ = run(seq, body)
     assert outcome.startswith(ends), outcome
@@ -111,7 +111,7 @@ def test_a_flip_that_lands_as_it_should_just_before_the_timeout_is_done_not_fail
     # legs reach the ground at ~0.25 s, the turn takes 0.5 s: it lands at ~0.77 s, too late to sit still
     # for the 0.25 s settle time before a 0.85 s timeout; on rocks such a slow landing was called a failure
     body = KinematicBody()
-    seq = Sequencer(body, geometry={"flip_timeout": 0.85})
+    seq = Sequencer(body, {"flip_timeout": 0.85})
     seq.start(protocol.parse_command({"cmd": "step", "direction": "forward"}))
     outcome, _ = run(seq, body)
     assert outcome == protocol.DONE and (seq.flips_ok, seq.flips_failed) == (1, 0)

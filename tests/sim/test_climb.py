@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from flipwalker import climbs
+from flipwalker import experiments
 from flipwalker.design.climbing import climbing_height
 from flipwalker.design.params import MODEL_L, MODEL_S
 from flipwalker.sim.model import geometry
@@ -12,7 +12,7 @@ from flipwalker.sim.terrain import Ledge, Step
 
 
 def test_a_low_ledge_is_climbed_and_h_is_measured_on_the_settled_pose():
-    low = climbs.run_climb(MODEL_L, drop=0.03)
+    low = experiments.run_climb(MODEL_L, drop=0.03)
     assert low.climbed and low.outcome == "done", low
     hinge_above_deck = low.climb_height_m - low.drop_m  # the interface centre sits about t/2 above the deck
     assert hinge_above_deck == pytest.approx(geometry(MODEL_L).end_radius, abs=0.004)
@@ -20,22 +20,22 @@ def test_a_low_ledge_is_climbed_and_h_is_measured_on_the_settled_pose():
 
 
 def test_a_ledge_far_above_eq_3_is_not_climbed_and_says_why():
-    high = climbs.run_climb(MODEL_L, drop=0.14)
+    high = experiments.run_climb(MODEL_L, drop=0.14)
     assert not high.climbed and high.outcome.startswith("failed: "), high
 
 
 def test_a_ledge_too_deep_to_hang_from_is_a_failed_set_up_not_a_failed_climb():
     # Model S (220 mm segments) off a 250 mm ledge: the hanging segment drags the robot over the edge; off
     # 200 mm it hangs nearly vertical, beyond what the gait reads as lying
-    deep = climbs.run_climb(MODEL_S, drop=0.25)
+    deep = experiments.run_climb(MODEL_S, drop=0.25)
     assert not deep.climbed and deep.outcome == "failed: the hanging segment pulled the robot off the deck"
-    steep = climbs.run_climb(MODEL_S, drop=0.2)
+    steep = experiments.run_climb(MODEL_S, drop=0.2)
     assert not steep.climbed and "steeper than the gait reads as lying" in steep.outcome
 
 
 @pytest.mark.parametrize("design", [MODEL_S, MODEL_L], ids=["S", "L"])
 def test_the_search_brackets_the_highest_climb(design):
-    found = climbs.measured_climbing_height(design, scan=0.02, resolution=0.004)
+    found = experiments.measured_climbing_height(design, scan=0.02, resolution=0.004)
     h, failed = found["climb_height_m"], found["failed_height_m"]
     assert h is not None and failed is not None and h < failed < h + 0.006  # resolution in the ledge
     runs = found["runs"]
@@ -54,12 +54,12 @@ def test_a_ledge_out_of_range_is_a_clear_error(drop):
 def _slow_push(design, drop, seconds=9.0):
     """Push the hanging segment with its legs held at the gait's push angle: (the highest its axis gets
     above the horizontal, deg (90: upright over the hinge), the hinge's height then, m)."""
-    from flipwalker.sim import Twin, sequencer_geometry
+    from flipwalker.sim import Twin, gait_settings
 
     g = geometry(design)
     twin = Twin(design, terrain=Ledge(drop, -g.e - 0.25 * g.end_radius))
     twin.advance(1.0)  # hang and settle
-    twin.set_leg("b", sequencer_geometry(design)["push_angle"])
+    twin.set_leg("b", gait_settings(design)["push_angle"])
     a, b, best, hinge = twin.model.body("a").id, twin.model.body("b").id, -90.0, None
     for _ in range(int(seconds / 0.02)):
         twin.advance(0.02)
@@ -81,10 +81,10 @@ def test_pushed_slowly_the_legs_lift_the_segment_upright_just_up_to_eq_3s_height
     # (S) mm, not at 73.9 / 56.7, against eq. (3) at the gait's push angle 68.9 / 48.4 (the leg tip adds
     # reach); at the DS3225's 7 rad/s the flip's speed carries it far higher (the search above)
     from flipwalker.design.climbing import height
-    from flipwalker.sim import sequencer_geometry
+    from flipwalker.sim import gait_settings
 
     slow = design.with_(name="slow servo", servo_no_load_speed=0.5)
-    eq3 = height(slow.servo_offset, slow.leg_length, theta=sequencer_geometry(slow)["push_angle"],
+    eq3 = height(slow.servo_offset, slow.leg_length, theta=gait_settings(slow)["push_angle"],
                  interface=slow.interface_distance)
     pushes = [_slow_push(slow, drop) for drop in drops]
     upright = [h for angle, h in pushes if angle >= 90.0]
@@ -94,14 +94,14 @@ def test_pushed_slowly_the_legs_lift_the_segment_upright_just_up_to_eq_3s_height
 
 
 def test_walking_up_a_low_step_ends_with_both_segments_on_top_and_a_high_one_fails():
-    low = climbs.run_step(MODEL_L, height=0.03, approach=0.08)
+    low = experiments.run_step(MODEL_L, height=0.03, approach=0.08)
     assert low.climbed and low.outcome == "done" and low.flips_failed == 0, low
-    high = climbs.run_step(MODEL_L, height=0.15, approach=0.08)
+    high = experiments.run_step(MODEL_L, height=0.15, approach=0.08)
     assert not high.climbed and high.outcome.startswith("failed: "), high
 
 
 def test_the_step_search_finds_a_height_between_its_last_climb_and_first_failure():
-    found = climbs.highest_step(MODEL_S, approaches=(0.08,), scan=0.02, resolution=0.005)
+    found = experiments.highest_step(MODEL_S, approaches=(0.08,), scan=0.02, resolution=0.005)
     h, failed = found["height_m"], found["failed_height_m"]
     assert found["approach_m"] == 0.08 and found["by_approach"] == {0.08: h}
     assert h is not None and failed is not None and h < failed <= h + 0.005 + 1e-9

@@ -3,7 +3,7 @@
 import mujoco
 import pytest
 
-from flipwalker import protocol, scenarios
+from flipwalker import experiments, protocol
 from flipwalker.design.params import MODEL_L
 
 STEP = {"cmd": "step", "direction": "forward"}
@@ -18,7 +18,7 @@ def _energy(twin):
 
 def test_too_little_leg_torque_cannot_lift_the_segment_and_nothing_switches():
     # below the lift-off torque (0.35 N m for a 250 mm segment, docs/paper-errata.md E6) the legs stall
-    run = scenarios.Run(MODEL_L.with_(name="weak", servo_stall_torque=0.3))
+    run = experiments.Run(MODEL_L.with_(name="weak", servo_stall_torque=0.3))
     twin, seq = run.twin, run.sequencer
     outcome = run.command(STEP, timeout=20.0)
     assert outcome.startswith("failed: flip failed: segment b did not lift off (legs of b stalled at")
@@ -27,7 +27,7 @@ def test_too_little_leg_torque_cannot_lift_the_segment_and_nothing_switches():
 
 
 def test_enough_torque_lands_stacked_and_the_next_push_goes_over_the_other_pair(monkeypatch):
-    run = scenarios.Run(MODEL_L)
+    run = experiments.Run(MODEL_L)
     twin, seq = run.twin, run.sequencer
     assert run.command(STEP, timeout=20.0) == protocol.DONE
     assert seq.config["pose"] == "stacked" and seq.config["top"] == "b"

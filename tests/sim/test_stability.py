@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import flipwalker.sim.twin as twin_module
-from flipwalker import scenarios
+from flipwalker import experiments
 from flipwalker.design.params import MODEL_L
 from flipwalker.sim import Twin
 
@@ -39,7 +39,7 @@ def test_random_commands_stay_stable(twin, seed):
 
 
 def _walk_energy():
-    run = scenarios.Run(MODEL_L, seed=0)
+    run = experiments.Run(MODEL_L, seed=0)
     for _ in range(8):
         assert run.command({"cmd": "step", "direction": "forward"}, timeout=20.0) == "done"
     return run.twin.power.energy, run.twin.segment_pose("b")

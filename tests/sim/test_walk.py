@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from flipwalker import protocol, scenarios
+from flipwalker import experiments, protocol
 from flipwalker.design.params import MODEL_L, MODEL_S
 from flipwalker.sim.joint import CableJoint
 from flipwalker.sim.model import compile_model, geometry
@@ -12,7 +12,7 @@ from flipwalker.sim.model import compile_model, geometry
 
 @pytest.fixture(scope="module")
 def flips():
-    return scenarios.run_flip(MODEL_L, cycles=4, seed=0)
+    return experiments.run_flip(MODEL_L, cycles=4, seed=0)
 
 
 def test_four_cycles_flip_walk_without_a_failed_flip(flips):
@@ -26,7 +26,7 @@ def test_four_cycles_flip_walk_without_a_failed_flip(flips):
 def test_each_cycle_advances_two_segment_lengths(design):
     # leap-frogging moves each segment over the other: 2 segment lengths per cycle is the kinematic ideal,
     # and with the legs folded inside their segment nothing else moves the pair (docs/paper-errata.md E8)
-    run = scenarios.run_flip(design, cycles=3, seed=0)
+    run = experiments.run_flip(design, cycles=3, seed=0)
     assert run.outcome == protocol.DONE and run.flips_failed == 0
     assert run.advance_per_cycle_m == pytest.approx(2 * design.segment_length, rel=0.05)
     assert run.max_joint_error_m < 1e-3
@@ -60,12 +60,12 @@ def test_in_step_two_the_top_segments_folded_legs_stay_off_the_floor(design):
 
 
 def test_same_seed_same_run_bit_for_bit(flips):
-    again = scenarios.run_flip(MODEL_L, cycles=4, seed=0)
+    again = experiments.run_flip(MODEL_L, cycles=4, seed=0)
     assert (again.distance_m, again.energy_j) == (flips.distance_m, flips.energy_j)
 
 
 def test_driving_speed_is_near_the_papers():
-    run = scenarios.run_drive(MODEL_L, distance=1.0, seed=0)
+    run = experiments.run_drive(MODEL_L, distance=1.0, seed=0)
     assert run.outcome == protocol.DONE
     assert run.speed_bl_per_s == pytest.approx(MODEL_L.trial.drive_speed_bl_per_s, rel=0.25)
 
@@ -73,7 +73,7 @@ def test_driving_speed_is_near_the_papers():
 def test_backward_from_flat_vaults_the_pair_forward_so_the_sequencer_refuses_it():
     # the leading segment's legs meet the floor 24 mm ahead of its rear hinge: that push lifts its rear
     # end, not its front, and the pair vaults forward over a's front end (docs/paper-errata.md E8)
-    run = scenarios.Run(MODEL_L)
+    run = experiments.Run(MODEL_L)
     x0 = run.twin.centroid()[0]
     with pytest.raises(ValueError, match="cannot flip backward from flat"):
         run.sequencer.start(protocol.parse_command({"cmd": "step", "direction": "backward"}))
@@ -85,7 +85,7 @@ def test_backward_from_flat_vaults_the_pair_forward_so_the_sequencer_refuses_it(
 
 def test_a_backward_step_off_the_stack_turns_the_top_segment_back_behind():
     # the top segment's own legs, swung toward the bottom one, lever it back over the near end pair
-    run = scenarios.Run(MODEL_L)
+    run = experiments.Run(MODEL_L)
     assert run.command({"cmd": "step", "direction": "forward"}, timeout=20.0) == protocol.DONE
     assert run.command({"cmd": "step", "direction": "backward"}, timeout=20.0) == protocol.DONE
     assert run.sequencer.config["lead"] == "a" and run.sequencer.flips_failed == 0
@@ -100,7 +100,7 @@ def _yaw(quat):
 
 def test_turn_on_the_spot_goes_left_for_positive_speed_and_right_for_negative():
     # flat, segment b drags its rounded ends 250 mm behind the wheels: 4.9 deg in 1 s at full duty
-    run = scenarios.Run(MODEL_L)
+    run = experiments.Run(MODEL_L)
     assert run.command({"cmd": "turn", "speed": 1.0, "duration": 1.0}, timeout=3.0) == protocol.DONE
     left = _yaw(run.twin.segment_pose("a")[1])
     assert left > 2.5
@@ -110,7 +110,7 @@ def test_turn_on_the_spot_goes_left_for_positive_speed_and_right_for_negative():
 
 def test_stacked_the_robot_turns_on_its_wheels_fast():
     # b on top of a: the wheels carry the weight and nothing drags (168 deg in 1 s): reorient stacked
-    run = scenarios.Run(MODEL_L)
+    run = experiments.Run(MODEL_L)
     assert run.command({"cmd": "step", "direction": "forward"}, timeout=20.0) == protocol.DONE
     assert run.command({"cmd": "turn", "speed": 1.0, "duration": 0.5}, timeout=3.0) == protocol.DONE
     assert _yaw(run.twin.segment_pose("a")[1]) > 40
@@ -119,20 +119,20 @@ def test_stacked_the_robot_turns_on_its_wheels_fast():
 def test_a_slower_servo_still_flip_walks_when_the_legs_fold_only_at_their_push_angle():
     # legs folded as soon as the segment passed upright dragged a slow servo's segment back (step 1 fell
     # back every time at 3 rad/s); Model S needs the servo's speed only for the pry of steps 2 and 4
-    slow = scenarios.run_flip(MODEL_S.with_(name="S, 3 rad/s servo", servo_no_load_speed=3.0), cycles=1)
+    slow = experiments.run_flip(MODEL_S.with_(name="S, 3 rad/s servo", servo_no_load_speed=3.0), cycles=1)
     assert slow.outcome == protocol.DONE and slow.flips_ok == 4 and slow.flips_failed == 0
 
 
 def test_the_pry_of_steps_two_and_four_needs_no_speed():
     # held slowly at the pry angle, the bottom segment's legs lift the stacked one past upright and over:
     # with legs folded inside their segment the pry reaches (it fell 3-5 deg short at half the length)
-    run = scenarios.Run(MODEL_L)
+    run = experiments.Run(MODEL_L)
     assert run.command({"cmd": "step", "direction": "forward"}, timeout=20.0) == protocol.DONE
     twin = run.twin
     servo = twin.model.jnt_dofadr[twin.model.joint("a_servo").id]
     for model in (twin.model, twin.joint.alt_model):  # the back-EMF line of a 0.5 rad/s servo
         model.dof_damping[servo] = MODEL_L.servo_stall_torque / 0.5
-    twin.set_leg("a", run.sequencer.geometry["pry_angle"])
+    twin.set_leg("a", run.sequencer.settings["pry_angle"])
     b, lifted = twin.model.body("b").id, 0.0
     for _ in range(300):
         twin.advance(0.02)
@@ -141,8 +141,8 @@ def test_the_pry_of_steps_two_and_four_needs_no_speed():
 
 
 def test_gait_settings_can_be_overridden_for_experiments_and_a_typo_is_an_error():
-    run = scenarios.Run(MODEL_L, gait={"settle_time": 0.1})
-    assert run.sequencer.geometry["settle_time"] == 0.1
-    assert run.sequencer.geometry["push_angle"] == pytest.approx(math.radians(133))  # the design's stays
+    run = experiments.Run(MODEL_L, gait={"settle_time": 0.1})
+    assert run.sequencer.settings["settle_time"] == 0.1
+    assert run.sequencer.settings["push_angle"] == pytest.approx(math.radians(133))  # the design's stays
     with pytest.raises(ValueError, match="unknown gait setting settle"):
-        scenarios.Run(MODEL_L, gait={"settle": 0.1})
+        experiments.Run(MODEL_L, gait={"settle": 0.1})

@@ -13,7 +13,7 @@ from typing import Annotated, Optional
 import typer
 
 from flipwalker import paper, protocol
-from flipwalker.cli.climbs import mm
+from flipwalker.cli.run import mm
 from flipwalker.cli.errors import Command, Group, fail, preset
 
 MAX_POINTS = 400

@@ -15,7 +15,7 @@ Backward from flat the leading segment's legs meet the floor just ahead of its r
 vaults the pair forward over its front end instead: the sequencer refuses backward flips from flat
 (`refusal`), and a backward step is possible only off the stack.
 
-A flip that falls back is retried (geometry "retries") and then reported as "failed: <reason>".
+A flip that falls back is retried (setting "retries") and then reported as "failed: <reason>".
 MicroPython-safe: only math and the gait/protocol modules.
 """
 
@@ -38,7 +38,6 @@ DEFAULTS = {
     "fold_at": 0.52,  # flip progress (share of the half turn) after which the pushing legs fold once they
     # have reached their push angle (a slow servo's legs, folded earlier, drag the segment back)...
     "coast_at": 0.7,  # ...or at once: by then the segment has outrun them
-    "segment_length": 0.250,  # m (for progress reports only)
 }
 
 CYCLE_STEP = {("flat", "a"): 1, ("stacked", "b"): 2, ("flat", "b"): 3, ("stacked", "a"): 4}
@@ -47,11 +46,11 @@ CYCLE_STEP = {("flat", "a"): 1, ("stacked", "b"): 2, ("flat", "b"): 3, ("stacked
 class Sequencer:
     """Runs one motion at a time on a gait.body.Body; see module docstring and docs/architecture.md."""
 
-    def __init__(self, body, geometry=None):
+    def __init__(self, body, settings=None):
         self.body = body
-        self.geometry = dict(DEFAULTS)
-        if geometry:
-            self.geometry.update(geometry)
+        self.settings = dict(DEFAULTS)
+        if settings:
+            self.settings.update(settings)
         self.estimator = Estimator(body)
         self._task = None
         self._phase = "idle"
@@ -129,7 +128,7 @@ class Sequencer:
     def halt(self):
         """Stop now: wheels off, legs hold where they are, the motion is dropped without an outcome."""
         self.body.set_wheels(0.0, 0.0)
-        limit = self.geometry["leg_limit"]
+        limit = self.settings["leg_limit"]
         for s in ("a", "b"):
             angle = self.body.leg_angle(s)
             self.body.set_leg(s, max(-limit, min(limit, angle)))
@@ -157,7 +156,7 @@ class Sequencer:
         return self._leg_wait(segment, angle)
 
     def _leg_wait(self, segment, angle):
-        tol = self.geometry["leg_tolerance"] / 2.0
+        tol = self.settings["leg_tolerance"] / 2.0
         last, since = self.body.leg_angle(segment), self.body.now()
         while True:
             now, measured = self.body.now(), self.body.leg_angle(segment)
@@ -191,7 +190,7 @@ class Sequencer:
 
     def _fold(self, segment):
         """Fold `segment`'s legs to rest and wait until they are there (or retract_timeout has passed)."""
-        g = self.geometry
+        g = self.settings
         rest = g["rest_angle"]
         self.body.set_leg(segment, rest)
         end = self.body.now() + g["retract_timeout"]
@@ -201,7 +200,7 @@ class Sequencer:
     def _flip(self, forward, number, steps):
         """One flip: from flat (ground push) or from stacked (pry), with retries on falling back; returns
         protocol.DONE or 'failed: ...'."""
-        g = self.geometry
+        g = self.settings
         if not (yield from self._wait_settled(g["flip_timeout"])):
             return "failed: the robot did not come to rest flat or stacked"
         est = self.estimator
@@ -271,7 +270,7 @@ class Sequencer:
 
     def _watch(self, start_pose, goal, flipper, pusher, target, forward):
         """Follow one flip attempt; returns 'ok' or the reason it failed."""
-        g = self.geometry
+        g = self.settings
         est = self.estimator
         t0 = self.body.now()
         hold = g["settle_time"]

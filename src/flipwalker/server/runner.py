@@ -1,4 +1,4 @@
-"""The twin's control loop: physics in real time, the gait at 50 Hz, the camera only while someone watches.
+"""The twin's control loop: physics in real time, the gait at protocol.GAIT_HZ, the camera only while someone watches.
 
 One thread steps the physics so that simulated time keeps up with the wall clock times `speed` and ticks the
 controller every 1/tick_hz s of simulated time; a second thread renders the onboard camera (its GL context
@@ -48,7 +48,7 @@ def check_speed(speed):
 class TwinRunner:
     """Runs `controller` over `twin` in a background thread; the HTTP app's only way to the twin."""
 
-    def __init__(self, twin, controller, speed=1.0, tick_hz=50.0, fps=20.0, size=(320, 240)):
+    def __init__(self, twin, controller, speed=1.0, tick_hz=protocol.GAIT_HZ, fps=20.0, size=(320, 240)):
         check_speed(speed)
         self.twin, self.controller = twin, controller
         self.speed, self.fps, self.size = float(speed), float(fps), size
@@ -71,11 +71,11 @@ class TwinRunner:
         check_speed(options.get("speed", 1.0))
         from flipwalker.gait.controller import Controller
         from flipwalker.gait.sequencer import Sequencer
-        from flipwalker.sim import sequencer_geometry
+        from flipwalker.sim import gait_settings
         from flipwalker.sim.twin import Twin
 
         twin = Twin(design=design, terrain=terrain, seed=seed)
-        controller = Controller(twin, Sequencer(twin, geometry=sequencer_geometry(design)))
+        controller = Controller(twin, Sequencer(twin, gait_settings(design)))
         return cls(twin, controller, **options)
 
     # -- life cycle ---------------------------------------------------------------------------------

@@ -1,7 +1,9 @@
 """Floor 3: the MuJoCo digital twin (model, cable joint, twin, power, terrains).
 
 Rendering needs an OpenGL back end chosen before mujoco is imported: EGL (Mesa works without a GPU),
-or OSMesa where EGL is missing.
+or OSMesa where EGL is missing; importing this package sets it. `Twin` and `SimulationError` load MuJoCo
+when first asked for, so the terrains and the model generator can be read (the CLI's help lists them)
+without it.
 """
 
 import math
@@ -9,18 +11,23 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from flipwalker.sim.twin import SimulationError, Twin  # noqa: E402
+
+def __getattr__(name):
+    if name in ("Twin", "SimulationError"):
+        from flipwalker.sim import twin
+
+        return getattr(twin, name)
+    raise AttributeError("module 'flipwalker.sim' has no attribute %r" % (name,))
 
 
-def sequencer_geometry(design):
+def gait_settings(design):
     """The plain dict of SI floats that gait.sequencer.Sequencer takes for `design`."""
     limit = design.theta_max
     return {
         "leg_limit": limit,
         "push_angle": limit - math.radians(2.0),
         "pry_angle": -(limit - math.radians(2.0)),
-        "segment_length": design.segment_length,
     }
 
 
-__all__ = ["SimulationError", "Twin", "sequencer_geometry"]
+__all__ = ["SimulationError", "Twin", "gait_settings"]

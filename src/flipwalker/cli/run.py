@@ -1,0 +1,284 @@
+"""`flipwalker run flat | cot | climb | step`: the twin's measured, seeded experiments (flipwalker.experiments).
+
+Each command takes the design options of `flipwalker design` (cli/designs.py) and prints a table, or one
+JSON object with `--json`. Millimetres and degrees at this edge; SI inside. Errors are one line on stderr
+with exit code 2.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from flipwalker.cli.designs import with_design
+from flipwalker.cli.errors import Command, Group, fail
+from flipwalker.sim.terrain import SURFACES, TERRAINS
+
+MODES = ("flip", "drive")
+SEED = Annotated[int, typer.Option(help="seed of sensor noise and biases")]
+AS_JSON = Annotated[bool, typer.Option("--json", help="print one JSON object")]
+GROUND = Annotated[str, typer.Option("--terrain", help="the ground's surface: " + ", ".join(SURFACES))]
+
+run_app = typer.Typer(cls=Group, no_args_is_help=True,
+                      help="Measured, seeded runs of the twin (the paper's Section IV trials).")
+
+
+def mm(value) -> str:
+    """Metres as millimetres to 0.1 (None: not measured, a dash)."""
+    return "—" if value is None else f"{1e3 * value:.1f}"
+
+
+def _table(title: str, data: dict, keys) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title)
+    table.add_column("figure")
+    table.add_column("value", justify="right")
+    for key in keys:
+        value = data[key]
+        table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
+    Console().print(table)
+
+
+def _frame_hooks(video: Optional[Path], view: bool):
+    """The frame hook that records `video` and/or shows the viewer (None if neither), and their closers."""
+    looks = []
+    if video is not None:
+        if video.suffix.lower() != ".mp4":
+            fail(f"--video {video}: the file name must end in .mp4")
+        from flipwalker.sim.video import ChaseVideo
+
+        looks.append(ChaseVideo(video))
+    if view:
+        if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            fail("--view needs a desktop display (DISPLAY is not set); use --video out.mp4 instead")
+        from flipwalker.sim.video import PacedViewer
+
+        looks.append(PacedViewer())
+    if not looks:
+        return None, []
+
+    def hook(twin):
+        for look in looks:
+            look(twin)
+
+    return hook, [look.close for look in looks]
+
+
+@run_app.command("flat", cls=Command)
+@with_design
+def flat(
+    design,
+    terrain: Annotated[str, typer.Option(help="ground: " + ", ".join(TERRAINS))] = "floor",
+    cycles: Annotated[int, typer.Option(min=1, max=100, help="flip-walking cycles of 4 flips")] = 4,
+    mode: Annotated[str, typer.Option(help="flip (flip-walk) or drive (2.5 m on the wheels)")] = "flip",
+    distance: Annotated[Optional[float], typer.Option(
+        help="run until this distance, in mm, instead of --cycles (drive: default 2500)")] = None,
+    seed: SEED = 0,
+    video: Annotated[Optional[Path], typer.Option(help="record a chase-camera MP4 here")] = None,
+    view: Annotated[bool, typer.Option("--view", help="watch in the passive MuJoCo viewer, in real time")] = False,
+    as_json: AS_JSON = False,
+) -> None:
+    """Flip-walk (or drive) Model L or S, or any variant, on the epoxy floor (or --terrain) and print the
+    measured figures."""
+    if terrain not in TERRAINS:
+        fail(f"--terrain {terrain!r}: allowed {', '.join(TERRAINS)}")
+    if mode not in MODES:
+        fail(f"--mode {mode!r}: allowed {', '.join(MODES)}")
+    if distance is not None and not 0 < distance <= 50000:
+        fail(f"--distance {distance:g} mm: allowed 0 < distance <= 50000")
+    hook, closers = _frame_hooks(video, view)
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from flipwalker import experiments
+    from flipwalker.sim import SimulationError
+
+    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f}"),
+                  TimeElapsedColumn(), disable=as_json, transient=True) as bar:
+        task = bar.add_task("flip-walking" if mode == "flip" else "driving", total=1)
+
+        def progress(done, total):
+            if mode == "drive":
+                bar.update(task, completed=done * 1000, total=total * 1000)
+            else:
+                bar.update(task, completed=done, total=total or done + 1)
+
+        try:
+            if mode == "drive":
+                result = experiments.run_drive(design, distance=(distance or 2500.0) / 1000.0, seed=seed,
+                                               terrain=terrain, frame_hook=hook, progress=progress)
+            else:
+                result = experiments.run_flip(design, cycles=cycles, seed=seed, terrain=terrain,
+                                              distance=None if distance is None else distance / 1000.0,
+                                              frame_hook=hook, progress=progress)
+        except SimulationError as e:
+            fail(str(e))
+        except (OSError, RuntimeError) as e:
+            fail(f"{type(e).__name__}: {e}")
+        finally:
+            for close in closers:
+                close()
+    data = result.as_dict()
+    if as_json:
+        typer.echo(json.dumps(data))
+        return
+    _table(f"FlipWalker {design.name} on the {terrain}: {mode}, seed {seed}", data,
+           ("segment_length_m", "speed_bl_per_s", "advance_per_cycle_m", "distance_m", "flips_ok", "flips_failed",
+            "cost_of_transport", "energy_j", "sim_seconds", "wall_seconds", "max_joint_error_m", "outcome"))
+
+
+@run_app.command("cot", cls=Command)
+@with_design
+def cot(design, seed: SEED = 0, as_json: AS_JSON = False) -> None:
+    """Predict the cost of transport over 2.5 m, flipping and driving, beside the paper's figures (which
+    are Model L's)."""
+    from flipwalker import experiments
+    from flipwalker.sim import SimulationError
+
+    try:
+        data = experiments.cost_of_transport(design, seed=seed)
+    except SimulationError as e:
+        fail(str(e))
+    if as_json:
+        typer.echo(json.dumps(data))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"Cost of transport, FlipWalker {design.name}, 2.5 m of floor (twin: prediction)")
+    for col in ("mode", "twin CoT", "paper CoT", "gap", "twin BL/s", "paper BL/s", "idle J", "motors J"):
+        table.add_column(col, justify="right")
+    for mode, r in data.items():
+        table.add_row(mode, f"{r['twin_cot']:.2f}", f"{r['paper_cot']:.2f}", f"{r['gap']:+.0%}",
+                      f"{r['twin_speed_bl_per_s']:.2f}", f"{r['paper_speed_bl_per_s']:.2f}",
+                      f"{r['idle_energy_j']:.0f}", f"{r['motor_energy_j']:.0f}")
+    Console().print(table)
+
+
+def _check_ground(terrain: str) -> None:
+    if terrain not in SURFACES:
+        fail(f"--terrain {terrain!r}: a climb or a step stands on a flat ground: {', '.join(SURFACES)}")
+
+
+def _measure(design, as_json: bool, label: str, one, search):
+    """one() if it is not None, else search(progress) under a spinner, with eq. (3)'s h and the paper's
+    h_trial added (model_h_m, trial_h_m). Printed as JSON (and None returned) with `as_json`; a diverged
+    twin is one red line."""
+    from flipwalker.design.climbing import climbing_height
+    from flipwalker.sim import SimulationError
+
+    try:
+        if one is not None:
+            data = one().as_dict()
+        else:
+            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+            with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                          disable=as_json, transient=True) as bar:
+                task = bar.add_task(label, total=None)
+                data = search(lambda done, _: bar.update(task, description=f"{label}: {done} runs"))
+    except SimulationError as e:
+        fail(str(e))
+    data["model_h_m"] = climbing_height(design)
+    data["trial_h_m"] = design.trial.h_trial if design.trial else None
+    if as_json:
+        typer.echo(json.dumps(data))
+        return None
+    return data
+
+
+def _paper(data: dict) -> str:
+    return f"  eq. (3): {mm(data['model_h_m'])} mm; the paper's trial: {mm(data['trial_h_m'])} mm"
+
+
+@run_app.command("climb", cls=Command)
+@with_design
+def climb(
+    design,
+    terrain: GROUND = "floor",
+    drop: Annotated[Optional[float], typer.Option(
+        help="one climb from a ledge this many mm above the floor; default: search the highest h")] = None,
+    seed: SEED = 0,
+    as_json: AS_JSON = False,
+) -> None:
+    """Measure eq. (3)'s climbing height h in the twin: the trailing segment hangs off a ledge and flips up.
+
+    h: the leading segment's hinge interface centre above the floor, measured on the settled pose.
+
+    The search raises the ledge 10 mm at a time until a climb fails, then bisects to 0.5 mm.
+    """
+    from flipwalker import experiments
+    from flipwalker.sim.terrain import Ledge
+
+    _check_ground(terrain)
+    if drop is not None and not 0 <= drop <= 1e3 * Ledge.MAX_DROP:
+        fail(f"--drop {drop:g} mm: allowed 0 to {1e3 * Ledge.MAX_DROP:g} mm")
+    data = _measure(design, as_json, "climbing flips from higher and higher ledges",
+                    None if drop is None else lambda: experiments.run_climb(design, drop / 1000.0, seed, terrain),
+                    lambda progress: experiments.measured_climbing_height(design, seed, progress=progress,
+                                                                          ground=terrain))
+    if data is None:
+        return
+    if drop is not None:
+        hang = "—" if data["hang_deg"] is None else f"{data['hang_deg']:.1f}"
+        typer.echo(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {mm(data['climb_height_m'])} mm, "
+                   f"hanging {hang} deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})")
+    else:
+        typer.echo(f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm "
+                   f"and fails at {mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs")
+    typer.echo(_paper(data))
+
+
+@run_app.command("step", cls=Command)
+@with_design
+def step(
+    design,
+    terrain: GROUND = "floor",
+    height: Annotated[Optional[float], typer.Option(
+        help="one walk at a step this many mm high; default: search the highest step")] = None,
+    approach: Annotated[float, typer.Option(
+        help="mm between the robot's front and the step's face, for one walk (the search tries 0, 40, 80 "
+             "and 120)")] = 80.0,
+    seed: SEED = 0,
+    as_json: AS_JSON = False,
+) -> None:
+    """Flip-walk up a step from the floor with the plain 4-step cycle, until both segments lie on top.
+
+    The search raises the step 10 mm at a time from each approach until a walk fails, then bisects to 1 mm.
+    """
+    from flipwalker import experiments
+    from flipwalker.sim.terrain import Step
+
+    _check_ground(terrain)
+    if height is not None and not 0 < height <= 1e3 * Step.MAX_HEIGHT:
+        fail(f"--height {height:g} mm: allowed above 0 up to {1e3 * Step.MAX_HEIGHT:g} mm")
+    if not 0 <= approach <= 500:
+        fail(f"--approach {approach:g} mm: allowed 0 to 500 mm")
+    data = _measure(design, as_json, "walks up higher and higher steps",
+                    None if height is None else
+                    lambda: experiments.run_step(design, height / 1000.0, approach / 1000.0, seed, ground=terrain),
+                    lambda progress: experiments.highest_step(design, seed, progress=progress, ground=terrain))
+    if data is None:
+        return
+    if height is not None:
+        typer.echo(f"FlipWalker {design.name}, step {height:g} mm, {approach:g} mm ahead: "
+                   f"{'climbed' if data['climbed'] else 'did not climb'} in {data['flips_ok']} flips "
+                   f"({data['outcome']})")
+    else:
+        tries = ", ".join(f"{1e3 * a:g} mm: {mm(h)}" for a, h in data["by_approach"].items())
+        approach_mm = "—" if data["approach_m"] is None else f"{1e3 * data['approach_m']:g}"
+        typer.echo(f"FlipWalker {design.name}: walks onto a {mm(data['height_m'])} mm step from {approach_mm} mm "
+                   f"ahead and fails at {mm(data['failed_height_m'])} mm ({data['failure']}); highest by "
+                   f"approach: {tries}; {len(data['runs'])} runs")
+    typer.echo(_paper(data))
+
+
+def register(app: typer.Typer) -> None:
+    """Add `run` to the root app."""
+    app.add_typer(run_app, name="run")

@@ -1,0 +1,111 @@
+"""Eq. (3)'s climbing flip, set up literally (Fig. 3(a)), and the search for the highest ledge it climbs.
+
+The robot lies on a deck with its trailing segment hanging over the edge down to the floor; the gait's
+step from flat makes that segment push the floor and flip up onto the other. h (the paper's climbing
+height: the stationary segment's hinge interface centre above the floor) is measured on the settled pose:
+the obstacle the robot climbs. The hinge is also measured where eq. (3) states it, as the climbing segment
+passes upright (or at its highest, when it does not): a slow push tilts the deck segment back over the
+edge, and the hinge then stands about 17 mm (L) / 19 mm (S) lower than at rest (`upright_height_m`).
+Nothing in the gait knows about ledges.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from flipwalker import protocol
+from flipwalker.design.params import MODEL_L, Design
+from flipwalker.experiments.harness import Record, Run, counted, highest
+
+
+@dataclass
+class ClimbResult(Record):
+    """One climbing flip from a ledge. Heights m, time s."""
+
+    model: str
+    segment_length_m: float
+    drop_m: float
+    climb_height_m: float | None  # h of eq. (3): the stationary segment's hinge interface centre above the
+    # floor on the settled pose before the push (None: the robot never came to rest on the ledge)
+    upright_height_m: float | None  # the same as the climbing segment passes upright, or at its highest
+    hang_deg: float | None  # how far the climbing segment hangs down from the level before its push
+    climbed: bool
+    outcome: str
+    sim_seconds: float
+
+
+def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, ground: str = "floor") -> ClimbResult:
+    """Eq. (3)'s climbing flip from a ledge `drop` m above the floor; climbed: it ended stacked on top.
+
+    A pose the gait cannot read as lying (the hanging segment beyond the estimator's face-up tilt) or the
+    robot pulled off the deck is reported as such, not as a failed climb.
+    """
+    import numpy as np
+
+    from flipwalker.gait.estimator import UP
+    from flipwalker.sim.model import geometry
+    from flipwalker.sim.terrain import Ledge
+
+    g = geometry(design)
+    edge = -g.e - 0.25 * g.end_radius  # the leading segment's rounded rear end rests on the deck
+    run = Run(design, terrain=Ledge(drop, edge, ground), seed=seed)
+    twin = run.twin
+    t0 = twin.now()
+    ida, idb = twin.model.body("a").id, twin.model.body("b").id
+
+    def hinge_height():
+        a = twin.data.xmat[ida].reshape(3, 3)
+        return float((twin.data.xpos[ida] + a @ np.array([-g.e, 0.0, 0.0]))[2]) + drop
+
+    def lift():
+        """How far the climbing segment's axis stands above the horizontal, deg (90: upright over the hinge)."""
+        away = -twin.data.xmat[idb].reshape(3, 3)[:, 0]  # from the hinge toward b's far end
+        return math.degrees(math.atan2(away[2], -away[0]))
+
+    def result(climbed, outcome, rest=None, upright=None, hang=None):
+        return ClimbResult(design.name, design.segment_length, drop, rest, upright, hang, climbed, outcome,
+                           twin.now() - t0)
+
+    if not run.settle():
+        return result(False, "failed: the robot did not come to rest on the ledge")
+    b = twin.data.xmat[idb].reshape(3, 3)
+    rest, hang = hinge_height(), math.degrees(math.acos(min(1.0, float(b[2, 2]))))
+    if rest < drop:  # below the deck's top: the rear end went over the edge
+        return result(False, "failed: the hanging segment pulled the robot off the deck", rest, rest, hang)
+    if b[2, 2] < UP:
+        return result(False, "failed: the segment hangs %.0f deg, steeper than the gait reads as lying" % hang,
+                      rest, rest, hang)
+    seen = {"best": -90.0, "h": rest, "upright": None}
+
+    def watch(_twin):
+        angle = lift()
+        if seen["upright"] is None and angle >= 90.0:
+            seen["upright"] = hinge_height()
+        if angle > seen["best"]:
+            seen["best"], seen["h"] = angle, hinge_height()
+
+    run.hook = watch
+    outcome = run.command({"cmd": "step", "direction": "forward"}, timeout=20.0)
+    upright = seen["upright"] if seen["upright"] is not None else seen["h"]
+    return result(outcome == protocol.DONE, outcome, rest, upright, hang)
+
+
+def measured_climbing_height(design: Design = MODEL_L, seed: int = 0, scan: float = 0.01,
+                             resolution: float = 0.0005, progress=None, ground: str = "floor") -> dict:
+    """The highest h the twin's climbing flip reaches: ledges `scan` m apart up to the first that fails,
+    then bisection to `resolution` m. progress(done, None) after each run.
+
+    Returns {"climb_height_m": h of the highest climb, "failed_height_m": h of the lowest failure above it,
+    "failure": its outcome, "runs": [ClimbResult.as_dict(), ...]} (heights None where nothing climbed or
+    nothing failed up to the deepest ledge).
+    """
+    from flipwalker.sim.terrain import Ledge
+
+    attempt, runs = counted(lambda drop: run_climb(design, drop, seed, ground), progress)
+    best, worst = highest(attempt, scan, resolution, Ledge.MAX_DROP)
+    return {"model": design.name, "segment_length_m": design.segment_length,
+            "climb_height_m": best[1].climb_height_m if best else None,
+            "failed_height_m": worst[1].climb_height_m if worst else None,
+            "failure": worst[1].outcome if worst else None,
+            "runs": [r.as_dict() for r in runs]}

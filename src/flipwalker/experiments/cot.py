@@ -1,0 +1,32 @@
+"""Cost of transport (Section IV-C, eq. (17)): the twin's prediction flipping and driving over 2.5 m."""
+
+from __future__ import annotations
+
+from flipwalker.design import transport
+from flipwalker.design.params import MODEL_L, PRESETS, Design
+from flipwalker.experiments.drive import run_drive
+from flipwalker.experiments.walk import run_flip
+
+
+def cost_of_transport(design: Design = MODEL_L, seed: int = 0, distance: float = transport.PAPER_DISTANCE) -> dict:
+    """The twin's predicted CoT flipping and driving over `distance`, beside the paper's measurement.
+
+    The paper measured Model L only, so its figures (design.transport.PAPER_COT at Table 1's Model L
+    speeds) stand beside whichever design runs. A prediction: the power model holds datasheet values and
+    the paper's idle draw only, nothing fitted.
+    """
+    trial = PRESETS["L"].trial
+    paper = {"flip": (transport.PAPER_COT["flipping"], trial.flip_speed_bl_per_s),
+             "drive": (transport.PAPER_COT["driving"], trial.drive_speed_bl_per_s)}
+    out = {}
+    for mode, run in (("flip", run_flip(design, seed=seed, distance=distance)),
+                      ("drive", run_drive(design, distance=distance, seed=seed))):
+        paper_cot, paper_speed = paper[mode]
+        out[mode] = {"model": design.name, "segment_length_m": design.segment_length,
+                     "twin_cot": run.cost_of_transport, "paper_cot": paper_cot,
+                     "gap": run.cost_of_transport / paper_cot - 1.0,
+                     "twin_speed_bl_per_s": run.speed_bl_per_s, "paper_speed_bl_per_s": paper_speed,
+                     "energy_j": run.energy_j, "idle_energy_j": run.idle_energy_j,
+                     "motor_energy_j": run.energy_j - run.idle_energy_j,
+                     "sim_seconds": run.sim_seconds, "distance_m": run.distance_m, "outcome": run.outcome}
+    return out

@@ -1,0 +1,157 @@
+"""The harness every experiment runs on: a Twin with the shared gait ticked at the gait rate, the record
+types results are made of, and the search for the highest height a run still manages.
+
+A run is seeded (sensor noise and biases, stone layouts) and the same seed gives the same numbers bit for
+bit. Progress callbacks are `progress(done, total)` (total None where a run goes on until a distance).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+
+from flipwalker import protocol
+from flipwalker.design import transport
+from flipwalker.design.params import MODEL_L, Design
+
+GAIT_DT = 1.0 / protocol.GAIT_HZ  # s of body time per gait tick
+
+
+class Record:
+    """A result that JSON can carry: every field, as a dict."""
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+class Run:
+    """A Twin with the shared Sequencer, ticked at the gait rate; `frame_hook(twin)` sees every tick, and
+    `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait."""
+
+    def __init__(self, design: Design = MODEL_L, terrain="floor", seed: int = 0, frame_hook=None,
+                 gait: dict | None = None):
+        from flipwalker.gait.sequencer import DEFAULTS, Sequencer
+        from flipwalker.sim import Twin, gait_settings
+
+        unknown = sorted(set(gait or {}) - set(DEFAULTS))
+        if unknown:
+            raise ValueError("unknown gait setting %s; known: %s" % (", ".join(unknown), ", ".join(sorted(DEFAULTS))))
+        self.design, self.seed = design, seed
+        self.twin = Twin(design=design, terrain=terrain, seed=seed)
+        self.sequencer = Sequencer(self.twin, {**gait_settings(design), **(gait or {})})
+        self.hook = frame_hook
+        self.steps_per_tick = self.twin.steps_in(GAIT_DT)
+
+    def tick(self):
+        outcome = self.sequencer.tick()
+        self.twin.step(self.steps_per_tick)
+        if self.hook is not None:
+            self.hook(self.twin)
+        return outcome
+
+    def command(self, obj, timeout):
+        """Run one protocol command to its outcome (or `timeout` s of body time); returns the outcome."""
+        self.sequencer.start(protocol.parse_command(obj))
+        end = self.twin.now() + timeout
+        while self.twin.now() < end:
+            outcome = self.tick()
+            if outcome is not None:
+                return outcome
+        self.sequencer.halt()
+        return "failed: timeout after %.1f s" % timeout
+
+    def settle(self, timeout=4.0):
+        """Tick until both segments lie still; False if `timeout` s of body time pass first."""
+        t0, est = self.twin.now(), self.sequencer.estimator
+        while not (est.still["a"] and est.still["b"]):
+            if self.twin.now() - t0 > timeout:
+                return False
+            self.tick()
+        return True
+
+
+@dataclass
+class RunResult(Record):
+    """What one measured run over the ground found. Distances m, energies J, times s."""
+
+    scenario: str
+    model: str
+    segment_length_m: float
+    terrain: str
+    mode: str
+    seed: int
+    distance_m: float
+    advance_per_cycle_m: float
+    speed_m_per_s: float
+    speed_bl_per_s: float
+    flips_ok: int
+    flips_failed: int
+    energy_j: float
+    idle_energy_j: float  # the paper's idle draw over the run: the rest went to the motors
+    cost_of_transport: float
+    sim_seconds: float
+    wall_seconds: float
+    max_joint_error_m: float
+    outcome: str
+
+
+class Measured:
+    """Where a run started: `result(...)` then measures what it did since."""
+
+    def __init__(self, run: Run):
+        self.run = run
+        self.x0, self.t0, self.wall0 = run.twin.centroid()[0], run.twin.now(), time.perf_counter()
+
+    def result(self, scenario: str, cycles: float, outcome: str) -> RunResult:
+        run, twin, design = self.run, self.run.twin, self.run.design
+        distance = twin.centroid()[0] - self.x0
+        sim = twin.now() - self.t0
+        energy = twin.power.energy
+        speed = distance / sim if sim > 0 else 0.0
+        return RunResult(
+            scenario=scenario, model=design.name, segment_length_m=design.segment_length, terrain=str(twin.terrain),
+            mode=scenario, seed=run.seed, distance_m=distance,
+            advance_per_cycle_m=distance / cycles if cycles else 0.0, speed_m_per_s=speed,
+            speed_bl_per_s=speed / design.segment_length, flips_ok=run.sequencer.flips_ok,
+            flips_failed=run.sequencer.flips_failed, energy_j=energy, idle_energy_j=design.idle_power * sim,
+            cost_of_transport=transport.cost_of_transport(energy, design.mass, distance) if distance > 1e-6
+            else float("inf"),
+            sim_seconds=sim, wall_seconds=time.perf_counter() - self.wall0,
+            max_joint_error_m=twin.max_joint_error, outcome=outcome)
+
+
+def highest(attempt, scan, resolution, limit):
+    """Raise x from 0 by `scan` until attempt(x).climbed fails (or x passes `limit`), then bisect to
+    `resolution`; returns ((x, result) of the highest success or None, (x, result) of the failure above
+    it or None)."""
+    best, worst, x = None, None, 0.0
+    while x <= limit + 1e-9:
+        r = attempt(x)
+        if not r.climbed:
+            worst = (x, r)
+            break
+        best, x = (x, r), x + scan
+    if best is not None and worst is not None:
+        lo, hi = best[0], worst[0]
+        while hi - lo > resolution:
+            mid = 0.5 * (lo + hi)
+            r = attempt(mid)
+            if r.climbed:
+                lo, best = mid, (mid, r)
+            else:
+                hi, worst = mid, (mid, r)
+    return best, worst
+
+
+def counted(run_one, progress):
+    """run_one wrapped to keep every result and report progress(done, None) after each; (wrapped, results)."""
+    runs = []
+
+    def attempt(*args):
+        r = run_one(*args)
+        runs.append(r)
+        if progress is not None:
+            progress(len(runs), None)
+        return r
+
+    return attempt, runs

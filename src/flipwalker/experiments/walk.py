@@ -1,0 +1,25 @@
+"""Flip-walking on the ground (Section IV): a number of 4-step cycles, or until a distance."""
+
+from __future__ import annotations
+
+from flipwalker import protocol
+from flipwalker.design.params import MODEL_L, Design
+from flipwalker.experiments.harness import Measured, Run, RunResult
+
+STEP = {"cmd": "step", "direction": "forward"}
+
+
+def run_flip(design: Design = MODEL_L, cycles: int = 4, seed: int = 0, terrain: str = "floor",
+             distance: float | None = None, frame_hook=None, progress=None, gait: dict | None = None) -> RunResult:
+    """Flip-walk `cycles` full cycles (or until `distance` m); progress(done, total) after each flip."""
+    run = Run(design, terrain, seed, frame_hook, gait)
+    start = Measured(run)
+    outcome, flips, total = protocol.DONE, 0, 4 * cycles
+    while (distance is None and flips < total) or (distance is not None and run.twin.centroid()[0] - start.x0 < distance):
+        outcome = run.command(STEP, timeout=20.0)
+        flips += 1
+        if progress is not None:
+            progress(flips, total if distance is None else None)
+        if outcome != protocol.DONE:
+            break
+    return start.result("flip", flips / 4.0, outcome)
