@@ -41,3 +41,39 @@ def test_design_imports_without_mujoco():
     out = subprocess.run([sys.executable, "-c", code.format(blocked=["mujoco", "fastapi"], src=SRC)],
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
+
+
+FLOORS = {"paper": 1, "design": 1, "protocol": 1, "gait": 2, "sim": 3, "experiments": 4, "server": 4,
+          "envs": 4, "firmware_build": 4, "sweeps": 5, "report": 5, "cli": 6, "__main__": 6}
+"""docs/architecture.md's floors, by the first name under flipwalker."""
+
+
+def _imports(path):
+    """The flipwalker modules `path` imports (at the top or inside a function), as dotted names."""
+    import ast
+
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+        elif isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        else:
+            continue
+        found.update(n for n in names if n.startswith("flipwalker."))
+    return found
+
+
+def test_no_import_runs_up_a_floor():
+    root = Path(SRC) / "flipwalker"
+    up = []
+    for path in sorted(root.rglob("*.py")):
+        top = path.relative_to(root).parts[0].removesuffix(".py")
+        if top == "__init__":
+            continue
+        assert top in FLOORS, f"{top} has no floor in docs/architecture.md's layout"
+        for name in _imports(path):
+            target = name.split(".")[1]
+            if target in FLOORS and FLOORS[target] > FLOORS[top]:
+                up.append(f"{path.relative_to(root)} (floor {FLOORS[top]}) imports {name} (floor {FLOORS[target]})")
+    assert not up, "\n".join(up)

@@ -65,7 +65,7 @@ class FlipWalkerEnv(gym.Env):
         self.steps_per_tick = self.twin.steps_in(1.0 / GAIT_HZ)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
         self.observation_space = spaces.Box(-HIGH, HIGH, dtype=np.float32)
-        self._steps, self._ended, self._start = 0, True, (0.0, 0.0, 0.0)
+        self._steps, self._ended, self._start, self._clock0 = 0, True, (0.0, 0.0, 0.0), 0.0
 
     def _obs(self):
         t = self.twin
@@ -77,14 +77,15 @@ class FlipWalkerEnv(gym.Env):
         return obs
 
     def _info(self, centroid):
-        return {"centroid": centroid, "energy_j": self.twin.power.energy, "time_s": self.twin.now()}
+        return {"centroid": centroid, "energy_j": self.twin.power.energy,
+                "time_s": self.twin.now() - self._clock0}  # since the episode's reset
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Back to the settled initial pose; the twin's noise seed comes from the env's seeded generator."""
         super().reset(seed=seed)
         self.twin.reset(seed=int(self.np_random.integers(2**31 - 1)))
         self._steps, self._ended = 0, False
-        self._start = self.twin.centroid()
+        self._start, self._clock0 = self.twin.centroid(), self.twin.now()
         return self._obs(), self._info(self._start)
 
     def _targets(self, action):

@@ -178,7 +178,7 @@ def section_iv_c(design: Design, runs: dict) -> list[dict]:
                  "input", "input: measured by the paper, used as is")]
     for mode, run in (("flipping", runs["flip"]), ("driving", runs["drive"])):
         p = predicted[mode]
-        idle = design.idle_power * run.sim_seconds
+        idle = run.idle_energy_j
         scale = run.distance_m / p.distance  # the paper's energies over the distance the twin covered
         cause = (f"twin {run.speed_bl_per_s:.2f} vs paper {p.speed / PRESETS['L'].segment_length:.2f} BL/s: "
                  f"idle {idle:.0f} J vs {p.idle_energy * scale:.0f} J, motors {run.energy_j - idle:.0f} J vs "

@@ -110,3 +110,13 @@ def test_the_camera_renders_without_a_gpu_on_both_mesa_backends_and_exits_quietl
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.split() == ["(240,", "320,", "3)", "1"]
     assert "Traceback" not in done.stderr, done.stderr[-2000:]
+
+
+def test_reset_keeps_the_body_clock_running(twin):
+    # Body.now is monotonic: the gait and the controller keep time stamps of it across a reset
+    twin.advance(0.3)
+    before = twin.now()
+    twin.reset()
+    assert twin.now() >= before
+    twin.advance(0.1)
+    assert twin.now() == pytest.approx(before + 0.1, abs=1e-9)

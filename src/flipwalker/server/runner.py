@@ -132,16 +132,10 @@ class TwinRunner:
         })
 
     def reset(self, seed=None):
-        """Stop all motion and put the twin back in its initial pose, its clock running on.
-
-        Twin.reset rewinds MuJoCo's time to 0, but the controller and the estimator keep time stamps of
-        the body clock, which Body promises is monotonic: so the clock is set back to where it was.
-        """
+        """Stop all motion and put the twin back in its initial pose, its clock running on."""
         with self.twin.lock:
             self.controller.submit({"cmd": "stop"})
-            now = self.twin.now()
             self.twin.reset(seed=seed)
-            self.twin.data.time = now
 
     def real_time_factor(self):
         """Simulated seconds per wall second over the last ~8 s (at speed 2 a loop that keeps up reads 2)."""

@@ -95,11 +95,14 @@ class Twin(Body):
     # -- twin control --------------------------------------------------------------------------------
 
     def reset(self, seed=None):
-        """Back to the settled initial pose: legs folded, wheels off, charge and energy restored."""
+        """Back to the settled initial pose: legs folded, wheels off, charge and energy restored. The clock
+        runs on (Body.now is monotonic: the gait and the controller keep time stamps of it)."""
         if seed is not None:
             self.seed = seed
         qpos, qvel, act, branch = self._initial
+        clock = float(self.data.time)
         mujoco.mj_resetData(self.model, self.data)  # zeroes ctrl too: leg targets folded, wheels off
+        self.data.time = clock
         self.joint.set_branch(branch)
         self.data.qpos[:], self.data.qvel[:], self.data.act[:] = qpos, qvel, act
         self.rng = np.random.default_rng(self.seed)
