@@ -309,6 +309,28 @@ def _diff(row) -> str:
     return f"{row['difference']:+.3g}{rel}"
 
 
+def _table_rows(text: str) -> dict:
+    """{(section title, quantity): the row's line} of a report's Markdown."""
+    out, section = {}, None
+    for line in text.splitlines():
+        if line.startswith("## "):
+            section = line[3:]
+        elif line.startswith("| ") and not line.startswith("| quantity"):
+            out[(section, line.split(" | ")[0][2:])] = line
+    return out
+
+
+def stale(committed: str, fresh: str) -> list[str]:
+    """Where the committed report (docs/reproduction.md) differs from what the report prints now: one line
+    per row that changed, appeared or went (empty: the committed numbers are current)."""
+    old, new = _table_rows(committed), _table_rows(fresh)
+    changed = []
+    for key in sorted(set(old) | set(new), key=str):
+        if old.get(key) != new.get(key):
+            changed.append(f"{key[0]} / {key[1]}: committed {old.get(key, 'no row')!r}, now {new.get(key, 'no row')!r}")
+    return changed
+
+
 def markdown(data: dict) -> str:
     """The report as Markdown: the command that made it, then one table per section."""
     lines = ["# Reproduction: the paper's numbers beside ours", "",
