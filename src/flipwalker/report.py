@@ -59,19 +59,20 @@ def twin_runs(design: Design, distance: float, seed: int = 0, progress=None) -> 
 
 
 def twin_climb(design: Design, quick: bool, seed: int = 0, progress=None) -> dict:
-    """The twin's climbing experiments for `design`, coarser with `quick`: {"ledge": experiments.measured_climbing_height,
-    "step": experiments.highest_step}."""
+    """The twin's climbing experiments for `design`, coarser with `quick`: {"reach": experiments.static_reach,
+    "ledge": experiments.measured_climbing_height, "step": experiments.highest_step}."""
     from flipwalker import experiments
 
     scan, resolution = CLIMB_SEARCH[quick]
     approaches, step_scan, step_resolution = STEP_SEARCH[quick]
-    return {"ledge": experiments.measured_climbing_height(design, seed, scan, resolution,
+    return {"reach": experiments.static_reach(design),
+            "ledge": experiments.measured_climbing_height(design, seed, scan, resolution,
                                             _labelled(progress, f"{design.name}: climbing flips from ledges")),
             "step": experiments.highest_step(design, seed, approaches, step_scan, step_resolution,
                                         _labelled(progress, f"{design.name}: walks up steps"))}
 
 
-def _ledge_row(section: str, paper_h: float, ledge: dict, model_h_mm: float) -> dict:
+def _ledge_row(section: str, paper_h: float, ledge: dict, reach: dict, model_h_mm: float) -> dict:
     """The twin's climbing flip from a ledge (experiments.measured_climbing_height) beside h_trial and eq. (3)."""
     quantity = "climbing height h: twin (eq. (3)'s flip from a ledge) vs h_trial"
     h, failed = ledge["climb_height_m"], ledge["failed_height_m"]
@@ -83,9 +84,14 @@ def _ledge_row(section: str, paper_h: float, ledge: dict, model_h_mm: float) -> 
                     f"the twin's climbing flip fails even from a flush ledge ({why}; {runs})")
     limit = "no failure up to the deepest ledge" if failed is None else f"fails at {1e3 * failed:.1f} mm ({why})"
     at_upright = "" if upright is None else f"; the hinge stood at {1e3 * upright:.1f} mm as the segment passed upright"
-    why_not_eq_3 = ("pushed slowly (tests/sim/test_climb.py) the hinge reaches eq. (3)'s height within 3 mm as "
-                    "the segment stands upright; at the servo's speed the flip's kinetic energy carries it on "
-                    "(paper-errata.md)") if 1e3 * h > model_h_mm else "not explained yet"
+    from flipwalker.experiments.climb import SLOW_SERVO
+
+    static = "the slow push found no bracket" if None in (reach["upright_m"], reach["short_m"]) else (
+        f"pushed slowly ({SLOW_SERVO:g} rad/s, legs at the gait's push angle) the segment came "
+        f"upright with the hinge at {1e3 * reach['upright_m']:.1f} mm and not at {1e3 * reach['short_m']:.1f} mm, "
+        f"against eq. (3)'s {1e3 * reach['eq3_m']:.1f} mm at that angle")
+    why_not_eq_3 = (f"{static}; at the servo's speed the flip's kinetic energy carries it on (paper-errata.md)"
+                    if 1e3 * h > model_h_mm else f"{static}; not explained yet")
     return _row(section, quantity, "mm", paper_h, 1e3 * h, "twin",
                 f"twin: the gait's step from flat; {limit}{at_upright}; eq. (3) gives {model_h_mm:.1f} mm: "
                 f"{why_not_eq_3} ({runs})")
@@ -123,7 +129,7 @@ def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -
     explanation = EXPLANATION["above" if p["h_trial"] > climb["climbing_height_mm"] else "below"]
     rows.append(_row(s, "climbing height h: eq. (3) vs h_trial", "mm", p["h_trial"], climb["climbing_height_mm"],
                      "model", climb["explanation"] or explanation))
-    rows += [_ledge_row(s, p["h_trial"], climbing["ledge"], climb["climbing_height_mm"]),
+    rows += [_ledge_row(s, p["h_trial"], climbing["ledge"], climbing["reach"], climb["climbing_height_mm"]),
              _step_row(s, p["h_trial"], climbing["step"])]
     flip, drive = runs["flip"], runs["drive"]
     rows.append(_row(s, "maximum flipping speed (twin)", "BL/s", p["flip_speed"], flip.speed_bl_per_s, "twin",

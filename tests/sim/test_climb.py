@@ -51,46 +51,17 @@ def test_a_ledge_out_of_range_is_a_clear_error(drop):
         Ledge(drop, 0.0)
 
 
-def _slow_push(design, drop, seconds=9.0):
-    """Push the hanging segment with its legs held at the gait's push angle: (the highest its axis gets
-    above the horizontal, deg (90: upright over the hinge), the hinge's height then, m)."""
-    from flipwalker.sim import Twin, gait_settings
-
-    g = geometry(design)
-    twin = Twin(design, terrain=Ledge(drop, -g.e - 0.25 * g.end_radius))
-    twin.advance(1.0)  # hang and settle
-    twin.set_leg("b", gait_settings(design)["push_angle"])
-    a, b, best, hinge = twin.model.body("a").id, twin.model.body("b").id, -90.0, None
-    for _ in range(int(seconds / 0.02)):
-        twin.advance(0.02)
-        away = -twin.data.xmat[b].reshape(3, 3)[:, 0]  # from the hinge toward b's far end
-        angle = math.degrees(math.atan2(away[2], -away[0]))
-        if angle > best:
-            best = angle
-            hinge = float((twin.data.xpos[a] + twin.data.xmat[a].reshape(3, 3) @ [-g.e, 0, 0])[2]) + drop
-    return best, hinge
-
-
-@pytest.mark.parametrize("design, drops", [(MODEL_L, (0.065, 0.07, 0.075, 0.08)),
-                                           (MODEL_S, (0.045, 0.05, 0.055, 0.06))], ids=["L", "S"])
-def test_pushed_slowly_the_legs_lift_the_segment_upright_just_up_to_eq_3s_height(design, drops):
+@pytest.mark.parametrize("design", [MODEL_L, MODEL_S], ids=["L", "S"])
+def test_pushed_slowly_the_legs_lift_the_segment_upright_just_up_to_eq_3s_height(design):
     # eq. (3) is a static reach: the leg at its cut-off angle still touches the floor with the segment
     # upright. With the servo slowed to 0.5 rad/s (no kinetic energy to speak of) the twin agrees, with h
     # read where eq. (3) states it, as the segment stands upright: the push tilts the deck segment back
-    # over the edge, 17-19 mm lower than at rest. Measured: upright with the hinge up to 68.8 (L) / 51.7
-    # (S) mm, not at 73.9 / 56.7, against eq. (3) at the gait's push angle 68.9 / 48.4 (the leg tip adds
-    # reach); at the DS3225's 7 rad/s the flip's speed carries it far higher (the search above)
-    from flipwalker.design.climbing import height
-    from flipwalker.sim import gait_settings
-
-    slow = design.with_(name="slow servo", servo_no_load_speed=0.5)
-    eq3 = height(slow.servo_offset, slow.leg_length, theta=gait_settings(slow)["push_angle"],
-                 interface=slow.interface_distance)
-    pushes = [_slow_push(slow, drop) for drop in drops]
-    upright = [h for angle, h in pushes if angle >= 90.0]
-    short = [h for angle, h in pushes if angle < 90.0]
-    assert upright and short and max(upright) < min(short)
-    assert eq3 - 0.002 < max(upright) < eq3 + 0.0045 < min(short) + 0.0045
+    # over the edge, 17-19 mm lower than at rest. The rounded leg tip adds some reach; at the DS3225's
+    # 7 rad/s the flip's speed carries it far higher (the search above)
+    reach = experiments.static_reach(design)
+    assert reach["upright_m"] is not None and reach["short_m"] is not None
+    assert reach["upright_m"] < reach["short_m"]
+    assert reach["eq3_m"] - 0.002 < reach["upright_m"] < reach["eq3_m"] + 0.0045 < reach["short_m"] + 0.0045
 
 
 def test_walking_up_a_low_step_ends_with_both_segments_on_top_and_a_high_one_fails():

@@ -6,7 +6,7 @@ One harness (`harness`: Run, the records, the search for the highest) and one mo
 error, simulated and wall time); the same seed gives the same numbers bit for bit.
 """
 
-from flipwalker.experiments.climb import ClimbResult, measured_climbing_height, run_climb
+from flipwalker.experiments.climb import ClimbResult, measured_climbing_height, run_climb, slow_push, static_reach
 from flipwalker.experiments.cot import cost_of_transport
 from flipwalker.experiments.drive import run_drive
 from flipwalker.experiments.harness import GAIT_DT, Record, Run, RunResult
@@ -15,4 +15,4 @@ from flipwalker.experiments.walk import run_flip
 
 __all__ = ["APPROACHES", "GAIT_DT", "ClimbResult", "Record", "Run", "RunResult", "StepResult",
            "cost_of_transport", "highest_step", "measured_climbing_height", "run_climb", "run_drive", "run_flip",
-           "run_step"]
+           "run_step", "slow_push", "static_reach"]

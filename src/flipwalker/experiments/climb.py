@@ -109,3 +109,53 @@ def measured_climbing_height(design: Design = MODEL_L, seed: int = 0, scan: floa
             "failed_height_m": worst[1].climb_height_m if worst else None,
             "failure": worst[1].outcome if worst else None,
             "runs": [r.as_dict() for r in runs]}
+
+
+SLOW_SERVO = 0.5  # rad/s: a servo this slow gives the segment no kinetic energy to speak of
+REACH_DROPS = (-0.006, -0.001, 0.004, 0.009, 0.014)  # m of ledge around eq. (3)'s h (the push lowers the
+# hinge by about the 16 mm it stands above the deck at rest, and a few mm more)
+
+
+def slow_push(design: Design, drop: float, seconds: float = 9.0):
+    """Push the hanging segment with a slow servo, legs held at the gait's push angle: (the highest its
+    axis gets above the horizontal, deg (90: upright over the hinge), the hinge's height above the floor
+    as it came upright, or at its highest if it never did, m)."""
+    from flipwalker.sim import Twin, gait_settings
+    from flipwalker.sim.model import geometry
+    from flipwalker.sim.terrain import Ledge
+
+    slow = design.with_(name=f"{design.name}, slow servo", servo_no_load_speed=SLOW_SERVO)
+    g = geometry(slow)
+    twin = Twin(slow, terrain=Ledge(drop, -g.e - 0.25 * g.end_radius))
+    twin.advance(1.0)  # hang and settle
+    twin.set_leg("b", gait_settings(slow)["push_angle"])
+    a, b, best, hinge, upright = twin.model.body("a").id, twin.model.body("b").id, -90.0, None, None
+    for _ in range(int(seconds / 0.02)):
+        twin.advance(0.02)
+        away = -twin.data.xmat[b].reshape(3, 3)[:, 0]  # from the hinge toward b's far end
+        angle = math.degrees(math.atan2(away[2], -away[0]))
+        now = float((twin.data.xpos[a] + twin.data.xmat[a].reshape(3, 3) @ [-g.e, 0, 0])[2]) + drop
+        if upright is None and angle >= 90.0:
+            upright = now
+        if angle > best:
+            best, hinge = angle, now
+    return best, hinge if upright is None else upright
+
+
+def static_reach(design: Design = MODEL_L, drops=None) -> dict:
+    """Eq. (3) as a static reach, measured: slow pushes from ledges around eq. (3)'s h at the gait's push
+    angle. Returns {"eq3_m": that h, "upright_m": the highest hinge (as the segment stood upright) of the
+    pushes that got it upright, "short_m": the lowest hinge of those that did not, "pushes": [(drop m,
+    angle deg, hinge m)]}; None where no push fell on that side."""
+    from flipwalker.design.climbing import height
+    from flipwalker.sim import gait_settings
+
+    eq3 = height(design.servo_offset, design.leg_length, theta=gait_settings(design)["push_angle"],
+                 interface=design.interface_distance)
+    if drops is None:
+        drops = [eq3 + x for x in REACH_DROPS]
+    pushes = [(drop, *slow_push(design, drop)) for drop in drops]
+    upright = [h for _, angle, h in pushes if angle >= 90.0]
+    short = [h for _, angle, h in pushes if angle < 90.0]
+    return {"eq3_m": eq3, "upright_m": max(upright) if upright else None, "short_m": min(short) if short else None,
+            "pushes": pushes}
