@@ -12,7 +12,8 @@ API_VERSION = "1"
 ROUTES = (
     ("GET", "/", "the control panel (HTML)"),
     ("GET", "/api/status", "telemetry record, see TELEMETRY_FIELDS"),
-    ("POST", "/api/command", "one JSON command {'cmd': NAME, ...}; answers {'id', 'status'}"),
+    ("POST", "/api/command", "one JSON command {'cmd': NAME, ...} (Content-Type: application/json); "
+     "answers {'id', 'cmd', 'status', 'reason'} and 'lease' when it took the lease"),
     ("GET", "/api/command/{id}", "that command's outcome"),
     ("GET", "/api/events", "server-sent events: one telemetry record per event"),
     ("GET", "/stream", "onboard camera as MJPEG (multipart/x-mixed-replace)"),
@@ -24,9 +25,17 @@ MAX_BODY_BYTES = 1024  # a command larger than this is rejected with 413
 BODY_TOO_LARGE = "a command may be at most %d bytes" % MAX_BODY_BYTES  # the 413's error text
 QUEUE_MAX = 8  # motion commands waiting behind the running one; one more is rejected
 OUTCOMES_KEPT = 64  # outcomes remembered for GET /api/command/{id}
-DEADMAN_S = 0.6  # a drive or turn stops unless refreshed within this time
+DEADMAN_S = 0.6  # every motion stops unless its lease holder shows a sign of life within this time
+LEASE_IDLE_S = 10.0  # a lease ends after this long without a command from its holder
+LEASE_MAX_CHARS = 64  # a 'lease' argument longer than this is malformed
 MAX_DRIVE_S = 2.0  # longest duration one drive/turn command may ask for
 LOW_BATTERY_V = 3.3  # below this cell voltage all motion stops (18650 cut-off with margin)
+BATTERY_RESUME_V = 3.5  # ...and motion is allowed again only once the cell reads this much (hysteresis)
+WRONG_TOKENS = 10  # this many wrong tokens from one address within WRONG_TOKEN_WINDOW_S ...
+WRONG_TOKEN_WINDOW_S = 60.0
+LOCKOUT_S = 60.0  # ... and every request from it gets 429 for this long, right token or not
+READ_TIMEOUT_S = 5.0  # a request (line, headers, body) must arrive whole within this after it begins
+JSON_TYPE = "application/json"  # the only media type POST /api/command accepts (else 415)
 LEG_LIMIT_DEG = 135.0  # the DS3225's 270 degree range, either side of neutral
 
 SEGMENTS = ("a", "b")
@@ -53,23 +62,32 @@ COMMANDS = {
     "stop": {},
     "estop": {},
     "clear": {},
+    "keepalive": {"lease": ("lease", None, None, None)},
+    "release": {"lease": ("lease", None, None, None)},
 }
+LEASE = "lease"  # the argument every command may carry: the ID of the control lease it is sent under
 
 # Commands that move the robot by the gait (queued behind each other) and the ones that act at once.
 MOTION_COMMANDS = ("flip_forward", "flip_backward", "step", "leg")
+FLIP_COMMANDS = ("flip_forward", "flip_backward", "step")  # the deadman ends these after the current flip
 DRIVE_COMMANDS = ("drive", "turn")  # replace each other; the deadman stops them
-IMMEDIATE_COMMANDS = ("stop", "estop", "clear")
+IMMEDIATE_COMMANDS = ("stop", "estop", "clear", "keepalive", "release")
+LEASED_COMMANDS = MOTION_COMMANDS + DRIVE_COMMANDS + ("clear",)  # need the live lease (or take a free one)
 
 COMMAND_HELP = {
     "flip_forward": "flip-walk forward: `steps` flips (4 = one full cycle)",
     "flip_backward": "flip-walk backward: `steps` flips (4 = one full cycle)",
     "step": "one flip step in `direction`",
     "leg": "move segment `segment`'s legs to `angle` degrees (-135..135)",
-    "drive": "wheel duties `left`, `right` in -1..1 for `duration` s (deadman: refresh to keep going)",
+    "drive": "wheel duties `left`, `right` in -1..1 for `duration` s (and only while the lease holder "
+             "shows a sign of life every 0.6 s)",
     "turn": "turn on the spot at `speed` in -1..1 (> 0 left) for `duration` s",
-    "stop": "stop all motion, cancel the queue",
-    "estop": "emergency stop: stop everything and refuse motion until `clear`",
-    "clear": "clear the emergency stop and the last error",
+    "stop": "stop all motion, cancel the queue (needs no lease)",
+    "estop": "emergency stop: stop everything and refuse motion until `clear` (needs no lease; kept across "
+             "restarts)",
+    "clear": "clear the emergency stop and the last error (needs the lease, or takes a free one)",
+    "keepalive": "a sign of life from the lease holder: its motion goes on for another 0.6 s",
+    "release": "end the lease `lease`: its motion stops as if its holder had gone",
 }
 
 # Telemetry record: field -> meaning (units). GET /api/status returns a dict with these keys.
@@ -86,6 +104,8 @@ TELEMETRY_FIELDS = {
     "current": "id of the command running, or None",
     "estop": "True while the emergency stop is latched",
     "last_error": "text of the last error, or None",
+    "lease": "the live control lease, or None: {'tag': first 4 characters of its ID, 'holder': the address "
+             "that took it, 'idle_s': s since its holder's last command, 'expires_s': s until it ends}",
 }
 
 
@@ -93,18 +113,28 @@ class ProtocolError(ValueError):
     """A command that does not follow the protocol. The message says what and why; nothing moved."""
 
 
+def _shown(value):
+    """`value` for an error message: repr, cut to 40 characters (a 400-digit number is not worth echoing)."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
 def _number(name, value, kind, low, high):
     """Check one numeric argument against its kind and range; return it converted."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ProtocolError("argument '%s' must be a number, got %r" % (name, value))
-    if value != value or value in (float("inf"), float("-inf")):
-        raise ProtocolError("argument '%s' must be finite, got %r" % (name, value))
+        raise ProtocolError("argument '%s' must be a number, got %s" % (name, _shown(value)))
+    try:
+        number = float(value)  # a 400-digit integer is no float: OverflowError
+    except OverflowError:
+        number = float("inf")
+    if number != number or number in (float("inf"), float("-inf")):
+        raise ProtocolError("argument '%s' must be a finite number, got %s" % (name, _shown(value)))
     if kind == "int":
         if int(value) != value:
             raise ProtocolError("argument '%s' must be a whole number, got %r" % (name, value))
         value = int(value)
     else:
-        value = float(value)
+        value = number
     if value < low or value > high:
         raise ProtocolError("argument '%s' = %r is out of range [%r, %r]" % (name, value, low, high))
     return value
@@ -120,13 +150,13 @@ def parse_command(obj):
         raise ProtocolError("a command must be a JSON object like {\"cmd\": \"stop\"}")
     name = obj.get("cmd")
     if not isinstance(name, str) or name not in COMMANDS:
-        raise ProtocolError("unknown command %r; known: %s" % (name, ", ".join(sorted(COMMANDS))))
+        raise ProtocolError("unknown command %s; known: %s" % (_shown(name), ", ".join(sorted(COMMANDS))))
     spec = COMMANDS[name]
     for key in obj:
-        if key != "cmd" and key not in spec:
-            raise ProtocolError("command '%s' takes no argument '%s'; it takes: %s"
-                                % (name, key, ", ".join(sorted(spec)) or "nothing"))
-    out = {"cmd": name}
+        if key != "cmd" and key != LEASE and key not in spec:
+            raise ProtocolError("command '%s' takes no argument %s; it takes: %s"
+                                % (name, _shown(key), ", ".join(sorted(spec)) or "nothing"))
+    out = {"cmd": name, LEASE: None}
     for arg in spec:
         kind, low, high, default = spec[arg]
         if arg not in obj:
@@ -137,25 +167,110 @@ def parse_command(obj):
         value = obj[arg]
         if isinstance(kind, tuple):
             if value not in kind:
-                raise ProtocolError("argument '%s' must be one of %s, got %r"
-                                    % (arg, ", ".join(kind), value))
+                raise ProtocolError("argument '%s' must be one of %s, got %s"
+                                    % (arg, ", ".join(kind), _shown(value)))
             out[arg] = value
+        elif kind == LEASE:
+            out[arg] = _lease(value)
         else:
             out[arg] = _number(arg, value, kind, low, high)
+    if LEASE in obj and LEASE not in spec:
+        out[LEASE] = _lease(obj[LEASE])
     return out
 
 
-def decode_json(body):
-    """The JSON value of a request body (bytes or str), for parse_command; ProtocolError if it is not JSON.
+def _lease(value):
+    """Check a 'lease' argument: a lease ID as the answer that took the lease gave it."""
+    if not isinstance(value, str) or not 0 < len(value) <= LEASE_MAX_CHARS or not _plain(value):
+        raise ProtocolError("argument 'lease' must be the lease ID a command's answer gave (1 to %d letters "
+                            "and digits), got %s" % (LEASE_MAX_CHARS, _shown(value)))
+    return value
 
-    Nesting deeper than CPython's parser recurses (RecursionError, a RuntimeError) is malformed too; MicroPython
-    raises ValueError for every malformed body, undecodable bytes included."""
+
+def _plain(text):
+    for c in text:
+        if not ("a" <= c <= "z" or "A" <= c <= "Z" or "0" <= c <= "9" or c in "-_"):
+            return False
+    return True
+
+
+def decode_json(body):
+    """The JSON value of a request body (bytes or str), for parse_command; ProtocolError if it is malformed.
+
+    Malformed: not UTF-8, not JSON, nested deeper than the parser recurses (CPython: RecursionError, a
+    RuntimeError), a key twice in one object (parsers disagree on which wins, so none is guessed), or a
+    string with a lone UTF-16 surrogate (no character: it cannot be encoded back). Numbers beyond float
+    range are refused by parse_command, which knows the argument."""
     import json  # here, not at the top: CPython's json imports re and enum, which the layers test forbids
 
+    raw = body.encode() if isinstance(body, str) else bytes(body)
     try:
-        return json.loads(body)
+        text = raw.decode("utf-8")
+    except UnicodeError:
+        raise ProtocolError("malformed JSON: the body is not UTF-8")
+    try:
+        value = json.loads(text)
     except (ValueError, RuntimeError) as error:
         raise ProtocolError("malformed JSON: %s" % (error,))
+    twice = _duplicate_key(raw)
+    if twice is not None:
+        raise ProtocolError("malformed JSON: key %s appears twice in one object" % _shown(twice))
+    if _has_surrogate(value):
+        raise ProtocolError("malformed JSON: a string holds a lone UTF-16 surrogate (\\ud800-\\udfff)")
+    return value
+
+
+def _duplicate_key(raw):
+    """The first key that appears twice in one object of `raw`, bytes of valid JSON; else None.
+
+    One pass over the bytes (indexing bytes is O(1) on MicroPython too); each key is decoded by json, so
+    "cmd" and "\\u0063md" are the same key."""
+    import json
+
+    stack = []  # per open bracket: the keys seen so far (a dict) for an object, None for an array
+    i, n = 0, len(raw)
+    while i < n:
+        c = raw[i]
+        if c == 0x22:  # '"': a string; find its end, skipping escapes
+            j = i + 1
+            while raw[j] != 0x22:
+                j += 2 if raw[j] == 0x5C else 1
+            k = j + 1
+            while k < n and raw[k] in (0x20, 0x09, 0x0A, 0x0D):
+                k += 1
+            if k < n and raw[k] == 0x3A and stack and stack[-1] is not None:  # followed by ':' : a key
+                key = json.loads(raw[i:j + 1].decode())
+                if key in stack[-1]:
+                    return key
+                stack[-1][key] = True
+            i = j + 1
+            continue
+        if c == 0x7B:
+            stack.append({})
+        elif c == 0x5B:
+            stack.append(None)
+        elif c in (0x7D, 0x5D):
+            stack.pop()
+        i += 1
+    return None
+
+
+def _has_surrogate(value):
+    """Whether any string (key or value) in the decoded JSON `value` holds a code point in U+D800..U+DFFF."""
+    todo = [value]
+    while todo:
+        item = todo.pop()
+        if isinstance(item, str):
+            for c in item:
+                if 0xD800 <= ord(c) <= 0xDFFF:
+                    return True
+        elif isinstance(item, dict):
+            for key in item:
+                todo.append(key)
+                todo.append(item[key])
+        elif isinstance(item, list):
+            todo.extend(item)
+    return False
 
 
 def presented_token(header, query):
@@ -177,6 +292,114 @@ def token_refused(given):
     """The 401 text for a request that presented `given` (None: no token) instead of the right one."""
     how = "send '%s: Bearer <token>' or ?%s=<token>" % (TOKEN_HEADER, TOKEN_QUERY)
     return ("token required: " if given is None else "wrong token: ") + how
+
+
+def same(given, expected):
+    """Whether string `given` equals `expected`, in time that depends on len(expected) only, not on where
+    (or whether) they differ. Lengths differing is folded into the result, not returned early."""
+    try:
+        a, b = given.encode(), expected.encode()
+    except (UnicodeError, AttributeError):
+        return False
+    diff = len(a) ^ len(b)
+    n = len(a)
+    for i in range(len(b)):
+        diff |= (a[i] if i < n else 0) ^ b[i]
+    return diff == 0
+
+
+def content_type_refused(value):
+    """The 415 text for a command body sent as media type `value` (a Content-Type header, or None), or
+    None when it is JSON. A form or text/plain body is what a cross-site page can send without asking."""
+    media = (value or "").split(";")
+    if media[0].strip().lower() == JSON_TYPE:
+        for param in media[1:]:
+            if param.strip().lower().replace(" ", "") not in ("charset=utf-8", ""):
+                break
+        else:
+            return None
+    return "send the command as Content-Type: %s (UTF-8), got %s" % (JSON_TYPE, _shown(value))
+
+
+def _host_name(netloc):
+    """The lower-case host name of 'name[:port]' or '[v6]:port'."""
+    netloc = netloc.strip().lower()
+    if netloc.startswith("["):
+        return netloc[:netloc.find("]") + 1]
+    return netloc.split(":")[0]
+
+
+def _ip_literal(name):
+    if name.startswith("[") and name.endswith("]"):
+        return len(name) > 2 and all(c in "0123456789abcdef:." for c in name[1:-1])
+    parts = name.split(".")
+    return len(parts) == 4 and all(p.isdigit() and len(p) <= 3 and int(p) <= 255 for p in parts)
+
+
+def host_allowed(netloc, names=()):
+    """Whether a Host header (or an Origin's host) may be served: loopback names, any IP address literal
+    (DNS rebinding needs a name that resolves to us), and the configured `names` (lower case)."""
+    name = _host_name(netloc)
+    return name == "localhost" or _ip_literal(name) or name in names
+
+
+class Gate:
+    """The checks every request passes before its route, the same on both servers: Host and Origin
+    (403), then, for /api/* and /stream, the token (401) with a lockout after repeated wrong ones (429).
+
+    `names`: host names to serve besides loopback and IP literals. `limit` wrong tokens from one address
+    within `window_s` lock it out for `lockout_s`; at most `clients` addresses are remembered."""
+
+    def __init__(self, token, names=(), limit=WRONG_TOKENS, window_s=WRONG_TOKEN_WINDOW_S, lockout_s=LOCKOUT_S,
+                 clients=64):
+        if not isinstance(token, str) or not token:
+            raise ValueError("a non-empty token is required")
+        self.token = token
+        self.names = tuple(n.lower() for n in names)
+        self.limit, self.window_s, self.lockout_s, self.clients = limit, window_s, lockout_s, clients
+        self._wrong = {}  # address -> [first wrong token time, count, locked until]
+
+    def refused(self, path, host, origin, header, query, client, now):
+        """None if the request may go on; else (HTTP status, error text). `header`/`query` are the
+        Authorization header and the ?token= value; `client` the peer address; `now` seconds."""
+        if host is not None and not host_allowed(host, self.names):
+            return 403, ("host %s is not served here (DNS rebinding?): use an IP address, localhost, or a "
+                         "name given to the server" % _shown(host))
+        if origin is not None and not self._same_origin(origin, host):
+            return 403, "origin %s may not use this API: open the panel from this server" % _shown(origin)
+        if not (path.startswith("/api/") or path == "/stream"):
+            return None
+        entry = self._wrong.get(client)
+        if entry and now < entry[2]:
+            return 429, "too many wrong tokens from %s: try again in %d s" % (client, int(entry[2] - now) + 1)
+        given = presented_token(header, query)
+        if given is not None and same(given, self.token):
+            return None
+        if given is not None:
+            self._count(client, now)
+        return 401, token_refused(given)
+
+    def _same_origin(self, origin, host):
+        for scheme in ("http://", "https://"):
+            if origin.lower().startswith(scheme):
+                netloc = origin[len(scheme):]
+                return (host is not None and netloc.lower() == host.strip().lower()) or \
+                    _host_name(netloc) in self.names
+        return False  # "null" (a sandboxed frame, a file:// page) or junk
+
+    def _count(self, client, now):
+        entry = self._wrong.get(client)
+        if entry is None or now - entry[0] > self.window_s:
+            if entry is None and len(self._wrong) >= self.clients:  # forget the longest-known address
+                oldest = None
+                for key in self._wrong:
+                    if oldest is None or self._wrong[key][0] < self._wrong[oldest][0]:
+                        oldest = key
+                self._wrong.pop(oldest)
+            entry = self._wrong[client] = [now, 0, 0.0]
+        entry[1] += 1
+        if entry[1] >= self.limit:
+            entry[0], entry[1], entry[2] = now, 0, now + self.lockout_s
 
 
 MJPEG_BOUNDARY = "frame"

@@ -1,37 +1,78 @@
-"""The shared command layer: ids, queue, one final outcome per command, deadman, e-stop latch, low battery.
+"""The shared command layer: ids, queue, one final outcome per command, the lease and its deadman, the
+e-stop latch (kept across restarts), low battery with hysteresis.
 
-Driven through a small kinematic Body (the hardware edge) and the real Sequencer. pytest-free and
+Driven through a small kinematic Body (the hardware edge) and the real Sequencer, on the body's clock
+(the protocol's own 0.6 s deadman and 10 s lease: simulated seconds cost nothing). pytest-free and
 MicroPython-safe: tests/micropython runs this module inside MicroPython too.
 """
 
 import math
 
 from flipwalker import protocol
-from flipwalker.gait.controller import Controller
+from flipwalker.gait.controller import Controller, FileStore
 from flipwalker.gait.sequencer import Sequencer
 from kinematic import KinematicBody
 
 DT = 0.02  # the gait rate, 50 Hz
+KEEPALIVE_EVERY = 10  # ticks (0.2 s): as often as the panel sends one
 
 
-def make(volts=3.9, weak=False):
+class Driver:
+    """One client of the controller, as the panel is one: it keeps the lease its first command took, sends
+    every command under it, and shows signs of life while run() ticks. Anything else goes to the controller."""
+
+    def __init__(self, controller, holder="tester"):
+        self.controller, self.holder, self.lease = controller, holder, None
+
+    def __getattr__(self, name):
+        return getattr(self.controller, name)
+
+    def answer(self, obj):
+        if self.lease is not None and isinstance(obj, dict) and "lease" not in obj:
+            obj = dict(obj)
+            obj["lease"] = self.lease
+        code, record = self.controller.answer(obj, self.holder)
+        if "lease" in record:
+            self.lease = record["lease"]
+        elif code == 409 and "has ended" in record["reason"]:
+            self.lease = None  # as the panel does: the next command takes a new one
+        return code, record
+
+    def submit(self, obj):
+        return self.answer(obj)[1]
+
+    def keepalive(self):
+        if self.lease is not None:
+            self.controller.answer({"cmd": "keepalive", "lease": self.lease}, self.holder)
+
+
+def make(volts=3.9, weak=False, **options):
+    """(a Driver over a fresh Controller, its body)."""
     body = KinematicBody(volts, weak)
-    return Controller(body, Sequencer(body)), body
+    return Driver(Controller(body, Sequencer(body), **options)), body
+
+
+def tick(controller, body, k=0):
+    body.advance(DT)
+    if isinstance(controller, Driver) and k % KEEPALIVE_EVERY == KEEPALIVE_EVERY - 1:
+        controller.keepalive()
+    controller.tick()
 
 
 def run(controller, body, seconds):
-    for _ in range(int(round(seconds / DT))):
-        body.advance(DT)
-        controller.tick()
+    """Tick for `seconds`; a Driver shows signs of life meanwhile, a bare Controller's clients are gone."""
+    for k in range(int(round(seconds / DT))):
+        tick(controller, body, k)
 
 
 def run_until_idle(controller, body, limit_s=120.0):
     """Tick until nothing runs or waits; return the body time it took."""
     start = body.t
+    k = 0
     while controller.telemetry()["current"] is not None or controller.telemetry()["queue"]:
         assert body.t - start < limit_s, "still busy after %r s" % limit_s
-        body.advance(DT)
-        controller.tick()
+        tick(controller, body, k)
+        k += 1
     return body.t - start
 
 
@@ -46,7 +87,10 @@ def test_bad_input_is_rejected_with_a_reason_and_nothing_moves():
            {"cmd": "drive", "left": 1.5, "right": 0}, {"cmd": "drive", "left": 0, "right": -1.01},
            {"cmd": "turn", "speed": float("nan")}, {"cmd": "step", "direction": "up"},
            {"cmd": "flip_forward", "steps": 0}, {"cmd": "stop", "now": True}, {"cmd": "leg", "angle": True},
-           {"cmd": ["step"]}, {"cmd": {"step": 1}}, {"cmd": "step", "direction": ["forward"]}]
+           {"cmd": ["step"]}, {"cmd": {"step": 1}}, {"cmd": "step", "direction": ["forward"]},
+           {"cmd": "drive", "left": 10 ** 400, "right": 0}, {"cmd": "turn", "speed": -(10 ** 400)},
+           {"cmd": "step", "lease": 7}, {"cmd": "keepalive"}, {"cmd": "release", "lease": "x" * 65},
+           {"cmd": "stop", "lease": "no spaces"}]
     ids = []
     for obj in bad:
         code, record = controller.answer(obj)
@@ -174,9 +218,18 @@ def test_low_battery_stops_motion_and_refuses_new_motion():
     telemetry = controller.telemetry()
     assert telemetry["mode"] == "error" and "low battery" in telemetry["last_error"]
     assert abs(telemetry["battery"]["v"] - body.volts) < 1e-3
-    body.volts = 3.8  # a fresh cell: motion is allowed again
+    body.volts = protocol.BATTERY_RESUME_V - 0.05  # the cell recovers a little with the load off: not enough
+    run(controller, body, DT)
+    assert "low battery" in controller.submit({"cmd": "step"})["reason"]
+    body.volts = protocol.LOW_BATTERY_V + 0.01
+    run(controller, body, DT)
+    assert "low battery" in controller.submit({"cmd": "step"})["reason"]
+    body.volts = protocol.BATTERY_RESUME_V  # a fresh cell: motion is allowed again
     run(controller, body, DT)
     assert controller.submit({"cmd": "step"})["status"] == protocol.RUNNING
+    body.volts = protocol.LOW_BATTERY_V + 0.05  # sagging under load, but above the cut-off: it goes on
+    run(controller, body, 0.2)
+    assert controller.telemetry()["current"] is not None
 
 
 def test_an_unreadable_battery_monitor_stops_motion_like_a_flat_cell():
@@ -262,6 +315,9 @@ def test_telemetry_has_exactly_the_protocol_fields_with_legs_in_degrees():
     assert abs(telemetry["legs"]["a"] + 60) < 0.01
     assert telemetry["imu"]["a"]["acc"] == [0.0, 0.0, 9.81]
     assert telemetry["current"] is None and telemetry["estop"] is False and telemetry["mode"] == "idle"
+    lease = telemetry["lease"]
+    assert lease["tag"] == controller.lease[:4] and lease["holder"] == "tester", lease
+    assert lease["idle_s"] < 0.3 and abs(lease["idle_s"] + lease["expires_s"] - protocol.LEASE_IDLE_S) < 0.01
 
 
 def test_the_configuration_estimate_follows_the_robot_while_idle():
@@ -272,3 +328,214 @@ def test_the_configuration_estimate_follows_the_robot_while_idle():
     run(controller, body, 0.5)
     config = controller.telemetry()["config"]
     assert (config["pose"], config["top"]) == ("stacked", "b"), config
+
+
+# -- the lease and its deadman --------------------------------------------------------------------------
+
+
+def bare(volts=3.9, **options):
+    """A Controller with no Driver: each test plays its clients by hand."""
+    body = KinematicBody(volts)
+    return Controller(body, Sequencer(body), **options), body
+
+
+def ticks_until(controller, body, condition, limit_s):
+    """Tick (no sign of life from anyone) until condition(); return the body time it took."""
+    start = body.t
+    while not condition():
+        assert body.t - start < limit_s, "not within %r s" % limit_s
+        body.advance(DT)
+        controller.tick()
+    return body.t - start
+
+
+def test_the_first_motion_takes_the_lease_and_a_second_client_cannot_drive_or_clear():
+    controller, body = bare()
+    code, mine = controller.answer({"cmd": "drive", "left": 0.5, "right": 0.5, "duration": 2}, "10.0.0.2")
+    assert code == 202 and len(mine["lease"]) >= 16, mine
+    lease = mine["lease"]
+    assert controller.outcome(mine["id"]).get("lease") is None  # the ID is never in a record others can read
+    for obj in ({"cmd": "drive", "left": -1, "right": -1}, {"cmd": "clear"}, {"cmd": "step"},
+                {"cmd": "leg", "segment": "a", "angle": 30, "lease": "someone-elses-lease"},
+                {"cmd": "keepalive", "lease": "guessed-lease-id"}, {"cmd": "release", "lease": "guessed"}):
+        code, theirs = controller.answer(obj, "10.0.0.3")
+        assert code == 409 and "lease held by 10.0.0.2" in theirs["reason"], (obj, theirs)
+        assert "lease" not in theirs
+    assert body.duty == (0.5, 0.5)
+    assert controller.telemetry()["lease"]["holder"] == "10.0.0.2"
+    code, again = controller.answer({"cmd": "turn", "speed": 0.3, "lease": lease}, "10.0.0.2")
+    assert code == 202 and "lease" not in again and body.duty == (-0.3, 0.3)
+
+
+def test_estop_needs_no_lease_latches_for_everyone_and_only_the_holder_clears_it():
+    controller, body = bare()
+    lease = controller.submit({"cmd": "drive", "left": 0.5, "right": 0.5}, "holder")["lease"]
+    code, stop = controller.answer({"cmd": "estop"}, "bystander")
+    assert code == 200 and body.duty == (0.0, 0.0)
+    code, refused = controller.answer({"cmd": "clear"}, "bystander")
+    assert code == 409 and "lease held by holder" in refused["reason"]
+    assert controller.telemetry()["estop"] is True
+    assert controller.answer({"cmd": "clear", "lease": lease}, "holder")[0] == 200
+    assert controller.telemetry()["estop"] is False
+
+
+def test_stop_needs_no_lease_and_ends_nobodys_lease():
+    controller, body = bare()
+    lease = controller.submit({"cmd": "drive", "left": 0.5, "right": 0.5})["lease"]
+    assert controller.answer({"cmd": "stop"}, "bystander")[0] == 200 and body.duty == (0.0, 0.0)
+    assert controller.answer({"cmd": "step"}, "bystander")[0] == 409
+    assert controller.answer({"cmd": "step", "lease": lease})[0] == 202
+
+
+def test_a_released_lease_is_free_for_the_next_client_and_its_id_is_dead():
+    controller, body = bare()
+    first = controller.submit({"cmd": "leg", "segment": "a", "angle": 40}, "one")["lease"]
+    assert controller.answer({"cmd": "release", "lease": first})[0] == 200
+    assert controller.telemetry()["lease"] is None
+    code, record = controller.answer({"cmd": "leg", "segment": "a", "angle": 10, "lease": first}, "one")
+    assert code == 409 and "has ended" in record["reason"]
+    code, record = controller.answer({"cmd": "keepalive", "lease": first}, "one")
+    assert code == 409 and "has ended" in record["reason"]
+    code, second = controller.answer({"cmd": "clear"}, "two")
+    assert code == 200 and second["lease"] != first
+    assert controller.telemetry()["lease"]["holder"] == "two"
+
+
+def test_the_lease_ends_after_lease_idle_s_without_a_command_from_its_holder():
+    controller, body = bare()
+    lease = controller.submit({"cmd": "clear"}, "one")["lease"]
+    run(controller, body, protocol.LEASE_IDLE_S - 1.0)
+    assert controller.answer({"cmd": "keepalive", "lease": lease})[0] == 200  # a sign of life renews it
+    controller.telemetry()
+    controller.outcome(1)  # reading is never a sign of life
+    run(controller, body, protocol.LEASE_IDLE_S - 0.1)
+    assert controller.telemetry()["lease"]["tag"] == lease[:4]
+    run(controller, body, 0.2)
+    assert controller.telemetry()["lease"] is None
+    code, record = controller.answer({"cmd": "step"}, "two")
+    assert code == 202 and record["lease"] != lease
+
+
+def test_a_drive_whose_client_is_gone_stops_at_the_deadman_not_at_its_duration():
+    controller, body = bare()
+    record = controller.submit({"cmd": "drive", "left": 0.6, "right": 0.6, "duration": protocol.MAX_DRIVE_S})
+    for _ in range(5):
+        controller.telemetry()  # someone watching is no sign of life
+    took = ticks_until(controller, body, lambda: body.duty == (0.0, 0.0), 2.0)
+    assert protocol.DEADMAN_S <= took <= protocol.DEADMAN_S + DT + 1e-9, took
+    out = controller.outcome(record["id"])
+    assert out["status"] == protocol.CANCELLED and out["reason"].startswith("deadman"), out
+
+
+def test_keepalives_keep_a_drive_going_for_its_whole_duration():
+    controller, body = make()
+    record = controller.submit({"cmd": "drive", "left": 0.6, "right": 0.6, "duration": protocol.MAX_DRIVE_S})
+    run(controller, body, protocol.MAX_DRIVE_S - 0.1)
+    assert body.duty == (0.6, 0.6)
+    run(controller, body, 0.12)
+    assert body.duty == (0.0, 0.0) and status(controller, record) == protocol.DONE
+
+
+def test_a_flip_sequence_whose_client_is_gone_stops_at_the_end_of_the_current_flip():
+    controller, body = bare()
+    record = controller.submit({"cmd": "flip_forward", "steps": 100})
+    waiting = controller.submit({"cmd": "leg", "segment": "a", "angle": 20, "lease": record["lease"]})
+    run(controller, body, protocol.DEADMAN_S + 2 * DT)
+    assert status(controller, waiting) == protocol.CANCELLED  # what waited is dropped at once
+    assert body.flips.turning is not None or body.flips.flips == 0  # the first flip goes on: never mid-air
+    ticks_until(controller, body, lambda: status(controller, record) in protocol.FINAL, 10.0)
+    out = controller.outcome(record["id"])
+    assert out["status"] == protocol.CANCELLED and "stopped after flip 1/100" in out["reason"], out
+    assert body.flips.flips == 1 and body.flips.turning is None
+    assert controller.telemetry()["config"]["pose"] == "stacked"
+    run(controller, body, 3.0)
+    assert body.flips.flips == 1 and controller.telemetry()["current"] is None
+
+
+def test_keepalives_carry_a_flip_sequence_through_and_a_late_one_does_not_restart_it():
+    controller, body = make()
+    record = controller.submit({"cmd": "flip_forward", "steps": 2})
+    run_until_idle(controller, body)
+    assert status(controller, record) == protocol.DONE and body.flips.flips == 2
+    record = controller.submit({"cmd": "flip_backward", "steps": 2})
+    bare_controller = controller.controller
+    ticks_until(bare_controller, body, lambda: status(controller, record) in protocol.FINAL, 10.0)
+    controller.keepalive()  # back too late: the sequence has ended
+    run(controller, body, 1.0)
+    assert body.flips.flips == 3 and status(controller, record) == protocol.CANCELLED
+
+
+def test_release_stops_the_holders_motion_like_the_deadman():
+    controller, body = bare()
+    lease = controller.submit({"cmd": "drive", "left": 0.6, "right": 0.6})["lease"]
+    controller.answer({"cmd": "release", "lease": lease})
+    controller.tick()
+    assert body.duty == (0.0, 0.0)
+
+
+# -- what outlives a restart ------------------------------------------------------------------------------
+
+
+def scratch(name):
+    try:
+        import tempfile
+        folder = tempfile.gettempdir()
+    except ImportError:
+        folder = "/tmp"
+    path = folder + "/" + name
+    try:
+        import os
+        os.remove(path)
+    except OSError:
+        pass
+    return path
+
+
+def test_the_estop_and_the_ids_survive_a_restart():
+    store = FileStore(scratch("flipwalker-state-test.json"))
+    controller, body = bare(store=store)
+    records = [controller.submit({"cmd": "stop"}) for _ in range(3)]
+    controller.submit({"cmd": "estop"})
+    restarted, body = bare(store=FileStore(store.path))
+    assert restarted.telemetry()["estop"] is True
+    code, refused = restarted.answer({"cmd": "step"})
+    assert code == 409 and "emergency stop" in refused["reason"]
+    assert refused["id"] > records[-1]["id"] + 1  # never a number that named another command before
+    assert restarted.outcome(records[0]["id"]) is None
+    cleared = restarted.submit({"cmd": "clear"})
+    again, body = bare(store=FileStore(store.path))
+    assert again.telemetry()["estop"] is False and again.submit({"cmd": "stop"})["id"] > cleared["id"]
+
+
+def test_ids_stay_unique_past_a_reserved_block():
+    store = FileStore(scratch("flipwalker-state-block.json"))
+    controller, body = bare(store=store)
+    from flipwalker.gait import controller as module
+
+    last = [controller.submit({"cmd": "stop"})["id"] for _ in range(module.ID_BLOCK + 5)][-1]
+    restarted, body = bare(store=FileStore(store.path))
+    assert restarted.submit({"cmd": "stop"})["id"] > last
+
+
+def test_an_unreadable_state_file_latches_the_estop_and_says_why():
+    path = scratch("flipwalker-state-corrupt.json")
+    with open(path, "w") as f:
+        f.write("{not json")
+    controller, body = bare(store=FileStore(path))
+    telemetry = controller.telemetry()
+    assert telemetry["estop"] is True and "state unreadable" in telemetry["last_error"]
+    assert controller.answer({"cmd": "step"})[0] == 409
+
+
+def test_a_store_that_cannot_write_keeps_the_robot_running_and_says_so():
+    class Full:
+        def load(self):
+            return {}
+
+        def save(self, state):
+            raise OSError(28)  # ENOSPC
+
+    controller, body = bare(store=Full())
+    assert "state not saved" in controller.telemetry()["last_error"]
+    lease = controller.submit({"cmd": "estop"})
+    assert controller.telemetry()["estop"] is True and lease["status"] == protocol.DONE

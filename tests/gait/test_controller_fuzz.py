@@ -4,7 +4,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from flipwalker import protocol
-from test_controller import DT, make
+from test_controller import DT, Driver, make
 
 json_values = st.recursive(
     st.none() | st.booleans() | st.integers(-10 ** 6, 10 ** 6) | st.floats(allow_nan=True) | st.text(max_size=8),
@@ -12,24 +12,34 @@ json_values = st.recursive(
     max_leaves=8)
 names = st.sampled_from(sorted(protocol.COMMANDS) + ["", "bogus"])
 arguments = st.dictionaries(st.sampled_from(["steps", "direction", "segment", "angle", "left", "right", "speed",
-                                             "duration", "extra"]),
-                            st.integers(-300, 300) | st.floats(-300, 300) | st.sampled_from(["a", "b", "forward", "x"]),
+                                             "duration", "extra", "lease"]),
+                            st.integers(-300, 300) | st.floats(-300, 300) | st.integers(10 ** 300, 10 ** 400)
+                            | st.sampled_from(["a", "b", "forward", "x", "not-the-lease"]),
                             max_size=4)
 commands = st.builds(lambda name, args: dict(args, cmd=name), names, arguments) | json_values
-steps = st.lists(st.tuples(commands, st.integers(0, 40)), min_size=1, max_size=25)
+steps = st.lists(st.tuples(st.integers(0, 1), commands, st.integers(0, 40)), min_size=1, max_size=25)
 
 
 @settings(max_examples=60, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow])
 @given(steps)
 def test_any_command_sequence_keeps_every_rule(sequence):
-    controller, body = make()
+    """Two clients, each keeping the lease its commands got; whatever they send, in any order, with any
+    pauses (past the deadman, past the lease's idle time), every rule holds."""
+    first, body = make()
+    clients = [first, Driver(first.controller, "other")]
+    controller = first.controller
     finals = {}
-    for obj, ticks in sequence:
-        record = controller.submit(obj)
-        assert sorted(record) == ["cmd", "id", "reason", "status"]
+    for who, obj, ticks in sequence:
+        client = clients[who]
+        record = client.submit(obj)
+        assert sorted(record) in (["cmd", "id", "reason", "status"], ["cmd", "id", "lease", "reason", "status"])
         assert record["status"] in (protocol.QUEUED, protocol.RUNNING) + protocol.FINAL
         if record["status"] == protocol.REJECTED:
             assert isinstance(record["reason"], str) and record["reason"]
+            assert "lease" not in record
+        lease = controller.telemetry()["lease"]
+        if record["cmd"] in protocol.LEASED_COMMANDS and record["status"] != protocol.REJECTED:
+            assert lease is not None and lease["tag"] == client.lease[:4], "a command ran outside its lease"
         for _ in range(ticks):
             body.advance(DT)
             controller.tick()
@@ -50,4 +60,4 @@ def test_any_command_sequence_keeps_every_rule(sequence):
     controller.submit({"cmd": "stop"})
     assert body.duty == (0.0, 0.0)
     assert all(controller.outcome(i) is None or controller.outcome(i)["status"] in protocol.FINAL
-               for i in range(1, controller.submit({"cmd": "clear"})["id"]))
+               for i in range(1, controller.submit({"cmd": "stop"})["id"]))

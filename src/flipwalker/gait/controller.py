@@ -1,85 +1,281 @@
 """The command layer both bodies share: ids, the queue, one outcome per command, and the safety rules.
 
-The firmware and `flipwalker serve` both run this class, so the deadman, the e-stop latch and the
-low-battery stop are one piece of code, not two copies. MicroPython-safe (see body.py). Not thread-safe:
-the caller serialises submit/tick/telemetry (the firmware has one asyncio loop; the server holds a lock).
+The firmware and `flipwalker serve` both run this class, so the control lease, the deadman, the e-stop
+latch (kept across restarts) and the low-battery stop are one piece of code, not two copies.
+MicroPython-safe (see body.py). Not thread-safe: the caller serialises answer/tick/telemetry (the firmware
+has one asyncio loop; the server holds a lock).
+
+The lease (protocol.LEASE_IDLE_S, protocol.DEADMAN_S):
+- A motion command or `clear` sent while no lease is live takes a new one; its answer carries
+  "lease": ID. While a lease is live, those commands must carry that ID ("lease": ID) or get 409.
+  `stop` and `estop` need no lease.
+- Every accepted command carrying the ID (`keepalive` is one that does nothing else) is a sign of life.
+  A motion goes on only while its lease's last sign of life is at most DEADMAN_S old: past that, wheels
+  and legs stop at once, and a flip sequence at the end of the flip in progress (never mid-air).
+- `release` ends the lease (its motion stops as above); so does LEASE_IDLE_S without a sign of life.
 """
 
 import math
 
 from flipwalker import protocol
 
+ID_BLOCK = 1024  # command ids reserved in the state store at a time: one write per this many commands
+LEASE_CHARS = "abcdefghijkmnpqrstuvwxyz23456789"  # 32 symbols, no look-alikes: 5 bits each
+LEASE_ID_CHARS = 20  # 100 bits
+TAG_CHARS = 4  # the public part of a lease ID that telemetry shows (the panel knows its own lease by it)
+
+
+def _random_bytes(n):
+    """n random bytes: os.urandom where there is one (CPython, the ESP32's hardware RNG)."""
+    try:
+        import os
+
+        return os.urandom(n)
+    except (ImportError, AttributeError, NotImplementedError):
+        import random  # MicroPython ports without os.urandom: seeded from the hardware where it has one
+
+        return bytes(random.getrandbits(8) for _ in range(n))
+
+
+def new_lease_id(random_bytes=_random_bytes):
+    return "".join(LEASE_CHARS[b & 31] for b in random_bytes(LEASE_ID_CHARS))
+
+
+class FileStore:
+    """What must outlive a restart (the e-stop latch, the next free command id) as a small JSON file.
+
+    Written to `path`.tmp and renamed, so a power cut mid-write leaves the old file or the new one."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def load(self):
+        """The saved dict; {} when there is no file yet. ValueError if the file is unreadable or corrupt."""
+        import json
+
+        try:
+            with open(self.path) as f:
+                text = f.read()
+        except OSError as error:
+            if error.args and error.args[0] == 2:  # ENOENT: the first start
+                return {}
+            raise ValueError("%s: %s" % (self.path, error))
+        try:
+            state = json.loads(text)
+        except ValueError as error:
+            raise ValueError("%s is corrupt: %s" % (self.path, error))
+        if not isinstance(state, dict):
+            raise ValueError("%s is corrupt: not a JSON object" % self.path)
+        return state
+
+    def save(self, state):
+        import json
+        import os
+
+        with open(self.path + ".tmp", "w") as f:
+            f.write(json.dumps(state))
+        os.rename(self.path + ".tmp", self.path)
+
 
 class Controller:
-    """Turns decoded JSON commands into sequencer work and keeps a record of each command's fate."""
+    """Turns decoded JSON commands into sequencer work and keeps a record of each command's fate.
 
-    def __init__(self, body, sequencer):
+    store: a FileStore (or anything with load() and save(dict)) for the e-stop and the ids; None keeps
+    them in memory only. clock: seconds for the lease and the deadman (the server passes the wall clock,
+    since the one who must show signs of life lives in wall time); default body.now. deadman_s, lease_idle_s:
+    the protocol's values unless a test asks for others. new_lease: a function giving a fresh lease ID."""
+
+    def __init__(self, body, sequencer, store=None, clock=None, deadman_s=protocol.DEADMAN_S,
+                 lease_idle_s=protocol.LEASE_IDLE_S, new_lease=new_lease_id):
         self.body = body
         self.sequencer = sequencer
-        self._next_id = 1
+        self.store = store
+        self.clock = clock or body.now
+        self.deadman_s, self.lease_idle_s = deadman_s, lease_idle_s
+        self._new_lease = new_lease
         self._records = {}  # id -> record dict; final ones are forgotten after protocol.OUTCOMES_KEPT
         self._finished = []  # ids of final records, oldest first
-        self._queue = []  # (record, command) of motion commands waiting
-        self._current = None  # (record, command) running, or None
+        self._queue = []  # motions waiting, as _Motion
+        self._current = None  # the _Motion running, or None
         self._drive_until = None  # body time at which the running drive/turn expires
+        self._lease = None  # the live lease: {'id', 'holder', 'seen'}, or None
         self._estop = False
         self.last_error = None
         self._battery = (0.0, 0.0)
         self._power = None  # why motion is not allowed on this power, or None
+        self._next_id, self._reserved = 1, 0
+        self._restore()
         self._read_battery()
         self._started = body.now()
 
+    # -- what outlives a restart ----------------------------------------------------------------------
+
+    def _restore(self):
+        if self.store is None:
+            return
+        try:
+            state = self.store.load()
+            first = state.get("next_id", 1)
+            estop = state.get("estop", False)
+            if isinstance(first, bool) or not isinstance(first, int) or first < 1 or not isinstance(estop, bool):
+                raise ValueError("state has no valid 'next_id' and 'estop'")
+        except ValueError as error:  # we cannot know whether the e-stop was latched: latch it
+            first, estop = 1, True
+            self.last_error = "state unreadable (%s): emergency stop latched to be safe" % (error,)
+        self._next_id = self._reserved = first
+        self._estop = estop
+        self._save()
+
+    def _save(self):
+        """Write the e-stop and reserve the next block of ids (before any of them is handed out)."""
+        if self.store is None:
+            self._reserved = self._next_id + ID_BLOCK
+            return
+        reserved = self._next_id + ID_BLOCK
+        try:
+            self.store.save({"estop": self._estop, "next_id": reserved})
+            self._reserved = reserved
+        except Exception as error:  # flash full, say: keep running, say so, try again at the next id
+            self._reserved = self._next_id + 1
+            self.last_error = "state not saved: %s" % (error,)
+
+    def _take_id(self):
+        if self._next_id >= self._reserved:
+            self._save()
+        self._next_id += 1
+        return self._next_id - 1
+
+    def _latch(self, on):
+        if self._estop != on:
+            self._estop = on
+            self._save()
+
     # -- commands -------------------------------------------------------------------------------------
 
-    def answer(self, obj):
-        """(HTTP status, record) both APIs answer POST /api/command with: 400 a protocol error, 409 refused
-        by state (queue full, e-stop latched, low battery), 200 already final, 202 queued or running."""
-        record, malformed = self._submit(obj)
+    def answer(self, obj, holder=None):
+        """(HTTP status, answer) both APIs answer POST /api/command with: 400 a protocol error, 409 refused
+        by state (queue full, e-stop latched, low battery, lease held by another), 200 already final,
+        202 queued or running. The answer is the record, plus "lease": ID when this command took the lease.
+        `holder`: who sent it (the client's address), shown in telemetry while its lease lives."""
+        record, malformed, lease = self._submit(obj, holder)
+        if lease is not None:
+            record["lease"] = lease
         if malformed:
             return 400, record
         if record["status"] == protocol.REJECTED:
             return 409, record
         return (200 if record["status"] in protocol.FINAL else 202), record
 
-    def submit(self, obj):
-        """Take one decoded JSON value; return a copy of its record. Never raises for bad input."""
-        return self._submit(obj)[0]
+    def submit(self, obj, holder=None):
+        """Take one decoded JSON value; return a copy of its record (with "lease" if it took the lease).
+        Never raises for bad input."""
+        return self.answer(obj, holder)[1]
 
-    def _submit(self, obj):
-        """submit's work; returns (record copy, True if obj broke the protocol)."""
+    def _submit(self, obj, holder):
+        """submit's work; returns (record copy, True if obj broke the protocol, lease ID taken or None)."""
         name = obj.get("cmd") if isinstance(obj, dict) else None
         known = isinstance(name, str) and name in protocol.COMMANDS
-        record = {"id": self._next_id, "cmd": name if known else None,
+        record = {"id": self._take_id(), "cmd": name if known else None,
                   "status": protocol.QUEUED, "reason": None}
-        self._next_id += 1
         self._records[record["id"]] = record
         try:
             command = protocol.parse_command(obj)
         except protocol.ProtocolError as error:
             self._finish(record, protocol.REJECTED, str(error))
-            return dict(record), True
+            return dict(record), True, None
         name = command["cmd"]
+        self._expire()
+        taken = None
+        if name in protocol.LEASED_COMMANDS or name in ("keepalive", "release"):
+            refusal = self._lease_refusal(name, command[protocol.LEASE], holder)
+            if refusal is None and name not in protocol.IMMEDIATE_COMMANDS:
+                refusal = self._refusal(name)  # a refused motion takes no lease
+            if refusal:
+                self._finish(record, protocol.REJECTED, refusal)
+                return dict(record), False, None
+            if self._lease is None:
+                self._lease = {"id": self._new_lease(), "holder": holder, "seen": self.clock()}
+                taken = self._lease["id"]
+        elif command[protocol.LEASE] is not None and self._holds(command[protocol.LEASE]):
+            self._lease["seen"] = self.clock()  # a stop (or an e-stop) from the holder is a sign of life too
         if name == "stop":
             self._cancel_all("stop")
             self._finish(record, protocol.DONE)
         elif name == "estop":
-            self._estop = True
+            self._latch(True)
             self._cancel_all("estop")
             self._finish(record, protocol.DONE)
         elif name == "clear":
-            self._estop = False
+            self._latch(False)
             self.last_error = None
             self._finish(record, protocol.DONE)
+        elif name == "keepalive":
+            self._finish(record, protocol.DONE)
+        elif name == "release":
+            self._lease = None
+            self._orphaned("lease released")
+            self._finish(record, protocol.DONE)
         else:
-            refusal = self._refusal(name)
-            if refusal:
-                self._finish(record, protocol.REJECTED, refusal)
-            elif name in protocol.DRIVE_COMMANDS:
-                self._drive(record, command)
+            motion = _Motion(record, command, self._lease["id"])
+            if name in protocol.DRIVE_COMMANDS:
+                self._drive(motion)
             else:
-                self._queue.append((record, command))
+                self._queue.append(motion)
                 self._advance()
-        return dict(record), False
+        return dict(record), False, taken
+
+    # -- the lease ------------------------------------------------------------------------------------
+
+    def _holds(self, lease):
+        return self._lease is not None and protocol.same(lease, self._lease["id"])
+
+    def _lease_refusal(self, name, lease, holder):
+        """Why a command that needs the lease may not have it, or None; when it may, a sign of life."""
+        now = self.clock()
+        if self._lease is None:
+            if lease is not None:
+                return ("lease %s... has ended (released, idle %.0f s, or a restart): send the command without "
+                        "'lease' to take a new one" % (lease[:TAG_CHARS], self.lease_idle_s))
+            if name in ("keepalive", "release"):
+                return "no lease is live: a motion command or 'clear' takes one"
+            return None
+        if lease is None or not self._holds(lease):
+            held = self._lease
+            return ("lease held by %s (tag %s, idle %.1f s): send its 'lease', or wait until it is released or "
+                    "idle for %.0f s" % (held["holder"] or "another client", held["id"][:TAG_CHARS],
+                                         now - held["seen"], self.lease_idle_s))
+        self._lease["seen"] = now
+        if holder is not None:
+            self._lease["holder"] = holder
+        return None
+
+    def _expire(self):
+        """End a lease idle for lease_idle_s."""
+        if self._lease is not None and self.clock() - self._lease["seen"] > self.lease_idle_s:
+            self._lease = None
+
+    def _alive(self, motion):
+        """Whether `motion`'s lease has shown a sign of life within the deadman time."""
+        lease = self._lease
+        return lease is not None and lease["id"] == motion.lease and self.clock() - lease["seen"] <= self.deadman_s
+
+    def _orphaned(self, why):
+        """Stop what runs or waits without a living owner: wheels and legs now, a flip at its end."""
+        self._queue, waiting = [m for m in self._queue if self._alive(m)], self._queue
+        for motion in waiting:
+            if not self._alive(motion):
+                self._finish(motion.record, protocol.CANCELLED, why)
+        running = self._current
+        if running is None or self._alive(running) or running.stopping:
+            return
+        if running.command["cmd"] in protocol.FLIP_COMMANDS:
+            running.stopping = why  # the flip in the air lands first; _step_done then ends the sequence
+        else:
+            self._halt()
+            self._current = None
+            self._finish(running.record, protocol.CANCELLED, why)
+
+    # -- motions ----------------------------------------------------------------------------------------
 
     def _refusal(self, name):
         """Why a motion command cannot be taken now, or None."""
@@ -89,31 +285,51 @@ class Controller:
             return self._power
         if name in protocol.DRIVE_COMMANDS:
             running = self._current
-            if self._queue or (running and running[1]["cmd"] not in protocol.DRIVE_COMMANDS):
+            if self._queue or (running and running.command["cmd"] not in protocol.DRIVE_COMMANDS):
                 return "busy: a gait motion is running or waiting; drive when it is done or send 'stop'"
         elif len(self._queue) >= protocol.QUEUE_MAX:
             return "queue full: %d motion commands already waiting" % protocol.QUEUE_MAX
         return None
 
-    def _drive(self, record, command):
-        """Start a drive/turn now; one already running is superseded (the deadman refresh)."""
+    def _drive(self, motion):
+        """Start a drive/turn now; one already running is superseded (a refresh)."""
         previous = self._current
-        if not self._start(record, command):
+        if not self._start(motion):
             return
         if previous:
-            self._finish(previous[0], protocol.DONE, "superseded by #%d" % record["id"])
-        self._drive_until = self.body.now() + command["duration"]
+            self._finish(previous.record, protocol.DONE, "superseded by #%d" % motion.record["id"])
+        self._drive_until = self.body.now() + motion.command["duration"]
 
-    def _start(self, record, command):
-        """Hand `command` to the sequencer; True if it runs. A body that refuses fails the command."""
+    def _start(self, motion):
+        """Hand `motion` (its next flip, for a flip sequence) to the sequencer; True if it runs. A body that
+        refuses fails the command."""
+        command = motion.command
+        if command["cmd"] in ("flip_forward", "flip_backward"):
+            command = {"cmd": command["cmd"], "steps": 1}  # one flip at a time: the deadman can end it there
         try:
             self.sequencer.start(command)
         except Exception as error:  # the hardware edge may refuse (ValueError, OSError): never crash
-            self._fail(record, "could not start: %s" % (error,))
+            self._fail(motion.record, "could not start: %s" % (error,))
             return False
-        record["status"] = protocol.RUNNING
-        self._current = (record, command)
+        motion.record["status"] = protocol.RUNNING
+        self._current = motion
         return True
+
+    def _step_done(self, motion):
+        """The sequencer finished one part of `motion` fine: start its next flip, or finish it."""
+        motion.flips += 1
+        steps = motion.command.get("steps", 1) if motion.command["cmd"] != "step" else 1
+        if motion.command["cmd"] in protocol.FLIP_COMMANDS and motion.flips < steps:
+            if motion.stopping:
+                self._current = None
+                self._finish(motion.record, protocol.CANCELLED, "%s; stopped after flip %d/%d"
+                             % (motion.stopping, motion.flips, steps))
+                return
+            self._current = None
+            self._start(motion)
+            return
+        self._current = None
+        self._finish(motion.record, protocol.DONE)
 
     def outcome(self, command_id):
         """A copy of the latest record for `command_id`, or None if unknown or forgotten."""
@@ -123,39 +339,45 @@ class Controller:
     # -- the gait-rate loop ---------------------------------------------------------------------------
 
     def tick(self):
-        """Advance the sequencer (its estimate too, when idle) and enforce the deadman and the battery."""
+        """Advance the sequencer (its estimate too, when idle) and enforce the lease, the deadman and the
+        battery."""
         self._read_battery()
+        self._expire()
+        if self._current is not None or self._queue:
+            self._orphaned("deadman: no sign of life from the lease holder for %.1f s" % self.deadman_s)
         running = self._current
         if running and self._power:
             self.last_error = self._power
             self._cancel_all(self._power)
             running = None
         elif running and self._drive_until is not None and self.body.now() >= self._drive_until:
-            self._halt()  # the deadman: no refresh arrived in time
+            self._halt()  # the drive's own duration is over
             self._current = None
-            self._finish(running[0], protocol.DONE)
+            self._finish(running.record, protocol.DONE)
             running = None
         try:
             result = self.sequencer.tick()
         except Exception as error:
             reason = "%s: %s" % (type(error).__name__, error)
             if running:
-                self._fail(running[0], reason)
+                self._fail(running.record, reason)
             else:
                 self.last_error = "sensing: " + reason
             return
         if running and result is not None:
-            self._current = None
             self._drive_until = None
             if result == protocol.DONE:
-                self._finish(running[0], protocol.DONE)
+                self._step_done(running)
             else:
-                self._fail(running[0], protocol.failure_reason(str(result)))
+                self._current = None
+                self._fail(running.record, protocol.failure_reason(str(result)))
                 return
         self._advance()
 
     def _read_battery(self):
-        """Refresh the cell reading; an unreadable monitor forbids motion like a flat cell does."""
+        """Refresh the cell reading; an unreadable monitor forbids motion like a flat cell does. Motion stops
+        below LOW_BATTERY_V and is allowed again only from BATTERY_RESUME_V (a cell recovers a little once
+        the load is off: without the gap the robot would stop and start at the cut-off)."""
         try:
             self._battery = self.body.battery()
         except Exception as error:  # the INA226 off the bus, say: we cannot know the cell is safe
@@ -164,21 +386,21 @@ class Controller:
             return
         volts = self._battery[0]
         if volts < protocol.LOW_BATTERY_V:
-            self._power = "low battery: %.2f V is below %.2f V" % (volts, protocol.LOW_BATTERY_V)
-        else:
+            self._power = "low battery: %.2f V is below %.2f V (motion again from %.2f V)" % (
+                volts, protocol.LOW_BATTERY_V, protocol.BATTERY_RESUME_V)
+        elif self._power is None or volts >= protocol.BATTERY_RESUME_V or self._power.startswith("battery monitor"):
             self._power = None
 
     def _advance(self):
         """Start the next queued motion if nothing runs."""
         while self._current is None and self._queue:
-            record, command = self._queue.pop(0)
-            self._start(record, command)
+            self._start(self._queue.pop(0))
 
     def _fail(self, record, reason):
         """A motion failed: stop, record why, and cancel what was waiting (the pose is now uncertain)."""
         self.last_error = "#%d %s failed: %s" % (record["id"], record["cmd"], reason)
         self._finish(record, protocol.FAILED, reason)
-        if self._current and self._current[0] is record:
+        if self._current and self._current.record is record:
             self._current = None
         self._cancel_all("#%d failed" % record["id"])
 
@@ -186,10 +408,10 @@ class Controller:
         """Stop now and cancel the running and the waiting commands with `reason`."""
         self._halt()
         if self._current:
-            self._finish(self._current[0], protocol.CANCELLED, reason)
+            self._finish(self._current.record, protocol.CANCELLED, reason)
             self._current = None
-        for record, _ in self._queue:
-            self._finish(record, protocol.CANCELLED, reason)
+        for motion in self._queue:
+            self._finish(motion.record, protocol.CANCELLED, reason)
         self._queue = []
 
     def _halt(self):
@@ -213,7 +435,7 @@ class Controller:
     def telemetry(self):
         """The status record: exactly the keys of protocol.TELEMETRY_FIELDS, legs in degrees."""
         body = self.body
-        running = self._current[1]["cmd"] if self._current else None
+        running = self._current.command["cmd"] if self._current else None
         if self._estop:
             mode = "estop"
         elif running in protocol.DRIVE_COMMANDS:
@@ -242,10 +464,29 @@ class Controller:
             "wheels": {"left": round(left, 3), "right": round(right, 3)},
             "battery": {"v": round(volts, 3), "i": round(amps, 3), "p": round(volts * amps, 3)},
             "queue": len(self._queue),
-            "current": self._current[0]["id"] if self._current else None,
+            "current": self._current.record["id"] if self._current else None,
             "estop": self._estop,
             "last_error": self.last_error,
+            "lease": self._lease_view(),
         }
+
+    def _lease_view(self):
+        lease = self._lease
+        if lease is None:
+            return None
+        idle = self.clock() - lease["seen"]
+        return {"tag": lease["id"][:TAG_CHARS], "holder": lease["holder"], "idle_s": round(idle, 2),
+                "expires_s": round(max(0.0, self.lease_idle_s - idle), 2)}
+
+
+class _Motion:
+    """A motion command in the queue or running: its record, the parsed command, the lease it was sent
+    under, the flips done so far, and why it is stopping at the end of its flip (or None)."""
+
+    def __init__(self, record, command, lease):
+        self.record, self.command, self.lease = record, command, lease
+        self.flips = 0
+        self.stopping = None
 
 
 def _rounded(values):
