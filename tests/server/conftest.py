@@ -3,11 +3,14 @@
 import httpx
 import pytest
 
+from flipwalker import protocol
 from flipwalker.design.params import MODEL_L
 from flipwalker.server.app import create_app
 from flipwalker.server.backends import TwinBackend
 from flipwalker.server.runner import TwinRunner
-from live_server import AUTH, TOKEN, LiveServer
+from live_server import AUTH, TOKEN, Driver, LiveServer
+
+MANY = 10 ** 6  # wrong tokens before a lockout, for the server that the tests of every kind of bad input share
 
 
 @pytest.fixture(scope="module")
@@ -19,14 +22,18 @@ def runner():
 
 @pytest.fixture(scope="module")
 def live(runner):
-    with LiveServer(create_app(TwinBackend(runner), TOKEN)) as server:
+    """The app over the runner (the lockout after wrong tokens has its own tests, over its own server)."""
+    with LiveServer(create_app(TwinBackend(runner), TOKEN, gate=protocol.Gate(TOKEN, limit=MANY))) as server:
         yield server
 
 
 @pytest.fixture
 def client(live, runner):
-    """An authorised client on a twin that was just stopped, cleared and reset."""
-    with httpx.Client(base_url=live.url, headers=AUTH, timeout=10) as client:
-        assert client.post("/api/command", json={"cmd": "clear"}).status_code == 200
-        assert client.post("/api/twin/reset").status_code == 200
-        yield client
+    """An authorised Driver (it holds the lease from its `clear` on) on a twin that was just stopped, cleared
+    and reset; it releases the lease at the end."""
+    with httpx.Client(base_url=live.url, headers=AUTH, timeout=10) as http:
+        driver = Driver(http)
+        assert driver.command({"cmd": "clear"}).status_code == 200, "the lease is held by an earlier test"
+        assert http.post("/api/twin/reset").status_code == 200
+        yield driver
+        driver.close()

@@ -17,7 +17,7 @@ GUARDED = [("GET", "/api/status"), ("POST", "/api/command"), ("GET", "/api/comma
 
 
 def post(client, body):
-    return client.post("/api/command", json=body)
+    return client.command(body)
 
 
 def test_panel_and_docs_are_served_without_token(live):
@@ -98,13 +98,14 @@ def test_json_that_is_not_an_object_is_rejected(client, body):
 
 def test_oversized_body_is_413_with_or_without_content_length(client):
     big = json.dumps({"cmd": "stop", "pad": "x" * protocol.MAX_BODY_BYTES}).encode()
-    assert client.post("/api/command", content=big).status_code == 413
+    json_type = {"Content-Type": "application/json"}
+    assert client.post("/api/command", content=big, headers=json_type).status_code == 413
 
     def chunks():
         for _ in range(4):
             yield big[: protocol.MAX_BODY_BYTES // 2]
 
-    response = client.post("/api/command", content=chunks())  # chunked: no Content-Length to trust
+    response = client.post("/api/command", content=chunks(), headers=json_type)  # chunked: no length to trust
     assert response.status_code == 413 and "at most" in response.json()["error"]
 
 
@@ -163,8 +164,10 @@ def test_flood_of_1000_commands_gets_answers_and_the_twin_stays_healthy(client, 
               {"cmd": "leg", "segment": "a", "angle": 999}, {"cmd": "drive", "left": 0.2, "right": 0.2}]
     sim_before = runner.sim_time
 
+    lease = client.lease
+
     def one(i):
-        response = client.post("/api/command", json=bodies[i % len(bodies)])
+        response = client.post("/api/command", json={**bodies[i % len(bodies)], "lease": lease})
         return response.status_code, response.json()
 
     with ThreadPoolExecutor(8) as pool:

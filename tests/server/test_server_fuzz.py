@@ -1,15 +1,34 @@
-"""Property-based fuzz of the API over the real twin: no input, however odd, gets a 500."""
+"""Property-based fuzz of the API over the real twin: no input, however odd, gets a 500.
+
+Two fuzzers: hypothesis strategies of our own (any JSON, any bytes, any path), and schemathesis over the
+server's own OpenAPI spec (every operation, with inputs that fit it and inputs that break it). Both are
+derandomized and bounded, and send only to the test's server on 127.0.0.1."""
 
 import json
 from urllib.parse import quote
 
 import httpx
 import pytest
+import schemathesis
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from flipwalker import protocol
-from live_server import AUTH
+from flipwalker.server.app import create_app
+from flipwalker.server.backends import TwinBackend
+from live_server import AUTH, TOKEN
+
+
+class _SpecOnly:
+    """Enough of a twin backend to build the app whose OpenAPI spec the fuzz reads (nothing is served)."""
+
+    twin = True
+
+
+STREAMS = ("/stream", "/api/events")
+SPEC = create_app(_SpecOnly(), TOKEN).openapi()
+schema = schemathesis.openapi.from_dict(SPEC)
+schema.config.generation.update(modes=list(schemathesis.GenerationMode), deterministic=True, max_examples=40)
 
 FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
 
@@ -62,6 +81,27 @@ def test_any_bytes_as_a_body_get_no_500(http, raw):
 @given(segment=st.text(max_size=12))
 def test_any_outcome_path_gets_no_500(http, segment):
     check(http.get("/api/command/" + quote(segment, safe="")))
+
+
+@schema.parametrize()
+@settings(max_examples=40, deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck))
+def test_the_openapi_fuzz_finds_no_5xx(case, live, http):
+    """Every operation of the spec with schemathesis' cases, valid and not, under the token (schemathesis
+    does not read the endless streams: the test opens those itself, takes the answer's head, closes)."""
+    if case.method == "POST" and case.path == "/api/command" and isinstance(case.body, dict) \
+            and case.body.get("cmd") == "estop":
+        case.body = {**case.body, "cmd": "stop"}  # a latched e-stop would make the rest of the run trivial
+    if case.path in STREAMS:  # endless by design: open it, read the answer's head, close it
+        headers = {**{k: str(v) for k, v in (case.headers or {}).items()}, **AUTH}
+        with httpx.stream(case.method, live.url + case.formatted_path, params=case.query, headers=headers,
+                          timeout=10) as response:
+            assert response.status_code < 500, (case.path, response.status_code)
+        return
+    response = case.call(base_url=live.url, headers=dict(AUTH), timeout=10)
+    assert response.status_code < 500, (case.method, case.path, response.status_code, response.text[:300])
+    if response.status_code >= 400 and "application/json" in " ".join(response.headers.get("content-type", [])):
+        body = response.json()
+        assert body.get("error") or body.get("reason"), body
 
 
 def test_twin_is_healthy_after_the_fuzz(http, runner):

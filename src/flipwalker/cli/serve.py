@@ -1,6 +1,8 @@
 """`flipwalker serve`: the main job, the web panel and HTTP API over the twin (or a real robot)."""
 
+import os
 import sys
+from pathlib import Path
 
 import typer
 
@@ -25,6 +27,10 @@ def register(app: typer.Typer) -> None:
         robot: str = typer.Option(None, help="URL of a real robot: serve the panel and forward the API to it"),
         robot_token: str = typer.Option(None, envvar="FLIPWALKER_ROBOT_TOKEN",
                                         help="the robot's token (set at flash time), for --robot"),
+        state: Path = typer.Option(None, "--state", help="file that keeps the e-stop and the command ids across "
+                                   "restarts (default: $XDG_STATE_HOME/flipwalker/state.json)"),
+        allow_host: list[str] = typer.Option([], "--allow-host", help="a host name to serve besides loopback and IP "
+                                             "addresses (repeat for more), e.g. the machine's name on the LAN"),
     ) -> None:
         """Serve the control panel and the robot's HTTP API over the simulated robot, in real time."""
         from flipwalker.server.app import create_app, listening_socket, new_token
@@ -32,7 +38,12 @@ def register(app: typer.Typer) -> None:
         token = token or new_token()
         design = preset(model)
         try:
-            backend = _backend(robot, robot_token, design, terrain, seed, speed, fps)
+            state = state or default_state()
+            state.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            fail("cannot keep the state in %s: %s" % (state, error.strerror or error))
+        try:
+            backend = _backend(robot, robot_token, design, terrain, seed, speed, fps, state)
         except ImportError as error:
             fail("the twin needs the [sim] extra (%s); try: python3 scripts/run.py" % error)
         except (ValueError, RuntimeError, OSError) as error:
@@ -41,10 +52,16 @@ def register(app: typer.Typer) -> None:
             sock = listening_socket(host, port)
         except OSError as error:
             fail("cannot listen on %s:%d: %s" % (host, port, error.strerror or error))
-        _serve(create_app(backend, token), sock, token, robot)
+        _serve(create_app(backend, token, names=[h.lower() for h in allow_host]), sock, token, robot)
 
 
-def _backend(robot, robot_token, design, terrain, seed, speed, fps):
+def default_state():
+    """$XDG_STATE_HOME/flipwalker/state.json (~/.local/state when XDG_STATE_HOME is unset)."""
+    root = os.environ.get("XDG_STATE_HOME") or os.path.join(os.path.expanduser("~"), ".local", "state")
+    return Path(root) / "flipwalker" / "state.json"
+
+
+def _backend(robot, robot_token, design, terrain, seed, speed, fps, state):
     """A RobotBackend for --robot, else a TwinBackend over a started TwinRunner."""
     from flipwalker.server.backends import RobotBackend, TwinBackend
 
@@ -54,13 +71,15 @@ def _backend(robot, robot_token, design, terrain, seed, speed, fps):
         return RobotBackend(robot, robot_token)
     from flipwalker.server.runner import TwinRunner
 
-    runner = TwinRunner.build(design, terrain=terrain, seed=seed, speed=speed, fps=fps)
+    runner = TwinRunner.build(design, terrain=terrain, seed=seed, speed=speed, fps=fps, state=state)
     return TwinBackend(runner.start())
 
 
 def _serve(app, sock, token, robot):
     """Run uvicorn on the bound socket after printing where the panel is."""
     import uvicorn
+
+    from flipwalker.server import serving
 
     host, port = sock.getsockname()[:2]
     shown = "127.0.0.1" if host in ("0.0.0.0", "::") else host
@@ -75,4 +94,4 @@ def _serve(app, sock, token, robot):
             app.state.closing.set()
             super().handle_exit(sig, frame)
 
-    Server(uvicorn.Config(app, log_level="warning", timeout_graceful_shutdown=3)).run(sockets=[sock])
+    Server(serving.config(app, timeout_graceful_shutdown=3)).run(sockets=[sock])

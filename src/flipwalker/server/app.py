@@ -1,8 +1,10 @@
 """The FastAPI app: protocol.ROUTES over a backend (the twin or a robot), the panel, token access.
 
-Every /api/* route and /stream need the token (`Authorization: Bearer <token>`, or `?token=` for the
-panel's <img> and EventSource, which cannot set headers). Errors are JSON `{"error": message}` with a 4xx
-status; a bad request can never reach a 500.
+Every request passes protocol.Gate first, as on the firmware: a Host or Origin that is not ours is 403
+(DNS rebinding, cross-site pages), and every /api/* route and /stream need the token (`Authorization:
+Bearer <token>`, or `?token=` for the panel's <img> and EventSource, which cannot set headers), with 429
+after repeated wrong ones. Errors are JSON `{"error": message}` with a 4xx status; a bad request can never
+reach a 500.
 """
 
 import asyncio
@@ -10,30 +12,38 @@ import json
 import secrets
 import socket
 import threading
+import time
 from contextlib import aclosing, asynccontextmanager
 from importlib import resources
 
-from fastapi import Depends, FastAPI, Request
+from fastapi import FastAPI, Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response, StreamingResponse
 from starlette.exceptions import HTTPException
 
 from flipwalker import protocol
 from flipwalker.server.backends import BackendError
+from flipwalker.server.runner import SEED_MAX
 
 PANEL_FILES = {"index.html": "text/html; charset=utf-8", "panel.js": "text/javascript; charset=utf-8",
                "panel.css": "text/css; charset=utf-8"}
 EVENT_PERIOD_S = 0.1  # 10 Hz: smooth enough for the panel's drawing of a flip
 
 
+LEASE_SCHEMA = {"type": "string", "minLength": 1, "maxLength": protocol.LEASE_MAX_CHARS,
+                "pattern": "^[A-Za-z0-9_-]+$", "description": "the lease ID the answer that took the lease gave"}
+
+
 def command_schema():
     """JSON Schema of one command, made from protocol.COMMANDS so OpenAPI says what the protocol says."""
     variants = []
     for name, spec in protocol.COMMANDS.items():
-        properties, required = {"cmd": {"const": name}}, ["cmd"]
+        properties, required = {"cmd": {"const": name}, protocol.LEASE: LEASE_SCHEMA}, ["cmd"]
         for arg, (kind, low, high, default) in spec.items():
             if isinstance(kind, tuple):
                 prop = {"enum": list(kind)}
+            elif kind == protocol.LEASE:
+                prop = LEASE_SCHEMA
             else:
                 prop = {"type": "integer" if kind == "int" else "number", "minimum": low, "maximum": high}
             if default is None:
@@ -51,7 +61,8 @@ ERROR = {"content": {"application/json": {"schema": {
 RECORD = {"content": {"application/json": {"schema": {"type": "object", "properties": {
     "id": {"type": "integer"}, "cmd": {"type": ["string", "null"]},
     "status": {"enum": [protocol.QUEUED, protocol.RUNNING, *protocol.FINAL]},
-    "reason": {"type": ["string", "null"]}}}}}}
+    "reason": {"type": ["string", "null"]},
+    "lease": {"type": "string", "description": "only in the answer of the command that took the lease"}}}}}}
 
 STATUS = {"content": {"application/json": {"schema": {
     "type": "object", "required": list(protocol.TELEMETRY_FIELDS),
@@ -75,14 +86,44 @@ async def until(closing, parts):
                 yield part
 
 
-def create_app(backend, token):
+class Gatekeeper:
+    """ASGI middleware: protocol.Gate's checks before any route (the panel and /docs too), in the event loop's
+    thread (the Gate keeps its count of wrong tokens unlocked)."""
+
+    def __init__(self, app, gate):
+        self.app, self.gate = app, gate
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        request = Request(scope)
+        headers = request.headers
+        client = request.client.host if request.client else None
+        refused = self.gate.refused(scope["path"], headers.get("host"), headers.get("origin"),
+                                    headers.get(protocol.TOKEN_HEADER),
+                                    request.query_params.get(protocol.TOKEN_QUERY), client, time.monotonic())
+        if refused is None:
+            return await self.app(scope, receive, send)
+        code, message = refused
+        response = error(code, message)
+        if code == 401:
+            response.headers["WWW-Authenticate"] = "Bearer"
+        elif code == 429:
+            response.headers["Retry-After"] = str(int(self.gate.lockout_s))
+        await response(scope, receive, send)
+
+
+def create_app(backend, token, names=(), gate=None):
     """The app over `backend` (TwinBackend or RobotBackend), guarded by `token`.
 
-    Set `app.state.closing` (a threading.Event) before shutting the server down: the camera stream and
-    the event stream then end by themselves instead of being cancelled by uvicorn.
+    names: host names to serve besides loopback and IP addresses (protocol.host_allowed); gate: a
+    protocol.Gate to use instead (a test's own limits). Set `app.state.closing` (a threading.Event) before
+    shutting the server down: the camera stream and the event stream then end by themselves instead of
+    being cancelled by uvicorn.
     """
     if not isinstance(token, str) or not token:
         raise ValueError("a non-empty token is required")
+    gate = gate or protocol.Gate(token, names)
     closing = threading.Event()
 
     @asynccontextmanager
@@ -95,21 +136,11 @@ def create_app(backend, token):
                   "forwarded to the real robot. /api/* and /stream need the token: header "
                   "`Authorization: Bearer <token>` or query `?token=<token>`.")
     app.state.closing = closing
-
-    async def authorize(request: Request):
-        given = protocol.presented_token(request.headers.get(protocol.TOKEN_HEADER),
-                                         request.query_params.get(protocol.TOKEN_QUERY))
-        if given is None or not secrets.compare_digest(given.encode(), token.encode()):
-            raise HTTPException(401, protocol.token_refused(given))
-
-    guarded = [Depends(authorize)]
+    app.add_middleware(Gatekeeper, gate=gate)
 
     @app.exception_handler(HTTPException)
     async def http_error(request, exc):
-        response = error(exc.status_code, str(exc.detail))
-        if exc.status_code == 401:
-            response.headers["WWW-Authenticate"] = "Bearer"
-        return response
+        return error(exc.status_code, str(exc.detail))
 
     @app.exception_handler(RequestValidationError)
     async def validation_error(request, exc):
@@ -131,17 +162,21 @@ def create_app(backend, token):
     for name in PANEL_FILES:
         panel_route("/" + name, name)
 
-    @app.get("/api/status", dependencies=guarded, summary="telemetry record (protocol.TELEMETRY_FIELDS)",
+    @app.get("/api/status", summary="telemetry record (protocol.TELEMETRY_FIELDS)",
              responses={200: STATUS, 401: ERROR})
     async def status():
         return await backend.status()
 
-    @app.post("/api/command", dependencies=guarded, summary="submit one command; answers its record",
+    @app.post("/api/command", summary="submit one command; answers its record",
               status_code=202,
               openapi_extra={"requestBody": {"required": True, "content": {
                   "application/json": {"schema": command_schema()}}}},
-              responses={200: RECORD, 202: RECORD, 400: RECORD, 401: ERROR, 409: RECORD, 413: ERROR})
+              responses={200: RECORD, 202: RECORD, 400: RECORD, 401: ERROR, 409: RECORD, 413: ERROR,
+                         415: ERROR, 429: ERROR, 503: ERROR})
     async def command(request: Request):
+        refused = protocol.content_type_refused(request.headers.get("content-type"))
+        if refused:
+            return error(415, refused)
         length = request.headers.get("content-length")
         if length is not None and (not length.isdigit() or int(length) > protocol.MAX_BODY_BYTES):
             return error(413, protocol.BODY_TOO_LARGE)
@@ -154,16 +189,16 @@ def create_app(backend, token):
             obj = protocol.decode_json(body)
         except protocol.ProtocolError as exc:
             return error(400, str(exc))
-        code, record = await backend.command(obj)
+        code, record = await backend.command(obj, request.client.host if request.client else None)
         return JSONResponse(record, status_code=code)
 
-    @app.get("/api/command/{id}", dependencies=guarded, summary="that command's latest record",
+    @app.get("/api/command/{id}", summary="that command's latest record",
              responses={200: RECORD, 401: ERROR, 404: ERROR})
     async def outcome(id: int):  # noqa: A002 - the name protocol.ROUTES gives the path parameter
         code, record = await backend.outcome(id)
         return JSONResponse(record, status_code=code)
 
-    @app.get("/api/events", dependencies=guarded, summary="server-sent events: telemetry every 0.1 s",
+    @app.get("/api/events", summary="server-sent events: telemetry every 0.1 s",
              response_class=StreamingResponse, responses={401: ERROR})
     async def events():
         async def records():
@@ -178,7 +213,7 @@ def create_app(backend, token):
         return StreamingResponse(until(closing, records()), media_type="text/event-stream",
                                  headers={"Cache-Control": "no-cache"})
 
-    @app.get("/stream", dependencies=guarded, summary="onboard camera, MJPEG (multipart/x-mixed-replace)",
+    @app.get("/stream", summary="onboard camera, MJPEG (multipart/x-mixed-replace)",
              response_class=StreamingResponse, responses={401: ERROR, 503: ERROR})
     async def stream():
         media_type, parts = await backend.stream()
@@ -186,14 +221,14 @@ def create_app(backend, token):
                                  headers={"Cache-Control": "no-cache"})
 
     if backend.twin:
-        @app.get("/api/twin", dependencies=guarded, summary="twin only: segment poses, sim time, "
+        @app.get("/api/twin", summary="twin only: segment poses, sim time, "
                  "real-time factor, camera fps, health", responses={401: ERROR})
         async def twin_state():
             return await backend.state()
 
-        @app.post("/api/twin/reset", dependencies=guarded, summary="twin only: stop and reset the pose",
-                  responses={401: ERROR})
-        async def twin_reset(seed: int | None = None):
+        @app.post("/api/twin/reset", summary="twin only: stop and reset the pose",
+                  responses={401: ERROR, 422: ERROR})
+        async def twin_reset(seed: int | None = Query(None, ge=0, le=SEED_MAX)):
             await backend.reset(seed)
             return {"reset": True, "seed": seed}
 

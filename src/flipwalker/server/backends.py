@@ -31,8 +31,12 @@ class TwinBackend:
     def __init__(self, runner):
         self.runner = runner
 
-    async def command(self, obj):
-        return await to_thread.run_sync(self.runner.answer, obj)
+    async def command(self, obj, holder=None):
+        """The controller's answer; 503 while the twin cannot run it (stop and estop are always taken)."""
+        trouble = self.runner.trouble()
+        if trouble and not (isinstance(obj, dict) and obj.get("cmd") in ("stop", "estop")):
+            raise BackendError(503, "the twin is unhealthy, so commands are refused: " + trouble)
+        return await to_thread.run_sync(self.runner.answer, obj, holder)
 
     async def outcome(self, command_id):
         return http_outcome(command_id, await to_thread.run_sync(self.runner.outcome, command_id))
@@ -44,7 +48,10 @@ class TwinBackend:
         return await to_thread.run_sync(self.runner.state)
 
     async def reset(self, seed):
-        await to_thread.run_sync(self.runner.reset, seed)
+        try:
+            await to_thread.run_sync(self.runner.reset, seed)
+        except ValueError as error:
+            raise BackendError(400, str(error))
 
     async def stream(self):
         if self.runner.camera_error and self.runner.frame()[1] is None:
@@ -95,7 +102,8 @@ class RobotBackend:
             raise BackendError(502, "the robot refused our token (check --robot-token): %s" % body.get("error"))
         return response.status_code, body
 
-    async def command(self, obj):
+    async def command(self, obj, holder=None):
+        """Forwarded as it came (the robot sees this server as the lease's holder)."""
         return await self._request("POST", "/api/command", content=json.dumps(obj),
                                    headers={"Content-Type": "application/json"})
 

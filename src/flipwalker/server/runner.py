@@ -15,6 +15,9 @@ from collections import deque
 from flipwalker import protocol
 
 MAX_LAG_S = 0.25  # simulated time the loop may fall behind before it stops trying to catch up
+STALL_S = 2.0  # wall seconds without a physics step after which the twin counts as unhealthy
+FAILING_TICKS = 10  # ticks failing in a row after which the twin counts as unhealthy
+SEED_MAX = 2 ** 32 - 1
 
 
 def jsonable(value):
@@ -64,18 +67,26 @@ class TwinRunner:
         self.last_error = None
         self.camera_error = None
         self._threads = []
+        self._stepped = time.perf_counter()  # wall time of the last physics step that went through
+        self._failing = 0  # ticks failing in a row
 
     @classmethod
-    def build(cls, design, terrain="floor", seed=0, **options):
-        """A runner over a fresh Twin of `design` on `terrain`, with the shared Sequencer and Controller."""
+    def build(cls, design, terrain="floor", seed=0, state=None, controller_options=None, **options):
+        """A runner over a fresh Twin of `design` on `terrain`, with the shared Sequencer and Controller.
+
+        state: path of the file that keeps the e-stop and the command ids across restarts (None: memory
+        only). The lease and the deadman run on the wall clock: the one who must show signs of life does.
+        controller_options: more Controller arguments (a test's short deadman, say)."""
         check_speed(options.get("speed", 1.0))
-        from flipwalker.gait.controller import Controller
+        from flipwalker.gait.controller import Controller, FileStore
         from flipwalker.gait.sequencer import Sequencer
         from flipwalker.sim import sequencer_geometry
         from flipwalker.sim.twin import Twin
 
         twin = Twin(design=design, terrain=terrain, seed=seed)
-        controller = Controller(twin, Sequencer(twin, geometry=sequencer_geometry(design)))
+        store = FileStore(str(state)) if state else None
+        controller = Controller(twin, Sequencer(twin, geometry=sequencer_geometry(design)), store=store,
+                                clock=time.monotonic, **(controller_options or {}))
         return cls(twin, controller, **options)
 
     # -- life cycle ---------------------------------------------------------------------------------
@@ -99,11 +110,24 @@ class TwinRunner:
     def alive(self):
         return bool(self._threads) and all(t.is_alive() for t in self._threads)
 
+    def trouble(self):
+        """Why the twin cannot run commands now (its physics loop stopped, stalled, or failing), or None."""
+        if not self._threads:
+            return "its loop has not started"
+        if not self._threads[0].is_alive():
+            return "its physics loop has stopped (%s)" % (self.last_error or "no error recorded")
+        if self._failing >= FAILING_TICKS:
+            return "its physics loop fails at every step: %s" % self.last_error
+        idle = time.perf_counter() - self._stepped
+        if idle > STALL_S:
+            return "its physics loop has not stepped for %.1f s" % idle
+        return None
+
     # -- the HTTP side ------------------------------------------------------------------------------
-    def answer(self, obj):
+    def answer(self, obj, holder=None):
         """controller.answer under the twin lock: (HTTP status, record); never raises for bad input."""
         with self.twin.lock:
-            status, record = self.controller.answer(obj)
+            status, record = self.controller.answer(obj, holder)
         return status, jsonable(record)
 
     def outcome(self, command_id):
@@ -125,7 +149,8 @@ class TwinRunner:
             "camera_fps": self.camera_fps(),
             "watchers": self._watchers,
             "segments": {s: {"pos": list(p[0]), "quat": list(p[1])} for s, p in poses.items()},
-            "healthy": self.alive and self.real_time_factor() > 0.9 * self.speed,
+            "healthy": self.alive and self.trouble() is None and self.real_time_factor() > 0.9 * self.speed,
+            "trouble": self.trouble(),
             "errors": self.errors,
             "last_error": self.last_error,
             "camera_error": self.camera_error,
@@ -136,7 +161,10 @@ class TwinRunner:
 
         Twin.reset rewinds MuJoCo's time to 0, but the controller and the estimator keep time stamps of
         the body clock, which Body promises is monotonic: so the clock is set back to where it was.
+        A seed outside 0..2**32-1 is a ValueError, raised before anything is touched.
         """
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= SEED_MAX):
+            raise ValueError("seed must be a whole number in 0..%d, got %r" % (SEED_MAX, seed))
         with self.twin.lock:
             self.controller.submit({"cmd": "stop"})
             now = self.twin.now()
@@ -186,7 +214,11 @@ class TwinRunner:
             if self.sim_time + dt > target:
                 self._stop.wait((self.sim_time + dt - target) / self.speed)
                 continue
-            self._tick(SimulationError)
+            try:
+                self._tick(SimulationError)
+            except BaseException as error:  # the loop ends (SystemExit, MemoryError...): trouble() says why
+                self._record("physics loop ended: %s: %s" % (type(error).__name__, error))
+                raise
             self.sim_time += dt
             self._samples.append((time.perf_counter(), self.sim_time))
 
@@ -195,10 +227,14 @@ class TwinRunner:
             with self.twin.lock:
                 self.twin.step(self.steps_per_tick)
                 self.controller.tick()
+            self._failing = 0
+            self._stepped = time.perf_counter()
         except SimulationError as error:  # diverged: stop, start again from the initial pose
             self._record("simulation reset after: %s" % error)
             self.reset()
+            self._stepped = time.perf_counter()
         except Exception as error:  # a bug below must not kill the loop; it shows in /api/twin
+            self._failing += 1
             self._record("%s: %s" % (type(error).__name__, error))
             self._stop.wait(0.05)
 
