@@ -1,10 +1,15 @@
 """The robot's HTTP API over microdot: the routes of protocol.ROUTES with the same codes and bodies as
 `flipwalker serve`, so the one panel drives either. Errors answer {"error": message}.
+
+Every request passes protocol.Gate first, as on the server (Host/Origin 403, token 401, 429 after repeated
+wrong tokens); a command must be application/json (415). GuardedMicrodot gives each request READ_TIMEOUT_S
+to arrive whole (408) and serves at most MAX_CONNECTIONS at once (503): an ESP32 has a handful of sockets.
 """
 
 import asyncio
 import os
 
+import clock
 from flipwalker import protocol
 from flipwalker.gait.controller import http_outcome
 from microdot import Microdot, Request, Response, redirect
@@ -12,20 +17,92 @@ from microdot.sse import sse_response
 
 EVENT_PERIOD_S = 0.5
 FRAME_PERIOD_S = 0.05
+MAX_CONNECTIONS = 6  # lwIP on the ESP32 has about 10 sockets; the camera and the system need some too
 
 
 def _error(code, message):
     return {"error": message}, code
 
 
-def _same(a, b):
-    """Compare two strings in time independent of where they differ."""
-    if len(a) != len(b):
-        return False
-    diff = 0
-    for x, y in zip(a, b):
-        diff |= ord(x) ^ ord(y)
-    return diff == 0
+class _TimedOut(Exception):
+    pass
+
+
+class _Deadline:
+    """A stream whose reads must all be done by `seconds` from now (the request's line, headers and body)."""
+
+    def __init__(self, stream, seconds):
+        self.stream = stream
+        self.end = clock.ticks_ms() + int(seconds * 1000)
+
+    async def _within(self, read):
+        left = clock.ticks_diff(self.end, clock.ticks_ms()) / 1000
+        if left <= 0:
+            raise _TimedOut()
+        try:
+            return await asyncio.wait_for(read, left)
+        except asyncio.TimeoutError:
+            raise _TimedOut()
+
+    async def readline(self):
+        return await self._within(self.stream.readline())
+
+    async def readexactly(self, n):
+        return await self._within(self.stream.readexactly(n))
+
+    async def read(self, n=-1):
+        return await self._within(self.stream.read(n))
+
+
+class GuardedMicrodot(Microdot):
+    """Microdot with a read timeout per request and a cap on the connections served at once. Its own
+    handle_request (microdot's, plus the limits) also answers a malformed request with a JSON 400."""
+
+    read_timeout_s = protocol.READ_TIMEOUT_S
+    max_connections = MAX_CONNECTIONS
+    open_connections = 0
+
+    async def handle_request(self, reader, writer):
+        if GuardedMicrodot.open_connections >= self.max_connections:
+            await _send(writer, Response({"error": "too many connections (at most %d): try again later"
+                                          % self.max_connections}, 503))
+            return
+        GuardedMicrodot.open_connections += 1
+        try:
+            try:
+                req = await Request.create(self, _Deadline(reader, self.read_timeout_s), writer,
+                                           writer.get_extra_info("peername"))
+            except _TimedOut:
+                req, res = None, Response({"error": "the request did not arrive whole within %g s"
+                                           % self.read_timeout_s}, 408)
+            except OSError:
+                req, res = None, None  # the client went away
+            except Exception as error:  # a malformed request line or header, a line too long
+                req, res = None, Response({"error": "malformed request: %s" % (error,)}, 400)
+            else:
+                res = await self.dispatch_request(req) if req is not None else None
+            if res is not None:
+                await _send(writer, res)
+            else:
+                await _close(writer)
+        finally:
+            GuardedMicrodot.open_connections -= 1
+
+
+async def _send(writer, res):
+    try:
+        if res != Response.already_handled:
+            await res.write(writer)
+    except OSError:
+        pass
+    await _close(writer)
+
+
+async def _close(writer):
+    try:
+        await writer.aclose()
+    except OSError:
+        pass
 
 
 class _Frames:
@@ -48,15 +125,17 @@ class _Frames:
 _robot = {}
 
 
-def create_app(controller, token, panel_dir="panel", capture=None, camera_url=""):
-    """The microdot app over `controller`. capture: a function giving one JPEG, or None (then camera_url)."""
-    _robot.update(controller=controller, token=token, panel_dir=panel_dir, capture=capture,
-                  camera_url=camera_url)
+def create_app(controller, token, panel_dir="panel", capture=None, camera_url="", names=(), gate=None):
+    """The microdot app over `controller`. capture: a function giving one JPEG, or None (then camera_url).
+    names: host names to serve besides IP addresses and localhost; gate: a protocol.Gate of a test's own."""
+    _robot.update(controller=controller, gate=gate or protocol.Gate(token, names), panel_dir=panel_dir,
+                  capture=capture, camera_url=camera_url)
     Request.max_content_length = protocol.MAX_BODY_BYTES
     Request.max_body_length = protocol.MAX_BODY_BYTES
-    app = Microdot()
-    app.before_request(check_token)
-    for code, handler in ((404, not_found), (405, wrong_method), (413, too_large)):
+    app = GuardedMicrodot()
+    app.before_request(check_gate)
+    for code, handler in ((400, bad_request), (404, not_found), (405, wrong_method), (413, too_large),
+                          (500, internal)):
         app.errorhandler(code)(handler)
     app.get("/api/status")(status)
     app.post("/api/command")(command)
@@ -68,14 +147,27 @@ def create_app(controller, token, panel_dir="panel", capture=None, camera_url=""
     return app
 
 
-async def check_token(request):
-    if not (request.path.startswith("/api/") or request.path == "/stream"):
+async def check_gate(request):
+    """protocol.Gate's answer for this request (None lets it through), on the body's monotonic clock."""
+    headers = request.headers
+    client = request.client_addr[0] if request.client_addr else None
+    refused = _robot["gate"].refused(request.path, headers.get("Host"), headers.get("Origin"),
+                                     headers.get(protocol.TOKEN_HEADER), request.args.get(protocol.TOKEN_QUERY),
+                                     client, _robot["controller"].body.now())
+    if refused is None:
         return None
-    given = protocol.presented_token(request.headers.get(protocol.TOKEN_HEADER),
-                                     request.args.get(protocol.TOKEN_QUERY))
-    if given is None or not _same(given, _robot["token"]):
-        return _error(401, protocol.token_refused(given))
-    return None
+    code, message = refused
+    if code == 429:
+        return {"error": message}, 429, {"Retry-After": str(int(_robot["gate"].lockout_s))}
+    return _error(code, message)
+
+
+async def bad_request(request):
+    return _error(400, "malformed request")
+
+
+async def internal(request):
+    return _error(500, "internal error: see the serial console")
 
 
 async def too_large(request):
@@ -95,11 +187,14 @@ async def status(request):
 
 
 async def command(request):
+    refused = protocol.content_type_refused(request.headers.get("Content-Type"))
+    if refused:
+        return _error(415, refused)
     try:
         obj = protocol.decode_json(request.body)
     except protocol.ProtocolError as error:
         return _error(400, str(error))
-    status, record = _robot["controller"].answer(obj)
+    status, record = _robot["controller"].answer(obj, request.client_addr[0] if request.client_addr else None)
     return record, status
 
 
@@ -160,3 +255,36 @@ def _listing(folder):
         return os.listdir(folder)
     except OSError:
         return ()
+
+
+# -- recovery: a bad config or hardware that does not answer ---------------------------------------------------
+
+_recovery = {}
+
+RECOVERY_PAGE = """<!doctype html><meta charset="utf-8"><title>FlipWalker: recovery</title>
+<h1>FlipWalker is in recovery mode</h1><p>Nothing moves. The board did not start because:</p><pre>%s</pre>
+<p>Fix config.json (flipwalker firmware build --config ...) and copy it again, then reset the board.</p>"""
+
+
+def create_recovery_app(reason):
+    """An app that answers every route with 503 and `reason` (the panel page with it, for a browser)."""
+    _recovery["reason"] = reason
+    app = GuardedMicrodot()
+    app.route("/", methods=["GET"])(recovery_page)
+    app.route("/<path:path>", methods=["GET", "POST", "PUT", "DELETE", "PATCH"])(recovery_answer)
+    for code in (400, 404, 405, 413):
+        app.errorhandler(code)(recovery_error)
+    return app
+
+
+async def recovery_page(request):
+    text = _recovery["reason"].replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    return RECOVERY_PAGE % text, 503, {"Content-Type": "text/html; charset=utf-8"}
+
+
+async def recovery_answer(request, path):
+    return await recovery_error(request)
+
+
+async def recovery_error(request):
+    return _error(503, "recovery mode, nothing moves: " + _recovery["reason"])

@@ -49,6 +49,21 @@ class RobotBody(Body):
     def battery(self):
         return self.power.volts(), self.power.amps()
 
+    def safe(self):
+        """Wheels at 0 and servos holding where they are, straight at the PWM (no check that could refuse,
+        nothing that reads a sensor): the one state every exit path and every loop fault leaves."""
+        for motor in (self.left, self.right):
+            try:
+                motor.pwm.duty_u16(0)
+                motor.duty = 0.0
+            except Exception:  # a deinitialised channel drives nothing
+                pass
+        for segment in self.servos:
+            try:
+                self.servos[segment].hold()
+            except Exception:
+                pass
+
 
 def from_config(config):
     """Build the drivers and the body from a config.load() dict."""

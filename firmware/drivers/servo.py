@@ -42,6 +42,9 @@ class Servo:
         self._from = self.angle()
         self._since = clock.ticks_ms()
         self._target = float(angle)
+        self._pulse(us)
+
+    def _pulse(self, us):
         self.pwm.duty_u16(int(us * self.freq * 65536 / 1000000 + 0.5))
 
     def angle(self):
@@ -51,6 +54,14 @@ class Servo:
         moved = self.speed * clock.ticks_diff(clock.ticks_ms(), self._since) / 1000
         gap = self._target - self._from
         return self._target if abs(gap) <= moved else self._from + math.copysign(moved, gap)
+
+    def hold(self):
+        """Keep the leg where it is now: the pulse of the estimated present angle (limp if never commanded)."""
+        if self._target is None:
+            return
+        angle = max(-self.limit, min(self.limit, self.angle()))
+        self._from, self._target, self._since = angle, angle, clock.ticks_ms()
+        self._pulse(self.pulse_us(angle))
 
     def relax(self):
         """Stop the pulses: the servo goes limp (no holding torque)."""

@@ -61,22 +61,16 @@ def compile_mpy(source, target, arch=ARCH):
     return target.stat().st_size
 
 
-def check_wifi(mode, ssid, password):
-    if mode not in ("ap", "sta"):
-        raise BuildError("wifi mode must be 'ap' (the robot opens a network) or 'sta' (it joins one), got %r" % mode)
-    if not ssid or len(ssid) > 32:
-        raise BuildError("the Wi-Fi name must have 1 to 32 characters, got %r" % ssid)
-    if password and not 8 <= len(password) <= 63:
-        raise BuildError("a WPA2 password needs 8 to 63 characters (or none for an open access point)")
-    if mode == "sta" and not password:
-        raise BuildError("joining a network (mode 'sta') needs its password")
+def firmware_config():
+    """firmware/config.py as a namespace (its DEFAULTS, merged and validate), the very code the board runs."""
+    import runpy
+
+    return runpy.run_path(str(FIRMWARE / "config.py"))
 
 
 def robot_settings(path):
     """The settings in the JSON file `path` (wiring, IMU addresses, gait), checked against firmware/config.py."""
-    import runpy
-
-    known = runpy.run_path(str(FIRMWARE / "config.py"))["DEFAULTS"]
+    known = firmware_config()["DEFAULTS"]
     try:
         settings = json.loads(Path(path).read_text())
     except (OSError, ValueError) as error:
@@ -89,16 +83,37 @@ def robot_settings(path):
     return settings
 
 
+def bundle_config(token, wifi_mode, ssid, password, camera_url, settings):
+    """(config.json's dict, Wi-Fi passphrase generated or None), checked in full by firmware/config.py's own
+    validate: a config the board would refuse at boot is refused here, with the same one-line message.
+
+    The access point is WPA2 only: without --password a passphrase is generated, and in mode 'sta' one more
+    (wifi.ap_password) for the access point the robot opens when it cannot join."""
+    module = firmware_config()
+    ap_password = secrets.token_urlsafe(12)
+    generated = None
+    if wifi_mode == "ap" and not password:
+        password = generated = ap_password
+    config = dict(settings or {})
+    wifi = dict(config.get("wifi") or {})
+    wifi.update({"mode": wifi_mode, "ssid": ssid, "password": password,
+                 "ap_password": password if wifi_mode == "ap" else ap_password})
+    config.update({"token": token, "wifi": wifi, "camera_url": camera_url})
+    try:
+        module["validate"](module["merged"](config, "config.json"), "config.json")
+    except ValueError as error:
+        raise BuildError(str(error)) from None
+    return config, generated
+
+
 def build(out, token=None, wifi_mode="ap", ssid="flipwalker", password="", camera_url="", mpy=False,
           settings=None):
     """Write the bundle to `out`; return a report dict with every file's size in bytes and the token.
 
     settings: more config.json entries (a robot_settings() dict), e.g. pins; the options above win."""
-    check_wifi(wifi_mode, ssid, password)
     generated = token is None
     token = secrets.token_urlsafe(16) if generated else token
-    if len(token) < 8 or any(c in token for c in " \"'\\"):
-        raise BuildError("the token needs 8+ characters and no spaces or quotes")
+    config, wifi_generated = bundle_config(token, wifi_mode, ssid, password, camera_url, settings)
     out = Path(out)
     if out.exists() and any(out.iterdir()) and not (out / "main.py").is_file():
         raise BuildError("%s is not empty and is not a firmware bundle; choose another --out" % out)
@@ -127,9 +142,6 @@ def build(out, token=None, wifi_mode="ap", ssid="flipwalker", password="", camer
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(compiled if ship_mpy else source, target)
             entry["shipped_bytes"] = target.stat().st_size
-    config = dict(settings or {})
-    config.update({"token": token, "wifi": {"mode": wifi_mode, "ssid": ssid, "password": password},
-                   "camera_url": camera_url})
     (out / "config.json").write_text(json.dumps(config, indent=1) + "\n")
     entries = [entry for entry, _ in files]
     entries.append({"path": "config.json", "bytes": (out / "config.json").stat().st_size, "mpy_bytes": None,
@@ -140,4 +152,5 @@ def build(out, token=None, wifi_mode="ap", ssid="flipwalker", password="", camer
         part = {"lib": "microdot", "drivers": "firmware"}.get(part, part)
         groups[part] = groups.get(part, 0) + entry["shipped_bytes"]
     return {"out": str(out), "arch": ARCH, "mpy": mpy, "files": entries, "groups": groups,
-            "total_bytes": sum(e["shipped_bytes"] for e in entries), "token": token, "token_generated": generated}
+            "total_bytes": sum(e["shipped_bytes"] for e in entries), "token": token, "token_generated": generated,
+            "ssid": ssid, "wifi_password": wifi_generated, "ap_password": config["wifi"]["ap_password"]}

@@ -15,12 +15,42 @@ PWM_CHANNELS = 16  # LEDC: 8 high-speed + 8 low-speed channels
 
 pwms = {}  # GPIO -> the PWM driving it, for the tests to inspect
 devices = {}  # I2C address -> chip model on the bus
+watchdogs = []  # the WDT, once started (the ESP32 has one task watchdog; it cannot be stopped)
+ticks = [None]  # the board's millisecond clock for the WDT: a function the tests install (fw_support.board)
 
 
 def reset():
-    """Power-cycle the fake board: no PWM, nothing on the bus."""
+    """Power-cycle the fake board: no PWM, nothing on the bus, no watchdog."""
     pwms.clear()
     devices.clear()
+    del watchdogs[:]
+
+
+class WDT:
+    """machine.WDT as the ESP32 port has it: one per board, timeout in ms (>= 1), started at once and never
+    stopped; feed() restarts its count. expired() says whether the board would have reset by now."""
+
+    def __init__(self, id=0, timeout=5000):
+        if id != 0:
+            raise ValueError("WDT(%r) doesn't exist" % (id,))
+        if not isinstance(timeout, int) or isinstance(timeout, bool) or timeout < 1:
+            raise ValueError("WDT timeout too short")
+        if watchdogs:  # the port reconfigures the one task watchdog; the fake refuses a second owner
+            raise OSError(16)  # EBUSY (MicroPython's errno has no name for it)
+        self.timeout = timeout
+        self.feeds = 0
+        self.fed_at = ticks[0]()
+        self.late = 0  # the longest gap between feeds so far, ms
+        watchdogs.append(self)
+
+    def feed(self):
+        now = ticks[0]()
+        self.late = max(self.late, now - self.fed_at)
+        self.fed_at = now
+        self.feeds += 1
+
+    def expired(self):
+        return self.late > self.timeout or ticks[0]() - self.fed_at > self.timeout
 
 
 class Pin:

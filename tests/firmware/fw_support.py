@@ -11,6 +11,9 @@ import fake_machine
 from body import from_config
 
 TOKEN = "test-token-0123"
+WIFI = {"mode": "ap", "ssid": "flipwalker", "password": "ap-passphrase-1", "timeout_s": 15,
+        "ap_password": "ap-passphrase-1"}
+HOST = "192.168.4.1"  # what a browser on the robot's own network sends as Host
 REAL_CLOCK = (clock.ticks_ms, clock.ticks_diff, clock.sleep_ms)
 AUTH = {"Authorization": "Bearer " + TOKEN}
 
@@ -54,6 +57,7 @@ def settings(**changes):
         value = config.DEFAULTS[key]
         out[key] = dict(value) if isinstance(value, dict) else value
     out["token"] = TOKEN
+    out["wifi"] = dict(WIFI)
     for key in changes:
         out[key] = changes[key]
     return out
@@ -66,6 +70,7 @@ def board(volts=3.9, amps=0.35, imus=(0x68, 0x69), real_time=False):
     fake = FakeClock()
     clock.ticks_ms, clock.ticks_diff, clock.sleep_ms = (
         REAL_CLOCK if real_time else (fake.ticks_ms, fake.ticks_diff, fake.sleep_ms))
+    fake_machine.ticks[0] = clock.ticks_ms
     ina = fake_machine.INA226Chip()
     ina.measure(volts, amps)
     fake_machine.devices[0x40] = ina

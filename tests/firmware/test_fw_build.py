@@ -47,9 +47,11 @@ def test_build_writes_the_whole_bundle_with_sizes_and_config(tmp_path):
     assert report["total_bytes"] == sum((out / path).stat().st_size for path in shipped)
     assert all(e["mpy_bytes"] for e in report["files"] if e["path"].endswith(".py"))
     config = json.loads((out / "config.json").read_text())
+    fallback = config["wifi"].pop("ap_password")
     assert config["token"] == "robot-token-42" and config["wifi"] == {"mode": "sta", "ssid": "lab",
                                                                       "password": "secret-pass"}
-    assert not report["token_generated"]
+    assert len(fallback) >= 16 and report["ap_password"] == fallback  # the AP it opens if the join fails
+    assert not report["token_generated"] and report["wifi_password"] is None
 
 
 def test_a_settings_file_reaches_config_json_and_unknown_settings_are_refused(tmp_path):
@@ -76,9 +78,53 @@ def test_mpy_bundle_ships_compiled_modules_but_keeps_main_py(tmp_path):
     assert report["total_bytes"] < source["total_bytes"]
 
 
+def test_the_default_access_point_is_wpa2_with_a_generated_passphrase_printed_beside_the_token(tmp_path):
+    out = tmp_path / "bundle"
+    done = subprocess.run([sys.executable, "-m", "flipwalker", "firmware", "build", "--out", str(out)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    wifi = json.loads((out / "config.json").read_text())["wifi"]
+    assert wifi["mode"] == "ap" and len(wifi["password"]) >= 16 and wifi["ap_password"] == wifi["password"]
+    lines = done.stdout.splitlines()
+    token_line = next(k for k, line in enumerate(lines) if "API token" in line)
+    assert "WPA2" in lines[token_line + 1] and wifi["password"] in lines[token_line + 1]
+    again = build(tmp_path / "again")
+    assert again["wifi_password"] != wifi["password"]  # a fresh one each build
+
+
+@pytest.mark.parametrize("settings,message", [
+    ({"gait_hz": 0}, r"'gait_hz' must be a whole number in 10\.\.200, got 0"),
+    ({"gait_hz": "50"}, "'gait_hz' must be a whole number"),
+    ({"port": 70000}, "'port'"),
+    ({"servos": {"a": {"pin": 34}}}, r"'servos\.a\.pin' must be an output GPIO"),
+    ({"servos": {"a": {"pin": 25}}}, "GPIO25 is already"),
+    ({"servos": {"a": {"pin": 13, "min_us": -5}}}, "min_us"),
+    ({"motors": {"left": {"pwm": 25}}}, "'motors.left' needs 'dir'"),
+    ({"i2c": {"freq": 0}}, "i2c.freq"),
+    ({"imu": {"a": {"address": 0x69}}}, "both MPU-6050s"),
+    ({"imu": {"a": {"address": 0x68, "axes": [1, 1, 3]}}}, "imu.a.axes"),
+    ({"gait": {"push_angle": 99}}, "gait.push_angle"),
+    ({"gait": {"jump": 1}}, "'gait' has no setting 'jump'"),
+    ({"wheel_rad_s": float("nan")}, "wheel_rad_s"),
+    ({"hosts": ["x" * 300]}, "hosts"),
+    ({"hosts": "robot.local"}, "hosts"),
+    ({"ina226": {"shunt_ohms": 0}}, "shunt_ohms"),
+])
+def test_a_bad_config_is_refused_at_build_time_with_one_clear_line(tmp_path, settings, message):
+    wiring = tmp_path / "robot.json"
+    wiring.write_text(json.dumps(settings))
+    with pytest.raises(BuildError, match=message):
+        build(tmp_path / "never", token="robot-token-42", settings=firmware_build.robot_settings(wiring))
+    assert not (tmp_path / "never").exists()
+    done = subprocess.run([sys.executable, "-m", "flipwalker", "firmware", "build", "--out", str(tmp_path / "cli"),
+                           "--config", str(wiring)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
+
+
 def test_build_refuses_bad_settings_and_a_broken_module_without_writing(tmp_path, monkeypatch):
-    for kwargs, message in (({"password": "short"}, "8 to 63"), ({"wifi_mode": "mesh"}, "wifi mode"),
-                            ({"wifi_mode": "sta", "password": ""}, "needs its password"), ({"token": "abc"}, "token")):
+    for kwargs, message in (({"password": "short"}, "8 to 63"), ({"wifi_mode": "mesh"}, "wifi.mode"),
+                            ({"wifi_mode": "sta", "password": ""}, "wifi.password"), ({"token": "abc"}, "token"),
+                            ({"ssid": "x" * 33}, "wifi.ssid"), ({"camera_url": "ftp://cam"}, "camera_url")):
         with pytest.raises(BuildError, match=message):
             build(tmp_path / "never", **kwargs)
     assert not (tmp_path / "never").exists()
@@ -97,3 +143,17 @@ def test_cli_reports_errors_in_one_line_with_exit_code_2(tmp_path):
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and done.stderr.startswith("error: ") and done.stderr.count("\n") == 1
     assert "Traceback" not in done.stderr and (tmp_path / "notes.txt").read_text() == "mine"
+
+
+def test_only_the_control_loop_feeds_the_watchdog():
+    import ast
+
+    feeds = []
+    for path in sorted(firmware_build.FIRMWARE.rglob("*.py")):
+        tree = ast.parse(path.read_text())
+        for function in ast.walk(tree):
+            if isinstance(function, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                for node in ast.walk(function):
+                    if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "feed":
+                        feeds.append((path.name, function.name))
+    assert feeds == [("main.py", "control_loop")], feeds

@@ -143,15 +143,51 @@ def test_body_without_imus_says_so():
     raises(OSError, body.imu, "a")
 
 
+def write_config(path, given):
+    with open(path, "w") as f:
+        f.write(given if isinstance(given, str) else json.dumps(given))
+
+
+GOOD_WIFI = {"mode": "sta", "ssid": "lab", "password": "lab-password", "ap_password": "fallback-pass"}
+
+
 def test_config_file_overrides_defaults_and_needs_a_token():
     path = scratch("flipwalker-config-test.json")
-    with open(path, "w") as f:
-        json.dump({"token": "abcdefgh-123", "wifi": {"mode": "sta", "ssid": "lab"}}, f)
+    write_config(path, {"token": "abcdefgh-123", "wifi": GOOD_WIFI})
     loaded = config.load(path)
     assert loaded["wifi"]["mode"] == "sta" and loaded["wifi"]["timeout_s"] == 15
     assert loaded["servos"] == config.DEFAULTS["servos"]
-    for bad in ({"wifi": {}}, {"token": "short"}, {"token": "abcdefgh-123", "pins": 3},
-                {"token": "abcdefgh-123", "imu": {"c": {"address": 104}}}):
-        with open(path, "w") as f:
-            json.dump(bad, f)
+    for bad in ({"wifi": GOOD_WIFI}, {"token": "short", "wifi": GOOD_WIFI},
+                {"token": "abcdefgh-123", "wifi": GOOD_WIFI, "pins": 3},
+                {"token": "abcdefgh-123", "wifi": GOOD_WIFI, "imu": {"c": {"address": 104}}},
+                {"token": "abcdefgh-123", "wifi": {"mode": "sta", "ssid": "lab"}}):
+        write_config(path, bad)
         raises(ValueError, config.load, path)
+
+
+def test_a_bad_config_on_the_board_is_refused_at_boot_with_one_line_naming_the_field():
+    path = scratch("flipwalker-config-bad.json")
+    base = {"token": "abcdefgh-123", "wifi": GOOD_WIFI}
+    cases = (({"gait_hz": 0}, "'gait_hz' must be a whole number in 10..200, got 0"),
+             ({"gait_hz": True}, "'gait_hz'"),
+             ({"port": -1}, "'port'"),
+             ({"servos": {"a": {"pin": 6}, "b": {"pin": 14}}}, "'servos.a.pin' must be an output GPIO"),
+             ({"motors": "fast"}, "'motors' must be an object"),
+             ({"wifi": {"mode": "ap", "ssid": "flipwalker", "password": "", "ap_password": "x" * 8}},
+              "WPA2 only"),
+             ({"wifi": {"mode": "sta", "ssid": "lab", "password": "secret", "ap_password": "x" * 8}},
+              "'wifi.password' must be text of 8 to 63 characters"),
+             ({"gait": {"retries": 1.5}}, "'gait.retries'"))
+    for change, words in cases:
+        given = dict(base)
+        given.update(change)
+        write_config(path, given)
+        error = raises(ValueError, config.load, path)
+        message = str(error)
+        assert message.startswith(path + ": ") and words in message and "\n" not in message, (change, message)
+        assert "secret" not in message  # a password is never echoed
+    for text, words in (("{not json", "not JSON"), ("[1, 2]", "JSON object"), ("", "not JSON")):
+        write_config(path, text)
+        assert words in str(raises(ValueError, config.load, path)), text
+    error = raises(ValueError, config.load, scratch("flipwalker-no-such-config.json"))
+    assert "cannot be read" in str(error)

@@ -1,6 +1,7 @@
-"""The firmware over a real socket: microdot's own server on CPython (the fake board, the real clock and the
-50 Hz control loop), driven with httpx, and `flipwalker serve --robot` forwarding the same API to it.
-CPython only (threads, sockets)."""
+"""The firmware over a real socket: microdot's own server on CPython (the fake board, the real clock, the
+50 Hz control loop feeding the fake watchdog, and a thread that plays the kinematic flips to the fake IMUs),
+driven with httpx, by clients that are killed, and by `flipwalker serve --robot` forwarding the same API.
+CPython only (threads, sockets, processes)."""
 
 import asyncio
 import socket
@@ -14,26 +15,46 @@ import fake_machine
 import main
 from flipwalker import protocol
 from fw_support import AUTH, PANEL, TOKEN, board, settings
+from kinematic import KinematicFlips
+from live_server import final_record, kill, killable
+from polling import wait_for
+
+IMUS = {"a": 0x68, "b": 0x69}
+
+
+def world(body, flips, stop):
+    """The ground the robot flips on, in real time: every 20 ms the legs' angles move the kinematic flips,
+    and the fake MPU-6050s read them."""
+    last = time.monotonic()
+    while not stop.wait(0.02):
+        now = time.monotonic()
+        flips.step(now - last, {"a": body.leg_angle("a"), "b": body.leg_angle("b")})
+        last = now
+        for segment in IMUS:
+            fake_machine.devices[IMUS[segment]].move(*flips.imu(segment))
 
 
 @pytest.fixture(scope="module")
 def robot():
-    """The firmware serving on 127.0.0.1:<free port> in a thread; yields (url, settings)."""
+    """The firmware serving on 127.0.0.1:<free port> in a thread; yields (url, settings, controller, flips)."""
     board(real_time=True)
     cfg = settings()
     app, controller = main.build(cfg, PANEL)
+    app.read_timeout_s, app.max_connections = 0.5, 4  # short, for the test of the limits
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
     loop = asyncio.new_event_loop()
+    flips, stop = KinematicFlips(), threading.Event()
 
     async def serve():
-        loop_task = asyncio.create_task(main.control_loop(controller, cfg["gait_hz"]))
+        loop_task = asyncio.create_task(main.control_loop(controller, cfg["gait_hz"], main.watchdog()))
         await app.start_server(host="127.0.0.1", port=port)
         loop_task.cancel()
 
     thread = threading.Thread(target=loop.run_until_complete, args=(serve(),), daemon=True)
     thread.start()
+    threading.Thread(target=world, args=(controller.body, flips, stop), daemon=True).start()
     url = "http://127.0.0.1:%d" % port
     for _ in range(100):
         try:
@@ -41,40 +62,110 @@ def robot():
             break
         except httpx.TransportError:
             time.sleep(0.05)
-    yield url, cfg
+    yield url, cfg, controller, flips
+    stop.set()
     loop.call_soon_threadsafe(app.shutdown)
     thread.join(5)
 
 
 def test_the_api_over_a_real_socket(robot):
-    url, cfg = robot
+    url, cfg, controller, _ = robot
     assert httpx.get(url + "/api/status").status_code == 401
     status = httpx.get(url + "/api/status", headers=AUTH)
     assert status.status_code == 200 and sorted(status.json()) == sorted(protocol.TELEMETRY_FIELDS)
     assert httpx.get(url + "/").headers["content-type"].startswith("text/html")
-    bad = httpx.post(url + "/api/command", headers=AUTH, content=b"{nope")
+    as_json = dict(AUTH, **{"Content-Type": "application/json"})
+    bad = httpx.post(url + "/api/command", headers=as_json, content=b"{nope")
     assert bad.status_code == 400 and "malformed JSON" in bad.json()["error"]
-    big = httpx.post(url + "/api/command", headers=AUTH, content=b" " * (protocol.MAX_BODY_BYTES + 1))
+    big = httpx.post(url + "/api/command", headers=as_json, content=b" " * (protocol.MAX_BODY_BYTES + 1))
     assert big.status_code == 413
     refused = httpx.post(url + "/api/command", headers=AUTH, json={"cmd": "leg", "segment": "a", "angle": 150})
     assert refused.status_code == 400 and "out of range" in refused.json()["reason"]
+    form = httpx.post(url + "/api/command", headers=AUTH, data={"cmd": "estop"})  # what a cross-site form sends
+    assert form.status_code == 415 and controller.telemetry()["estop"] is False
+    twice = httpx.post(url + "/api/command", headers=as_json, content=b'{"cmd": "stop", "cmd": "estop"}')
+    assert twice.status_code == 400 and "appears twice" in twice.json()["error"]
+    huge = httpx.post(url + "/api/command", headers=as_json,
+                      content=b'{"cmd": "turn", "speed": 1%s}' % (b"0" * 400))
+    assert huge.status_code == 400 and "finite number" in huge.json()["reason"]
+    rebound = httpx.get(url + "/api/status", headers=dict(AUTH, Host="attacker.example"))
+    assert rebound.status_code == 403 and "not served here" in rebound.json()["error"]
+    cross = httpx.post(url + "/api/command", headers=dict(as_json, Origin="http://attacker.example"),
+                       content=b'{"cmd": "estop"}')
+    assert cross.status_code == 403 and controller.telemetry()["estop"] is False
 
 
-def test_the_deadman_stops_a_drive_in_real_time(robot):
-    url, cfg = robot
+def test_a_killed_clients_drive_stops_within_the_deadman(robot):
+    url, cfg, controller, _ = robot
     left = fake_machine.pwms[cfg["motors"]["left"]["pwm"]]
-    start = time.monotonic()
-    record = httpx.post(url + "/api/command", headers=AUTH, json={"cmd": "drive", "left": 0.5, "right": 0.5,
-                                                                  "duration": 0.3}).json()
-    assert record["status"] == protocol.RUNNING
-    time.sleep(0.15)
-    assert left.duty_u16() == 32768
-    while left.duty_u16() and time.monotonic() - start < 2.0:
-        time.sleep(0.01)
-    stopped = time.monotonic() - start
-    assert left.duty_u16() == 0 and 0.25 < stopped < 1.0, stopped  # 0.3 s plus a few ticks on a busy machine
-    outcome = httpx.get(url + "/api/command/%d" % record["id"], headers=AUTH).json()
-    assert outcome["status"] == protocol.DONE
+    process, answer = killable(url, {"cmd": "drive", "left": 0.5, "right": 0.5, "duration": protocol.MAX_DRIVE_S},
+                               TOKEN)
+    try:
+        assert answer["status"] == protocol.RUNNING, answer
+        time.sleep(1.0)  # past the deadman: its keepalives keep it going
+        assert left.duty_u16() == 32768
+        killed = kill(process)
+        assert wait_for(lambda: left.duty_u16() == 0, 2.0, 0.005)
+        stopped = time.monotonic() - killed
+        assert stopped < protocol.DEADMAN_S + 0.1, stopped  # its last keepalive came before the kill
+        outcome = httpx.get(url + "/api/command/%d" % answer["id"], headers=AUTH).json()
+        assert outcome["status"] == protocol.CANCELLED and outcome["reason"].startswith("deadman"), outcome
+    finally:
+        process.kill()
+        httpx.post(url + "/api/command", headers=AUTH, json={"cmd": "release", "lease": answer["lease"]})
+
+
+def test_a_killed_clients_flip_sequence_stops_at_the_end_of_the_current_flip(robot):
+    url, cfg, controller, flips = robot
+    before = flips.flips
+    process, answer = killable(url, {"cmd": "flip_forward", "steps": 100}, TOKEN)
+    try:
+        assert answer["status"] == protocol.RUNNING, answer
+        time.sleep(1.0)
+        kill(process)
+        with httpx.Client(base_url=url, headers=AUTH, timeout=10) as client:
+            record = final_record(client, answer["id"], 15)
+        assert record["status"] == protocol.CANCELLED and "stopped after flip" in record["reason"], record
+        done = int(record["reason"].split("stopped after flip ")[1].split("/")[0])
+        assert 1 <= done <= 2 and flips.flips - before == done and flips.turning is None, (record, flips.flips)
+        time.sleep(1.0)
+        assert flips.flips - before == done  # and no more
+    finally:
+        process.kill()
+        httpx.post(url + "/api/command", headers=AUTH, json={"cmd": "release", "lease": answer["lease"]})
+
+
+def test_the_watchdog_is_fed_by_the_running_loop(robot):
+    wdt = fake_machine.watchdogs[0]
+    fed = wdt.feeds
+    time.sleep(0.3)
+    assert wdt.feeds - fed >= 5 and not wdt.expired() and wdt.timeout == main.WDT_MS
+
+
+def test_half_sent_requests_are_cut_after_the_read_timeout_and_connections_are_capped(robot):
+    url = robot[0]
+    port = int(url.rsplit(":", 1)[1])
+    slow = []
+    for _ in range(4):
+        sock = socket.create_connection(("127.0.0.1", port))
+        sock.sendall(b"GET /api/status HTTP/1.1\r\nHost: 127.0.0.1\r\n")  # never the blank line
+        slow.append(sock)
+    time.sleep(0.1)
+    full = httpx.get(url + "/", timeout=2)
+    assert full.status_code == 503 and "too many connections" in full.json()["error"]
+    started = time.monotonic()
+    for sock in slow:
+        sock.settimeout(3)
+        answer = b""
+        while True:
+            chunk = sock.recv(4096)
+            if not chunk:
+                break
+            answer += chunk
+        assert answer.startswith(b"HTTP/1.0 408") and b"did not arrive whole" in answer, answer
+        sock.close()
+    assert time.monotonic() - started < 1.0
+    assert httpx.get(url + "/", timeout=2).status_code == 200
 
 
 def test_serve_with_robot_forwards_the_same_api(robot):
@@ -83,13 +174,15 @@ def test_serve_with_robot_forwards_the_same_api(robot):
     from flipwalker.server.app import create_app
     from flipwalker.server.backends import RobotBackend
 
-    url, cfg = robot
+    url = robot[0]
+    cfg = robot[1]
     proxy_auth = {"Authorization": "Bearer proxy-token-9"}
     with LiveServer(create_app(RobotBackend(url, TOKEN), "proxy-token-9")) as live, \
             httpx.Client(base_url=live.url, timeout=10) as proxy:
         assert sorted(proxy.get("/api/status", headers=proxy_auth).json()) == sorted(protocol.TELEMETRY_FIELDS)
         record = proxy.post("/api/command", headers=proxy_auth, json={"cmd": "leg", "segment": "b", "angle": 30})
         assert record.status_code == 202, record.text
+        lease = record.json()["lease"]  # the robot's lease, through the proxy
         time.sleep(0.5)
         outcome = proxy.get("/api/command/%d" % record.json()["id"], headers=proxy_auth).json()
         assert outcome["status"] == protocol.DONE, outcome
@@ -98,5 +191,5 @@ def test_serve_with_robot_forwards_the_same_api(robot):
         refused = proxy.post("/api/command", headers=proxy_auth, json={"cmd": "drive", "left": 2, "right": 0})
         assert refused.status_code == 400 and "out of range" in refused.json()["reason"]
         assert proxy.post("/api/command", headers=proxy_auth, json={"cmd": "estop"}).status_code == 200
-        assert proxy.post("/api/command", headers=proxy_auth, json={"cmd": "step"}).status_code == 409
-        assert proxy.post("/api/command", headers=proxy_auth, json={"cmd": "clear"}).status_code == 200
+        assert proxy.post("/api/command", headers=proxy_auth, json={"cmd": "step", "lease": lease}).status_code == 409
+        assert proxy.post("/api/command", headers=proxy_auth, json={"cmd": "clear", "lease": lease}).status_code == 200

@@ -10,23 +10,28 @@ import os
 import fake_machine
 import main
 from flipwalker import protocol
-from fw_support import AUTH, PANEL, REAL_CLOCK, TOKEN, board, close, settings
+from fw_support import AUTH, HOST, PANEL, REAL_CLOCK, TOKEN, board, close, raises, scratch, settings
 from kinematic import KinematicFlips
 from microdot.test_client import TestClient
 
 IMUS = {"a": 0x68, "b": 0x69}
+JSON = {"Content-Type": "application/json"}
 
 
 class Robot:
     """The built firmware over a fresh fake board: the test client, the controller and the chips.
-    The fake MPU-6050s report the flips that kinematic.py makes of the legs' motion."""
+    The fake MPU-6050s report the flips that kinematic.py makes of the legs' motion. Like the panel, the
+    client keeps the lease its first motion took, sends every command under it, and shows a sign of life
+    every 0.2 s while run() ticks (alive=False: it has gone, without a goodbye)."""
 
-    def __init__(self, volts=3.9, weak=False, **changes):
+    def __init__(self, volts=3.9, weak=False, state=None, **changes):
         self.clock, self.ina = board(volts)
         self.flips = KinematicFlips(weak)
         self.cfg = settings(**changes)
-        app, self.controller = main.build(self.cfg, PANEL)
-        self.client = TestClient(app)
+        app, self.controller = main.build(self.cfg, PANEL, state)
+        self.client = TestClient(app, host=HOST)
+        self.lease = None
+        self.alive = True
 
     def pwm(self, part, name):
         pins = self.cfg[part][name]
@@ -35,15 +40,23 @@ class Robot:
     def run(self, seconds):
         """What the control loop does on the robot: tick at 50 Hz while the clock runs."""
         body = self.controller.body
-        for _ in range(int(round(seconds * 50))):
+        for k in range(int(round(seconds * 50))):
             self.clock.advance(0.02)
             self.flips.step(0.02, {"a": body.leg_angle("a"), "b": body.leg_angle("b")})
             for segment in IMUS:
                 fake_machine.devices[IMUS[segment]].move(*self.flips.imu(segment))
+            if self.alive and self.lease is not None and k % 10 == 9:
+                self.controller.answer({"cmd": "keepalive", "lease": self.lease})
             self.controller.tick()
 
     async def command(self, obj, headers=AUTH):
-        return await self.client.post("/api/command", headers=dict(headers), body=obj)
+        if self.lease is not None and isinstance(obj, dict) and "lease" not in obj:
+            obj = dict(obj)
+            obj["lease"] = self.lease
+        res = await self.client.post("/api/command", headers=dict(headers), body=obj)
+        if isinstance(res.json, dict) and "lease" in res.json:
+            self.lease = res.json["lease"]
+        return res
 
     def pulses_within_limits(self):
         """Every pulse ever sent lies in the +-135 degree mapping, 500..2500 us (within one duty step)."""
@@ -74,7 +87,7 @@ async def test_every_api_route_needs_the_token():
 async def test_malformed_unknown_and_oversized_commands_get_a_4xx_with_a_message():
     robot = Robot()
     for body in ("{", "{'cmd': 'stop'}", b"\xff\xfe{}", "", "[1, 2", "[" * 1000):  # deeper than CPython recurses
-        res = await robot.command(body, headers=dict(AUTH, **{"Content-Type": "application/json"}))
+        res = await robot.command(body, headers=dict(AUTH, **JSON))
         assert res.status_code == 400 and "malformed JSON" in res.json["error"], (body, res.status_code)
     res = await robot.command({"cmd": "moonwalk"})
     assert res.status_code == 400 and "unknown command" in res.json["reason"]
@@ -227,7 +240,7 @@ async def test_a_flood_of_commands_gets_4xx_answers_and_leaves_the_robot_healthy
     for k in range(300):
         obj = ({"cmd": "leg", "segment": "a", "angle": (k * 7) % 270 - 135}, {"cmd": "step"},
                {"cmd": "drive", "left": 0.1, "right": 0.1}, {"cmd": "bogus"}, "x")[k % 5]
-        res = await robot.command(obj)
+        res = await robot.command(obj, headers=dict(AUTH, **JSON))
         codes[res.status_code] = codes.get(res.status_code, 0) + 1
         if k % 50 == 0:
             robot.run(0.02)
@@ -245,16 +258,19 @@ def test_wifi_joins_the_configured_network_or_opens_an_access_point():
     fake, _ = board()
     fake_network.reachable.clear()
     fake_network.reachable["lab"] = "lab-password"
-    wifi = {"mode": "sta", "ssid": "lab", "password": "lab-password", "timeout_s": 5}
-    assert main.connect(wifi) == "10.0.0.42"
+    wifi = {"mode": "sta", "ssid": "lab", "password": "lab-password", "timeout_s": 5, "ap_password": "fallback-pass"}
+    assert main.connect(wifi)[0] == "10.0.0.42"
     start = fake.ms
     wifi["password"] = "wrong-password"
-    assert main.connect(wifi) == "192.168.4.1"  # gave up after timeout_s, opened the fallback AP
+    address, keeper = main.connect(wifi)
+    assert address == "192.168.4.1"  # gave up after timeout_s, opened the fallback AP: WPA2, never open
     assert fake.ms - start >= 5000
     ap = fake_network.interfaces[fake_network.AP_IF]
-    assert ap.settings == {"essid": "flipwalker", "authmode": fake_network.AUTH_OPEN}
-    assert fake_network.interfaces[fake_network.STA_IF].active() is False
-    main.connect({"mode": "ap", "ssid": "walker", "password": "walker-pass", "timeout_s": 5})
+    assert ap.settings == {"essid": "flipwalker", "password": "fallback-pass",
+                           "authmode": fake_network.AUTH_WPA2_PSK}
+    assert fake_network.interfaces[fake_network.STA_IF].active() is True and keeper is not None  # still trying
+    main.connect({"mode": "ap", "ssid": "walker", "password": "walker-pass", "timeout_s": 5,
+                  "ap_password": "walker-pass"})
     ap = fake_network.interfaces[fake_network.AP_IF]
     assert ap.settings == {"essid": "walker", "password": "walker-pass", "authmode": fake_network.AUTH_WPA2_PSK}
 
@@ -292,9 +308,10 @@ async def test_a_fault_in_the_control_loop_latches_the_estop_and_the_loop_goes_o
     await asyncio.sleep(0.1)
     task.cancel()
     assert len(calls) >= 2  # still ticking after the first fault
-    assert robot.pwm("motors", "left").duty_u16() == 0
+    assert robot.pwm("motors", "left").duty_u16() == 0 and robot.pwm("motors", "right").duty_u16() == 0
     status = (await robot.client.get("/api/status", headers=AUTH)).json
     assert status["estop"] is True and "i2c glitch" in status["last_error"]
+    assert "wheels 0, servos holding" in status["last_error"]
 
 
 class CameraModule:
@@ -321,3 +338,269 @@ async def test_camera_frames_are_mjpeg_parts():
     assert head.startswith(b"--frame\r\nContent-Type: image/jpeg") and b"Content-Length: 13" in head
     assert jpeg == b"\xff\xd8fake-jpeg\xff\xd9\r\n"
     assert open_camera() is None  # this build has no camera module
+
+
+# -- one driver at a time, and only while it is there ------------------------------------------------------
+
+
+async def test_a_second_client_cannot_drive_or_clear_while_the_lease_is_held():
+    robot = Robot()
+    res = await robot.command({"cmd": "drive", "left": 0.5, "right": 0.5, "duration": 2})
+    assert res.status_code == 202 and robot.lease
+    for obj in ({"cmd": "drive", "left": -1, "right": -1}, {"cmd": "clear"},
+                {"cmd": "step", "lease": "a-guess-at-the-lease"}):
+        other = await robot.client.post("/api/command", headers=dict(AUTH), body=obj)
+        assert other.status_code == 409 and "lease held by 127.0.0.1" in other.json["reason"], other.json
+    assert robot.pwm("motors", "left").duty_u16() == 32768
+    estop = await robot.client.post("/api/command", headers=dict(AUTH), body={"cmd": "estop"})
+    assert estop.status_code == 200 and robot.pwm("motors", "left").duty_u16() == 0
+    status = (await robot.client.get("/api/status", headers=AUTH)).json
+    assert status["lease"]["tag"] == robot.lease[:4] and status["estop"] is True
+    assert (await robot.command({"cmd": "clear"})).status_code == 200
+    assert (await robot.command({"cmd": "release", "lease": robot.lease})).status_code == 200
+    free = await robot.client.post("/api/command", headers=dict(AUTH), body={"cmd": "leg", "segment": "a", "angle": 9})
+    assert free.status_code == 202 and free.json["lease"] != robot.lease
+
+
+async def test_a_gone_clients_drive_stops_at_the_deadman_and_its_flips_at_the_end_of_the_flip():
+    robot = Robot()
+    res = await robot.command({"cmd": "drive", "left": 0.5, "right": 0.5, "duration": protocol.MAX_DRIVE_S})
+    robot.run(1.0)
+    assert robot.pwm("motors", "left").duty_u16() == 32768  # its signs of life keep it going
+    robot.alive = False  # killed: no goodbye, no more keepalives
+    for _ in range(40):
+        robot.run(0.02)
+        if robot.pwm("motors", "left").duty_u16() == 0:
+            break
+    gone = robot.controller.body.now() - robot.controller._lease["seen"]
+    assert robot.pwm("motors", "left").duty_u16() == 0 and gone <= protocol.DEADMAN_S + 0.021, gone
+    outcome = (await robot.client.get("/api/command/%d" % res.json["id"], headers=AUTH)).json
+    assert outcome["status"] == protocol.CANCELLED and outcome["reason"].startswith("deadman")
+    robot.alive = True
+    res = await robot.command({"cmd": "flip_forward", "steps": 100})
+    robot.run(0.3)
+    robot.alive = False
+    outcome = await wait_final(robot, res.json["id"])
+    assert outcome["status"] == protocol.CANCELLED and "stopped after flip 1/100" in outcome["reason"], outcome
+    assert robot.flips.flips == 1 and robot.flips.turning is None and robot.pulses_within_limits()
+
+
+async def test_the_estop_and_the_ids_survive_a_reboot():
+    path = scratch("flipwalker-fw-state.json")
+    try:
+        os.remove(path)
+    except OSError:
+        pass
+    robot = Robot(state=path)
+    first = (await robot.command({"cmd": "estop"})).json
+    rebooted = Robot(state=path)
+    status = (await rebooted.client.get("/api/status", headers=AUTH)).json
+    assert status["estop"] is True
+    res = await rebooted.command({"cmd": "drive", "left": 0.5, "right": 0.5})
+    assert res.status_code == 409 and "emergency stop" in res.json["reason"] and res.json["id"] > first["id"]
+
+
+async def test_battery_stop_has_hysteresis():
+    robot = Robot()
+    robot.ina.measure(protocol.LOW_BATTERY_V - 0.05, 0.3)
+    robot.run(0.1)
+    assert (await robot.command({"cmd": "step"})).status_code == 409
+    robot.ina.measure(protocol.LOW_BATTERY_V + 0.1, 0.3)  # the cell recovers with the load off: not enough
+    robot.run(0.1)
+    assert "low battery" in (await robot.command({"cmd": "step"})).json["reason"]
+    robot.ina.measure(protocol.BATTERY_RESUME_V + 0.01, 0.3)
+    robot.run(0.1)
+    assert (await robot.command({"cmd": "step"})).status_code == 202
+
+
+# -- the API refuses bad requests with 4xx -------------------------------------------------------------------
+
+
+async def test_commands_that_are_not_json_or_are_malformed_json_get_their_4xx():
+    robot = Robot()
+    for headers in ({}, {"Content-Type": "text/plain"}, {"Content-Type": "application/x-www-form-urlencoded"}):
+        res = await robot.client.post("/api/command", headers=dict(AUTH, **headers), body='{"cmd": "estop"}')
+        assert res.status_code == 415 and "application/json" in res.json["error"], headers
+    assert (await robot.client.get("/api/status", headers=AUTH)).json["estop"] is False
+    for raw, words in (('{"cmd": "stop", "cmd": "estop"}', "appears twice"),
+                       ('{"cmd": "drive", "left": 1, "right": 1, "\\u006ceft": 0}', "appears twice"),
+                       (b'{"cmd": "stop"}\xc3', "not UTF-8")):
+        res = await robot.client.post("/api/command", headers=dict(AUTH, **JSON), body=raw)
+        assert res.status_code == 400 and words in res.json["error"], (raw, res.json)
+    res = await robot.client.post("/api/command", headers=dict(AUTH, **JSON),
+                                  body='{"cmd": "drive", "left": %s, "right": 0}' % ("9" * 400))
+    assert res.status_code == 400 and "finite number" in res.json["reason"]
+    assert robot.controller.outcome(res.json["id"])["status"] == protocol.REJECTED
+
+
+async def test_host_and_origin_must_be_ours():
+    robot = Robot()
+    for host in ("example.com:1234", "flipwalker.attacker.example"):
+        res = await robot.client.get("/api/status", headers=dict(AUTH, Host=host))
+        assert res.status_code == 403 and "not served here" in res.json["error"], host
+    res = await robot.client.get("/", headers={"Host": "example.com"})
+    assert res.status_code == 403
+    named = Robot(hosts=["flipwalker.local"])
+    assert (await named.client.get("/api/status", headers=dict(AUTH, Host="flipwalker.local"))).status_code == 200
+    res = await robot.client.post("/api/command", headers=dict(AUTH, Origin="http://evil.example", **JSON),
+                                  body={"cmd": "estop"})
+    assert res.status_code == 403 and robot.controller.telemetry()["estop"] is False
+    res = await robot.client.post("/api/command", headers=dict(AUTH, Origin="http://" + HOST, **JSON),
+                                  body={"cmd": "stop"})
+    assert res.status_code == 200
+
+
+async def test_repeated_wrong_tokens_get_429_even_with_the_right_token():
+    robot = Robot()
+    for k in range(protocol.WRONG_TOKENS):
+        res = await robot.client.get("/api/status", headers={"Authorization": "Bearer guess-%d" % k})
+        assert res.status_code == 401
+    res = await robot.client.get("/api/status", headers=AUTH)
+    assert res.status_code == 429 and "too many wrong tokens" in res.json["error"]
+    robot.clock.advance(protocol.LOCKOUT_S + 1)
+    assert (await robot.client.get("/api/status", headers=AUTH)).status_code == 200
+
+
+def test_token_comparison_takes_the_same_steps_wherever_the_strings_differ():
+    class Counting:
+        """A token whose bytes count how often they are looked at."""
+
+        def __init__(self, text, seen):
+            self.data, self.seen = text.encode(), seen
+
+        def encode(self):
+            return self
+
+        def __len__(self):
+            return len(self.data)
+
+        def __getitem__(self, i):
+            self.seen.append(i)
+            return self.data[i]
+
+    for given in ("x", "wrong-token-0000", TOKEN[:-1] + "!", TOKEN, TOKEN + "-and-more"):
+        seen = []
+        expected = Counting(TOKEN, seen)
+        assert protocol.same(given, expected) == (given == TOKEN)
+        assert seen == list(range(len(TOKEN))), given  # every byte looked at: no early return
+
+
+# -- a firmware that fails safe ----------------------------------------------------------------------------
+
+
+async def test_the_watchdog_is_fed_by_the_control_loop_and_nothing_else():
+    import asyncio
+
+    robot = Robot()
+    wdt = main.watchdog()
+    for _ in range(20):
+        await robot.command({"cmd": "leg", "segment": "a", "angle": 10})
+        await robot.client.get("/api/status", headers=AUTH)
+        robot.controller.tick()
+    robot.clock.advance(main.WDT_MS / 1000 + 0.1)
+    assert wdt.feeds == 0 and wdt.expired()  # HTTP and ticks alone: the board would reset
+    raises(OSError, main.watchdog)  # one watchdog per board
+    task = asyncio.create_task(main.control_loop(robot.controller, 50, wdt))
+    await asyncio.sleep(0.1)
+    task.cancel()
+    assert wdt.feeds >= 3
+
+
+async def test_a_loop_exception_leaves_wheels_at_0_servos_holding_and_says_so():
+    import asyncio
+
+    robot = Robot()
+    await robot.command({"cmd": "leg", "segment": "b", "angle": 60})
+    robot.run(0.5)
+    held = robot.pwm("servos", "b").duty_u16()
+    await robot.command({"cmd": "drive", "left": 0.7, "right": 0.7, "duration": 2})
+    robot.run(0.05)
+    assert robot.pwm("motors", "left").duty_u16() > 0
+
+    def broken():
+        raise MemoryError("no heap left")
+
+    robot.controller.tick = broken
+    task = asyncio.create_task(main.control_loop(robot.controller, 50))
+    await asyncio.sleep(0.05)
+    task.cancel()
+    assert robot.pwm("motors", "left").duty_u16() == 0 and robot.pwm("motors", "right").duty_u16() == 0
+    assert robot.pwm("servos", "b").duty_u16() > 0 and abs(robot.pwm("servos", "b").duty_u16() - held) < 400
+    status = (await robot.client.get("/api/status", headers=AUTH)).json
+    assert status["estop"] and "servos holding" in status["last_error"]
+
+
+def test_every_way_out_of_main_leaves_wheels_at_0():
+    robot = Robot()
+    robot.controller.answer({"cmd": "drive", "left": 0.7, "right": 0.7, "duration": 2})
+    assert robot.pwm("motors", "left").duty_u16() > 0
+
+    def crashing(wifi):
+        raise RuntimeError("the radio died")
+
+    connect, main.connect = main.connect, crashing
+    try:
+        error = raises(RuntimeError, main.run, robot.client.app, robot.controller, robot.cfg)
+        assert "radio" in str(error)
+    finally:
+        main.connect = connect
+    assert robot.pwm("motors", "left").duty_u16() == 0 and robot.pwm("motors", "right").duty_u16() == 0
+
+
+async def test_a_bad_config_boots_into_recovery_with_wheels_at_0_and_says_what_is_wrong():
+    path = scratch("flipwalker-recovery-config.json")
+    wifi = '"wifi": {"mode": "ap", "ssid": "robot", "password": "robot-pass", "ap_password": "robot-pass"}'
+    for text, words in (('{"token": "abcdefgh-123", "gait_hz": 0, %s}' % wifi, "gait_hz"),
+                        ("{corrupt", "not JSON")):
+        board()
+        motor = fake_machine.PWM(fake_machine.Pin(25, fake_machine.Pin.OUT), freq=1000, duty_u16=40000)
+        with open(path, "w") as f:
+            f.write(text)
+        mode, app, reason, network = main.boot(path, PANEL, None)
+        assert mode == "recovery" and words in reason
+        assert (network is None) == (words == "not JSON")  # reachable on its own network where it has one
+        assert fake_machine.pwms[25].duty_u16() == 0 and fake_machine.pwms[27].duty_u16() == 0
+        assert motor.duty_u16() == 0 or fake_machine.pwms[25] is not motor
+        client = TestClient(app, host=HOST)
+        for method, route in (("GET", "/api/status"), ("POST", "/api/command"), ("GET", "/api/events")):
+            res = await client.request(method, route, headers=dict(AUTH), body={"cmd": "drive"})
+            assert res.status_code == 503 and words in res.json["error"] and "recovery" in res.json["error"]
+        page = await client.get("/")
+        assert page.status_code == 503 and "recovery mode" in page.text and words in page.text
+
+
+async def test_a_board_whose_parts_do_not_answer_boots_into_recovery():
+    path = scratch("flipwalker-recovery-parts.json")
+    with open(path, "w") as f:
+        f.write('{"token": "abcdefgh-123", "wifi": {"mode": "ap", "ssid": "robot", "password": "robot-pass", '
+                '"ap_password": "robot-pass"}}')
+    board(imus=())
+    fake_machine.devices.clear()  # no INA226, no IMUs: the I2C bus is empty
+    mode, app, reason, wifi = main.boot(path, PANEL, None)
+    assert mode == "recovery" and reason.startswith("hardware: OSError") and wifi["ssid"] == "robot"
+    assert fake_machine.pwms[25].duty_u16() == 0
+
+
+def test_the_station_is_rejoined_with_backoff():
+    import fake_network
+
+    fake, _ = board()
+    fake_network.reachable.clear()
+    fake_network.reachable["lab"] = "lab-password"
+    address, keeper = main.connect({"mode": "sta", "ssid": "lab", "password": "lab-password", "timeout_s": 2,
+                                    "ap_password": "fallback-pass"})
+    station = fake_network.interfaces[fake_network.STA_IF]
+    assert address == "10.0.0.42" and station.isconnected()
+    fake_network.reachable.clear()  # the access point goes away
+    station.joined = None
+    tries = []
+    for second in range(0, 200):
+        if keeper.poll(second * 1000):
+            tries.append(second)
+    gaps = [b - a for a, b in zip(tries, tries[1:])]
+    assert tries[0] == 1 and gaps[:5] == [2, 4, 8, 16, 32] and max(gaps) == main.BACKOFF_S[1], tries
+    fake_network.reachable["lab"] = "lab-password"  # back
+    assert keeper.poll(300 * 1000) and station.isconnected()
+    assert not keeper.poll(300500)  # seen joined: the wait starts from the first again
+    station.joined = None
+    assert not keeper.poll(301 * 1000) and keeper.poll(302 * 1000)

@@ -18,7 +18,8 @@ def build(
                               help="API token the robot will demand; a fresh one is generated and printed if not given"),
     wifi: str = typer.Option("ap", help="ap: the robot opens its own network; sta: it joins --ssid"),
     ssid: str = typer.Option("flipwalker", help="network name to open (ap) or to join (sta)"),
-    password: str = typer.Option("", help="WPA2 password, 8-63 characters; empty opens an open access point"),
+    password: str = typer.Option("", help="WPA2 password, 8-63 characters; without it (mode ap) one is generated "
+                                 "and printed: the access point is never open"),
     camera_url: str = typer.Option("", help="camera stream the panel shows when the board has no camera module"),
     config: Path = typer.Option(None, "--config", help="JSON file of more settings for config.json (pins, imu, gait; "
                                 "see firmware/config.py), kept across rebuilds"),
@@ -55,7 +56,13 @@ def _print(report):
     console.print("by part: " + ", ".join("%s %d" % kv for kv in sorted(report["groups"].items())))
     console.print("total: [bold]%d bytes[/bold] to copy" % report["total_bytes"])
     if report["token_generated"]:
-        console.print("API token (generated; it is in config.json): [bold]%s[/bold]" % report["token"])
+        console.print("API token (generated; it is in config.json): [bold]%s[/bold]" % report["token"], soft_wrap=True)
+    if report["wifi_password"]:
+        console.print("Wi-Fi: the robot opens WPA2 network '%s', passphrase (generated): [bold]%s[/bold]"
+                      % (report["ssid"], report["wifi_password"]), soft_wrap=True)
+    else:
+        console.print("Wi-Fi: if it cannot join '%s' the robot opens WPA2 network 'flipwalker', passphrase: "
+                      "[bold]%s[/bold]" % (report["ssid"], report["ap_password"]), soft_wrap=True)
     console.print("deploy: cd %s && mpremote cp -r * : + reset   (see README)" % report["out"])
 
 
