@@ -41,11 +41,21 @@ def browser(tmp_path_factory):
         context.close()
 
 
+def free_lease(page, client):
+    """Release the lease the page holds (the test knows where the page keeps it)."""
+    lease = page.evaluate("sessionStorage.getItem('flipwalker-lease')")
+    if lease:
+        client.post("/api/command", json={"cmd": "release", "lease": lease})
+
+
 @pytest.fixture
 def panel(served, browser):
-    """The panel, logged in through the token form, on a twin that was just stopped, cleared and reset."""
+    """The panel, logged in through the token form, on a twin that was just stopped, cleared and reset; the
+    lease is free when it starts and freed when it ends."""
     url, client = served
-    assert client.post("/api/command", json={"cmd": "clear"}).status_code == 200
+    cleared = client.post("/api/command", json={"cmd": "clear"})  # takes the lease, unless a test left one
+    assert cleared.status_code == 200, cleared.text
+    assert client.post("/api/command", json={"cmd": "release", "lease": cleared.json()["lease"]}).status_code == 200
     assert client.post("/api/twin/reset").status_code == 200
     page = browser.new_page()
     errors = []
@@ -57,4 +67,6 @@ def panel(served, browser):
     page.wait_for_selector("#link:text('online')", timeout=10000)
     yield page, client
     assert not errors, errors
-    page.close()
+    if not page.is_closed():
+        free_lease(page, client)
+        page.close()

@@ -229,3 +229,50 @@ def test_phone_layout_and_screenshot(served, browser):
     assert page.evaluate("document.documentElement.scrollWidth") <= 390  # nothing wider than the phone
     page.screenshot(path=str(ARTIFACTS / "panel-phone.png"), full_page=True)
     page.close()
+
+
+def test_the_panel_shows_who_drives_and_takes_over_once_the_lease_is_free(panel):
+    page, client = panel
+    page.fill("#angle", "20")
+    page.click("button[data-cmd=leg][data-segment=a]")
+    page.wait_for_selector("#lease:text('you drive')", timeout=5000)
+    assert not page.locator("#takeover").is_visible()
+    mine = page.evaluate("sessionStorage.getItem('flipwalker-lease')")
+    assert status(client)["lease"]["tag"] == mine[:4]
+    refused = client.post("/api/command", json={"cmd": "drive", "left": 1, "right": 1})  # a second client
+    assert refused.status_code == 409 and "lease held by" in refused.json()["reason"]
+    assert client.post("/api/command", json={"cmd": "release", "lease": mine}).status_code == 200
+    taken = client.post("/api/command", json={"cmd": "clear"}).json()["lease"]  # someone else drives now
+    page.wait_for_selector("#lease:text('driven by 127.0.0.1')", timeout=5000)
+    assert page.locator("#takeover").is_visible() and page.locator("#takeover").is_disabled()
+    page.fill("#angle", "45")
+    page.click("button[data-cmd=leg][data-segment=a]")  # refused, and it says why
+    page.wait_for_selector("#log li:first-child:text('lease held by')", timeout=5000)
+    time.sleep(0.3)
+    assert abs(status(client)["legs"]["a"] - 20) < 5
+    client.post("/api/command", json={"cmd": "release", "lease": taken})
+    page.wait_for_selector("#lease:text('nobody drives')", timeout=5000)
+    assert page.locator("#takeover").is_enabled()
+    page.click("#takeover")
+    page.wait_for_selector("#lease:text('you drive')", timeout=5000)
+    page.click("button[data-cmd=leg][data-segment=a]")
+    assert wait_for(lambda: abs(status(client)["legs"]["a"] - 45) < 5, 10), status(client)["legs"]
+
+
+def test_a_flip_walk_stops_after_the_current_flip_when_the_panels_link_dies(panel):
+    page, client = panel
+    page.fill("#steps", "20")
+    page.click("button[data-cmd=flip_forward]")
+    page.wait_for_selector("#mode:text('flipping')", timeout=5000)
+    time.sleep(2 * protocol.DEADMAN_S)  # longer than the deadman: the panel's keepalives carry it
+    assert status(client)["current"] is not None
+    running = status(client)["current"]
+    page.route("**/api/command", lambda route: route.abort())  # the tab's commands (keepalives too) are gone
+    try:
+        assert wait_for(lambda: client.get("/api/command/%d" % running).json()["status"] != "running", 15)
+        record = client.get("/api/command/%d" % running).json()
+        assert record["status"] == "cancelled" and "stopped after flip" in record["reason"], record
+        assert int(record["reason"].split("flip ")[-1].split("/")[0]) <= 3, record
+        assert status(client)["config"]["pose"] in ("flat", "stacked")
+    finally:
+        page.unroute("**/api/command")

@@ -3,9 +3,19 @@
 "use strict";
 const $ = (id) => document.getElementById(id);
 const KEY = "flipwalker-token";
-const REFRESH_MS = 200;   // a held drive is re-sent this often ...
+const LEASE_KEY = "flipwalker-lease";
+const REFRESH_MS = 200;   // a held drive is re-sent this often, and a keepalive while a motion runs ...
 const DRIVE_S = 0.5;      // ... each copy lasting this long: let go (or lose the link) and it stops
 let token = sessionStorage.getItem(KEY);
+// The control lease: the first motion (or clear) takes it and its answer carries "lease"; every command
+// then carries it. The robot stops a motion 0.6 s after its holder's last sign of life (a command or a
+// keepalive), so the panel sends one every REFRESH_MS while a motion it follows runs.
+let lease = sessionStorage.getItem(LEASE_KEY);
+let following = 0;   // motions this tab follows to their outcome
+function setLease(id) {
+  lease = id;
+  if (id) sessionStorage.setItem(LEASE_KEY, id); else sessionStorage.removeItem(LEASE_KEY);
+}
 
 const hash = location.hash.match(/token=([^&]+)/);
 if (hash) {
@@ -51,10 +61,23 @@ function log(text, cls) {
   return item;
 }
 
+async function post(command) {
+  const body = lease ? Object.assign({ lease }, command) : command;
+  let result = await api("api/command", body);
+  if (result.status === 409 && lease && /has ended/.test(result.data.reason || "")) {
+    setLease(null);   // ours ran out (idle, released, a restart): ask again without it, once
+    result = await api("api/command", command);
+  }
+  const held = result.status === 409 && lease && /lease held by .*\(tag (\w+),/.exec(result.data.reason || "");
+  if (held && held[1] !== lease.slice(0, 4)) setLease(null);   // another's lease is live: ours has ended
+  if (result.data && result.data.lease) setLease(result.data.lease);
+  return result;
+}
+
 async function send(command, quiet) {
   let result;
   try {
-    result = await api("api/command", command);
+    result = await post(command);
   } catch (e) {
     log(command.cmd + ": no link (" + e.message + ")", "bad");
     return null;
@@ -64,16 +87,46 @@ async function send(command, quiet) {
   if (!result.ok) { log(r.id ? text() : command.cmd + ": " + (r.error || result.status), "bad"); return r; }
   if (quiet) return r;
   const item = log(text());
-  while (r.status === "queued" || r.status === "running") {   // follow it to its one outcome
-    await new Promise((ok) => setTimeout(ok, 400));
-    const next = await api("api/command/" + r.id);
-    if (!next.ok) break;
-    Object.assign(r, next.data);
-    item.textContent = text();
+  following++;
+  try {
+    while (r.status === "queued" || r.status === "running") {   // follow it to its one outcome
+      await new Promise((ok) => setTimeout(ok, 400));
+      const next = await api("api/command/" + r.id);
+      if (!next.ok) break;
+      Object.assign(r, next.data);
+      item.textContent = text();
+    }
+  } finally {
+    following--;
   }
   item.className = r.status === "done" ? "" : "bad";
   return r;
 }
+
+// a sign of life while a motion runs (a held drive is its own: it is re-sent)
+setInterval(() => {
+  if (lease && following > 0 && !held) api("api/command", { cmd: "keepalive", lease }).catch(() => {});
+}, REFRESH_MS);
+// leaving says goodbye: the lease is free for the next one at once
+window.addEventListener("pagehide", () => {
+  if (!lease || !token) return;
+  fetch("api/command", { method: "POST", keepalive: true, body: JSON.stringify({ cmd: "release", lease }),
+    headers: { Authorization: "Bearer " + token, "Content-Type": "application/json" } }).catch(() => {});
+});
+
+// -- who drives ------------------------------------------------------------------------------------
+let estopped = false;
+function showLease(t) {
+  const l = t.lease, mine = !!(l && lease && l.tag === lease.slice(0, 4));
+  estopped = !!t.estop;
+  $("lease").textContent = mine ? "you drive" : l ? "driven by " + (l.holder || "another client") + " (free in "
+    + Math.ceil(l.expires_s) + " s unless it goes on)" : "nobody drives";
+  $("lease").className = "badge " + (mine ? "" : l ? "busy" : "idle");
+  $("takeover").hidden = mine;
+  $("takeover").disabled = !!l;
+  $("takeover").textContent = estopped ? "Clear e-stop & take over" : "Take over";
+}
+$("takeover").addEventListener("click", () => send({ cmd: "clear" }));
 
 function commandOf(button) {
   const cmd = { cmd: button.dataset.cmd };
@@ -129,6 +182,7 @@ document.addEventListener("keyup", (e) => { if (held && ARROWS[e.key] === held.w
 // -- telemetry: readout and drawing ----------------------------------------------------------------
 const fmt = (v) => (typeof v === "number" ? v.toFixed(2) : v === null || v === undefined ? "-" : v);
 function show(t) {
+  showLease(t);
   $("mode").textContent = t.estop ? "E-STOP latched" : t.mode;
   $("mode").className = "badge " + (t.estop || t.mode === "error" ? "bad" : t.mode === "idle" ? "" : "busy");
   const c = t.config || {};
