@@ -226,3 +226,13 @@ def test_events_carry_telemetry_records(live):
                     break
     assert all(set(r) == set(protocol.TELEMETRY_FIELDS) for r in records)
     assert records[1]["uptime"] > records[0]["uptime"]
+
+
+def test_a_reset_half_way_through_a_cycle_leaves_the_gait_knowing_which_segment_leads(client):
+    first = post(client, {"cmd": "flip_forward", "steps": 2}).json()
+    assert final_record(client, first["id"], 20)["status"] == "done"
+    assert client.get("/api/status").json()["config"]["lead"] == "b"  # half a cycle: b leads
+    assert client.post("/api/twin/reset").status_code == 200
+    assert wait_for(lambda: client.get("/api/status").json()["config"]["lead"] == "a", 2)
+    cycle = post(client, {"cmd": "flip_forward", "steps": 4}).json()
+    assert final_record(client, cycle["id"], 30)["status"] == "done"

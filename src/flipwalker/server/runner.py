@@ -170,6 +170,10 @@ class TwinRunner:
             now = self.twin.now()
             self.twin.reset(seed=seed)
             self.twin.data.time = now
+            # a fresh sequencer: its estimator remembers which segment led when last seen flat, which the
+            # reset has made false whenever the robot was stopped half way through a cycle
+            old = self.controller.sequencer
+            self.controller.sequencer = type(old)(self.twin, geometry=old.geometry)
 
     def real_time_factor(self):
         """Simulated seconds per wall second over the last ~8 s (at speed 2 a loop that keeps up reads 2)."""
