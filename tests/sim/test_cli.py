@@ -92,3 +92,18 @@ def test_a_design_or_terrain_the_run_cannot_build_is_one_line_naming_the_option(
         result = runner.invoke(app, args)
         assert result.exit_code == 2, (args, result.output)
         assert len(result.output.strip().splitlines()) == 1 and named in result.output, result.output
+
+
+def test_run_flat_over_seeds_prints_the_spread():
+    result = runner.invoke(app, ["run", "flat", "--model", "S", "--seeds", "3", "--cycles", "1", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert [r["seed"] for r in data["runs"]] == [0, 1, 2]
+    summary = data["summary"]
+    assert summary["runs"] == 3 and summary["done"] == sum(r["outcome"] == "done" for r in data["runs"])
+    low, high = summary["advance_per_cycle_m"]
+    assert low == min(r["advance_per_cycle_m"] for r in data["runs"]) and low <= high
+    text = runner.invoke(app, ["run", "flat", "--seeds", "2", "--cycles", "1"])
+    assert text.exit_code == 0 and "seeds 0-1: 2 of 2 done" in text.output, text.output
+    both = runner.invoke(app, ["run", "flat", "--seeds", "2", "--video", "x.mp4"])
+    assert both.exit_code == 2 and len(both.output.strip().splitlines()) == 1

@@ -81,6 +81,8 @@ def flat(
     distance: Annotated[Optional[float], typer.Option(
         help="run until this distance, in mm, instead of --cycles (drive: default 2500)")] = None,
     seed: SEED = 0,
+    seeds: Annotated[int, typer.Option(min=1, max=100, help="repeat over this many seeds from --seed and print "
+                                       "the spread (--json: every run and the summary)")] = 1,
     video: Annotated[Optional[Path], typer.Option(help="record a chase-camera MP4 here")] = None,
     view: Annotated[bool, typer.Option("--view", help="watch in the passive MuJoCo viewer, in real time")] = False,
     as_json: AS_JSON = False,
@@ -93,44 +95,81 @@ def flat(
         fail(f"--mode {mode!r}: allowed {', '.join(MODES)}")
     if distance is not None and not 0 < distance <= 50000:
         fail(f"--distance {distance:g} mm: allowed 0 < distance <= 50000")
+    if seeds > 1 and (video is not None or view):
+        fail("--seeds: record or view one run at a time (leave out --video and --view)")
     hook, closers = _frame_hooks(video, view)
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from flipwalker import experiments
     from flipwalker.sim import SimulationError
 
+    results = []
     with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f}"),
                   TimeElapsedColumn(), disable=as_json, transient=True) as bar:
-        task = bar.add_task("flip-walking" if mode == "flip" else "driving", total=1)
+        for run_seed in range(seed, seed + seeds):
+            what = "flip-walking" if mode == "flip" else "driving"
+            task = bar.add_task(what if seeds == 1 else f"{what}, seed {run_seed}", total=1)
 
-        def progress(done, total):
-            if mode == "drive":
-                bar.update(task, completed=done * 1000, total=total * 1000)
-            else:
-                bar.update(task, completed=done, total=total or done + 1)
+            def progress(done, total, task=task):
+                if mode == "drive":
+                    bar.update(task, completed=done * 1000, total=total * 1000)
+                else:
+                    bar.update(task, completed=done, total=total or done + 1)
 
-        try:
-            if mode == "drive":
-                result = experiments.run_drive(design, distance=(distance or 2500.0) / 1000.0, seed=seed,
-                                               terrain=terrain, frame_hook=hook, progress=progress)
-            else:
-                result = experiments.run_flip(design, cycles=cycles, seed=seed, terrain=terrain,
-                                              distance=None if distance is None else distance / 1000.0,
-                                              frame_hook=hook, progress=progress)
-        except SimulationError as e:
-            fail(str(e))
-        except (OSError, RuntimeError) as e:
-            fail(f"{type(e).__name__}: {e}")
-        finally:
-            for close in closers:
-                close()
-    data = result.as_dict()
+            try:
+                if mode == "drive":
+                    result = experiments.run_drive(design, distance=(distance or 2500.0) / 1000.0, seed=run_seed,
+                                                   terrain=terrain, frame_hook=hook, progress=progress)
+                else:
+                    result = experiments.run_flip(design, cycles=cycles, seed=run_seed, terrain=terrain,
+                                                  distance=None if distance is None else distance / 1000.0,
+                                                  frame_hook=hook, progress=progress)
+            except SimulationError as e:
+                fail(str(e))
+            except (OSError, RuntimeError) as e:
+                fail(f"{type(e).__name__}: {e}")
+            finally:
+                for close in closers:
+                    close()
+            results.append(result.as_dict())
+    if seeds > 1:
+        _print_spread(design, terrain, mode, results, as_json)
+        return
+    data = results[0]
     if as_json:
         typer.echo(json.dumps(data))
         return
     _table(f"FlipWalker {design.name} on the {terrain}: {mode}, seed {seed}", data,
            ("segment_length_m", "speed_bl_per_s", "advance_per_cycle_m", "distance_m", "flips_ok", "flips_failed",
             "cost_of_transport", "energy_j", "sim_seconds", "wall_seconds", "max_joint_error_m", "outcome"))
+
+
+def spread(results: list) -> dict:
+    """How a set of seeded runs came out: how many ended done, and the range of the figures that matter."""
+    def span(key):
+        values = [r[key] for r in results]
+        return [min(values), max(values)]
+
+    return {"runs": len(results), "done": sum(r["outcome"] == "done" for r in results),
+            "flips_failed": sum(r["flips_failed"] for r in results),
+            "advance_per_cycle_m": span("advance_per_cycle_m"), "speed_bl_per_s": span("speed_bl_per_s"),
+            "max_joint_error_m": max(r["max_joint_error_m"] for r in results),
+            "failures": {r["seed"]: r["outcome"] for r in results if r["outcome"] != "done"}}
+
+
+def _print_spread(design, terrain, mode, results, as_json):
+    summary = spread(results)
+    if as_json:
+        typer.echo(json.dumps({"summary": summary, "runs": results}))
+        return
+    seeds = f"seeds {results[0]['seed']}-{results[-1]['seed']}"
+    lines = [f"FlipWalker {design.name} on the {terrain}, {mode}, {seeds}: {summary['done']} of {summary['runs']} "
+             f"done, {summary['flips_failed']} flips failed",
+             "  advance per cycle %.4f-%.4f m (%.3f-%.3f segment lengths), %.3f-%.3f BL/s, joint error <= %.3f mm" % (
+                 *summary["advance_per_cycle_m"], *(a / design.segment_length for a in summary["advance_per_cycle_m"]),
+                 *summary["speed_bl_per_s"], 1e3 * summary["max_joint_error_m"])]
+    lines += [f"  seed {k}: {v}" for k, v in summary["failures"].items()]
+    typer.echo("\n".join(lines))
 
 
 @run_app.command("cot", cls=Command)
