@@ -14,8 +14,7 @@ from dataclasses import asdict, dataclass
 from flipwalker import protocol
 from flipwalker.design import transport
 from flipwalker.design.params import MODEL_L, PRESETS, Design
-
-GAIT_DT = 0.02  # s of body time per gait tick (50 Hz)
+from flipwalker.gait import GAIT_DT  # s per gait tick, defined once on the gait's floor
 
 
 class Record:
@@ -51,10 +50,14 @@ class RunResult(Record):
 
 class Run:
     """A Twin with the shared Sequencer, ticked at the gait rate; `frame_hook(twin)` sees every tick, and
-    `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait."""
+    `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait.
+
+    A `recorder` (flipwalker.recording.Recorder) logs the run: the gait talks to the twin through its tap
+    (so it logs the readings the gait got without drawing new sensor noise: the walk stays the same), and
+    it hears of every command, every outcome and every tick."""
 
     def __init__(self, design: Design = MODEL_L, terrain: str = "floor", seed: int = 0, frame_hook=None,
-                 gait: dict | None = None):
+                 gait: dict | None = None, recorder=None):
         from flipwalker.gait.sequencer import DEFAULTS, Sequencer
         from flipwalker.sim import Twin, sequencer_geometry
 
@@ -63,8 +66,11 @@ class Run:
             raise ValueError("unknown gait setting %s; known: %s" % (", ".join(unknown), ", ".join(sorted(DEFAULTS))))
         self.design, self.seed = design, seed
         self.twin = Twin(design=design, terrain=terrain, seed=seed)
-        self.sequencer = Sequencer(self.twin, geometry={**sequencer_geometry(design), **(gait or {})})
-        self.hook = frame_hook
+        body = self.twin if recorder is None else recorder.tap(self.twin)
+        self.sequencer = Sequencer(body, geometry={**sequencer_geometry(design), **(gait or {})})
+        self.hook, self.recorder = frame_hook, recorder
+        if recorder is not None:
+            recorder.follow(self.sequencer)
         self.steps_per_tick = self.twin.steps_in(GAIT_DT)
 
     def tick(self):
@@ -72,18 +78,31 @@ class Run:
         self.twin.step(self.steps_per_tick)
         if self.hook is not None:
             self.hook(self.twin)
+        if self.recorder is not None:
+            self.recorder.outcome(outcome)
+            self.recorder(self.twin)
         return outcome
+
+    def start(self, obj):
+        """Hand one protocol command to the sequencer (the recorder notes it)."""
+        command = protocol.parse_command(obj)
+        if self.recorder is not None:
+            self.recorder.command(command)
+        self.sequencer.start(command)
 
     def command(self, obj, timeout):
         """Run one protocol command to its outcome (or `timeout` s of body time); returns the outcome."""
-        self.sequencer.start(protocol.parse_command(obj))
+        self.start(obj)
         end = self.twin.now() + timeout
         while self.twin.now() < end:
             outcome = self.tick()
             if outcome is not None:
                 return outcome
         self.sequencer.halt()
-        return "failed: timeout after %.1f s" % timeout
+        outcome = "failed: timeout after %.1f s" % timeout
+        if self.recorder is not None:
+            self.recorder.outcome(outcome)
+        return outcome
 
 
 def _result(run: Run, scenario, mode, x0, t0, wall0, cycles, outcome) -> RunResult:
@@ -105,9 +124,10 @@ def _result(run: Run, scenario, mode, x0, t0, wall0, cycles, outcome) -> RunResu
 
 
 def run_flip(design: Design = MODEL_L, cycles: int = 4, seed: int = 0, terrain: str = "floor",
-             distance: float | None = None, frame_hook=None, progress=None, gait: dict | None = None) -> RunResult:
+             distance: float | None = None, frame_hook=None, progress=None, gait: dict | None = None,
+             recorder=None) -> RunResult:
     """Flip-walk `cycles` full cycles (or until `distance` m); progress(done, total) after each flip."""
-    run = Run(design, terrain, seed, frame_hook, gait)
+    run = Run(design, terrain, seed, frame_hook, gait, recorder)
     x0, t0, wall0 = run.twin.centroid()[0], run.twin.now(), time.perf_counter()
     outcome, flips, total = protocol.DONE, 0, 4 * cycles
     while (distance is None and flips < total) or (distance is not None and run.twin.centroid()[0] - x0 < distance):
@@ -121,21 +141,21 @@ def run_flip(design: Design = MODEL_L, cycles: int = 4, seed: int = 0, terrain: 
 
 
 def run_drive(design: Design = MODEL_L, distance: float = 2.5, seed: int = 0, terrain: str = "floor",
-              duty: float = 1.0, frame_hook=None, progress=None, timeout: float = 60.0) -> RunResult:
+              duty: float = 1.0, frame_hook=None, progress=None, timeout: float = 60.0, recorder=None) -> RunResult:
     """Drive straight at `duty` until the robot has covered `distance` m, refreshing like the panel."""
-    run = Run(design, terrain, seed, frame_hook)
+    run = Run(design, terrain, seed, frame_hook, recorder=recorder)
     twin = run.twin
     x0, t0, wall0 = twin.centroid()[0], twin.now(), time.perf_counter()
     outcome = protocol.DONE
-    drive = protocol.parse_command({"cmd": "drive", "left": duty, "right": duty, "duration": 0.5})
-    run.sequencer.start(drive)
+    drive = {"cmd": "drive", "left": duty, "right": duty, "duration": 0.5}
+    run.start(drive)
     refresh = twin.now()
     while twin.centroid()[0] - x0 < distance:
         if twin.now() - t0 > timeout:
             outcome = "failed: did not cover %.2f m in %.0f s" % (distance, timeout)
             break
         if twin.now() - refresh >= 0.25:  # refresh before the deadman, as the panel does
-            run.sequencer.start(drive)
+            run.start(drive)
             refresh = twin.now()
         run.tick()
         if progress is not None:

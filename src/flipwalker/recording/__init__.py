@@ -1,0 +1,157 @@
+"""Floor 4: logging a run, to an MCAP file (Foxglove), a CSV file, or live to Foxglove over a WebSocket.
+
+One `Recorder` per run, given its sinks (`McapLog`, `CsvLog`, `LiveServer`: each takes a Frame with
+`publish` and ends with `close`). The gait talks to its body through the recorder's `tap`, the recorder
+`follow`s the sequencer, hears of each `command` and `outcome`, and is called once per gait tick with the
+twin (or None on the real robot), after the physics stepped: a frame hook. `scenarios.Run(recorder=...)`
+does all of that; `open_recorder` builds one from file names.
+
+    recorder = open_recorder(mcap="run.mcap", csv="run.csv")
+    try:
+        scenarios.run_flip(MODEL_L, cycles=2, recorder=recorder)
+    finally:
+        recorder.close()
+
+Topics and schemas: recording.topics; the scalar columns: recording.channels.SCALARS.
+"""
+
+from __future__ import annotations
+
+import time
+
+from flipwalker import protocol
+from flipwalker.recording.channels import Frame, Tap, Truth, sample
+
+CAMERA_HZ = 5.0  # onboard camera frames per second of body time in a recording
+CAMERA_SIZE = (320, 240)  # the onboard camera's width and height, px (as the served twin streams it)
+
+
+class RecordingError(RuntimeError):
+    """A recording cannot be opened (a package missing, a file that cannot be written): one sentence."""
+
+
+class Recorder:
+    """Turns each gait tick into a Frame and hands it to every sink; see the module docstring."""
+
+    def __init__(self, sinks, camera_hz: float = CAMERA_HZ, start_ns: int | None = None):
+        if not camera_hz >= 0.0:
+            raise ValueError(f"camera_hz {camera_hz!r}: allowed >= 0 (0: no camera)")
+        self.sinks = list(sinks)
+        self.start_ns = time.time_ns() if start_ns is None else int(start_ns)  # body time 0, Unix ns
+        self.frames = 0
+        self._period = 1.0 / camera_hz if camera_hz > 0 and any(getattr(s, "camera", False) for s in self.sinks) \
+            else None
+        self._next_camera = None  # body time of the next camera frame
+        self._tap = self._sequencer = self._truth = self._pending = self._rendered = None
+        self._events, self._ids = [], 0
+
+    # -- what the run tells it ----------------------------------------------------------------------
+
+    def tap(self, body) -> Tap:
+        """The body the gait should talk to: `body`, with what passes kept for the log."""
+        self._tap = Tap(body)
+        return self._tap
+
+    def follow(self, sequencer) -> None:
+        """Log this sequencer's phase, configuration estimate and flip counts each tick."""
+        self._sequencer = sequencer
+
+    def command(self, command: dict) -> None:
+        """A validated protocol command was given (a drive given while one runs supersedes it)."""
+        self._ids += 1
+        if self._pending is not None:
+            self._note("Info", "#%d %s: superseded by #%d" % (*self._pending, self._ids))
+        args = " ".join("%s=%s" % (k, v) for k, v in command.items() if k != "cmd")
+        self._pending = (self._ids, command["cmd"])
+        self._note("Info", ("#%d %s %s" % (self._ids, command["cmd"], args)).rstrip())
+
+    def outcome(self, outcome) -> None:
+        """The running command's outcome (protocol.DONE or 'failed: ...'); None: still running."""
+        if outcome is None or self._pending is None:
+            return
+        level = "Info" if outcome == protocol.DONE else "Error"
+        self._note(level, "#%d %s: %s" % (*self._pending, outcome))
+        self._pending = None
+
+    def _note(self, level, text):
+        self._events.append((level, text))
+
+    # -- the frame hook ----------------------------------------------------------------------------
+
+    def __call__(self, twin=None) -> Frame:
+        """Log this tick. With a twin: its ground truth, and the onboard camera at camera_hz of body time.
+        Without a tap (a plain frame hook) it taps the twin itself and reads its IMUs, which draws sensor
+        noise: use Run(recorder=...) to log a walk without changing it."""
+        if self._tap is None:
+            self._tap = Tap(twin)
+        t = self._tap.now()
+        truth = jpeg = None
+        if twin is not None:
+            if self._truth is None or self._truth.twin is not twin:
+                self._truth = Truth(twin)
+            truth = self._truth.sample()
+            due = self._next_camera
+            if self._period is not None and (due is None or t >= due - 1e-9):
+                jpeg = self._photo(twin)  # on a fixed cadence; after a gap (a reset's clock) it starts afresh
+                late = due is None or t - due > self._period
+                self._next_camera = (t if late else due) + self._period
+        frame = sample(self._tap, self.start_ns + round(t * 1e9), self._sequencer, self._events, truth, jpeg)
+        self._events = []
+        for sink in self.sinks:
+            sink.publish(frame)
+        self.frames += 1
+        return frame
+
+    def _photo(self, twin):
+        from flipwalker.server.runner import encode_jpeg
+
+        self._rendered = twin
+        return encode_jpeg(twin.camera_frame(*CAMERA_SIZE))
+
+    def close(self) -> None:
+        """Close every sink (an MCAP file is readable only after this) and the camera's GL context."""
+        try:
+            for sink in self.sinks:
+                sink.close()
+        finally:
+            if self._rendered is not None:
+                self._rendered.close_cameras()
+
+
+def open_recorder(mcap=None, csv=None, live_port: int | None = None, metadata: dict | None = None,
+                  camera_hz: float = CAMERA_HZ) -> Recorder:
+    """A Recorder into an MCAP file, a CSV file and/or a live server on 127.0.0.1:live_port (each optional).
+    RecordingError with one sentence when a sink cannot be opened; nothing is left open then."""
+    wanted = [(kind, where) for kind, where in (("mcap", mcap), ("csv", csv), ("live", live_port)) if where is not None]
+    sinks = []
+    try:
+        for kind, where in wanted:
+            sinks.append(_sink(kind, where, metadata))
+    except BaseException:
+        for sink in sinks:
+            sink.close()
+        raise
+    return Recorder(sinks, camera_hz=camera_hz)
+
+
+def _sink(kind, where, metadata):
+    try:
+        if kind == "mcap":
+            from flipwalker.recording.mcap_log import McapLog
+
+            return McapLog(where, metadata)
+        if kind == "csv":
+            from flipwalker.recording.csv_log import CsvLog
+
+            return CsvLog(where)
+        from flipwalker.recording.live import LiveServer
+
+        return LiveServer(where)
+    except ImportError as e:
+        raise RecordingError(f"logging needs foxglove-sdk and mcap (pip install 'flipwalker[log]'): {e}") from None
+    except (OSError, RuntimeError) as e:
+        what = f"port {where}" if kind == "live" else str(where)
+        raise RecordingError(f"cannot open {what}: {getattr(e, 'strerror', None) or e}") from None
+
+
+__all__ = ["CAMERA_HZ", "Frame", "Recorder", "RecordingError", "Tap", "open_recorder"]

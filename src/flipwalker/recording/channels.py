@@ -1,0 +1,159 @@
+"""What is logged each gait tick: one Frame of what the robot sensed and was told, and, for the twin, what
+was true.
+
+The gait talks to its body through a `Tap`, which passes every call on and keeps what passed: the IMU
+readings the gait got (the twin draws fresh noise on every read, so a logger that read the IMU again would
+change the walk it logs), the leg targets and the wheel duties it set. `sample` turns the tap, the
+sequencer and (for the twin) the MuJoCo state into a Frame. SI units throughout; `SCALARS` names every
+number of a Frame once, for CSV and for anyone who wants a flat row.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from flipwalker.gait.body import Body
+
+SEGMENTS = ("a", "b")
+WHEELS = ("left", "right")
+
+
+class Tap(Body):
+    """A Body that passes every call to `body` and remembers the last IMU reading of each segment, the leg
+    targets and the wheel duties (the ones the body accepted: a refused command changes nothing)."""
+
+    def __init__(self, body):
+        self.body = body
+        self.leg_limit = body.leg_limit
+        self.sensed = {s: None for s in SEGMENTS}  # segment -> (acc, gyro) last read, or None
+        self.targets = {s: 0.0 for s in SEGMENTS}  # rad; both bodies start with their legs folded
+        self.duties = (0.0, 0.0)
+
+    def now(self):
+        return self.body.now()
+
+    def set_leg(self, segment, angle):
+        self.body.set_leg(segment, angle)
+        self.targets[segment] = float(angle)
+
+    def leg_angle(self, segment):
+        return self.body.leg_angle(segment)
+
+    def set_wheels(self, left, right):
+        self.body.set_wheels(left, right)
+        self.duties = (float(left), float(right))
+
+    def wheel_speeds(self):
+        return self.body.wheel_speeds()
+
+    def imu(self, segment):
+        reading = self.body.imu(segment)
+        self.sensed[segment] = reading
+        return reading
+
+    def battery(self):
+        return self.body.battery()
+
+
+@dataclass
+class Frame:
+    """One gait tick. Times s (stamp_ns: ns since the Unix epoch), angles rad, rates rad/s, m/s^2, V, A."""
+
+    time: float  # body time
+    stamp_ns: int  # when, for Foxglove: the recording's start plus the body time
+    imu: dict  # segment -> ((ax, ay, az), (gx, gy, gz)) as the gait sensed them, segment frame
+    legs: dict  # segment -> measured leg angle
+    targets: dict  # segment -> commanded leg angle
+    duties: tuple  # (left, right) wheel duty in [-1, 1]
+    wheel_speeds: tuple  # (left, right)
+    battery: tuple  # (volts, amps) as the INA226 reads them
+    gait: dict  # phase, pose, top, lead, progress (0..1), flips_ok, flips_failed; empty without a gait
+    events: list  # (level, text) of the commands given and their outcomes since the last frame
+    truth: dict | None = None  # twin only, see Truth.sample
+    jpeg: bytes | None = None  # the onboard camera, when one was taken this tick
+
+
+def gait_state(sequencer) -> dict:
+    """The gait's phase, its configuration estimate and its flip counts, or {} without a sequencer."""
+    if sequencer is None:
+        return {}
+    return {"phase": sequencer.phase, **sequencer.config, "flips_ok": sequencer.flips_ok,
+            "flips_failed": sequencer.flips_failed}
+
+
+def sample(tap: Tap, stamp_ns: int, sequencer=None, events=(), truth=None, jpeg=None) -> Frame:
+    """The Frame of now. IMU readings are the gait's last ones; a segment it never read is read here."""
+    imu = {s: tap.sensed[s] or tap.imu(s) for s in SEGMENTS}
+    return Frame(time=tap.now(), stamp_ns=stamp_ns, imu=imu, legs={s: tap.leg_angle(s) for s in SEGMENTS},
+                 targets=dict(tap.targets), duties=tap.duties, wheel_speeds=tuple(tap.wheel_speeds()),
+                 battery=tuple(tap.battery()), gait=gait_state(sequencer), events=list(events), truth=truth,
+                 jpeg=jpeg)
+
+
+class Truth:
+    """What the twin knows and the robot does not: both segments' poses and the legs' ends, in the world."""
+
+    def __init__(self, twin):
+        from flipwalker.sim.model import geometry
+
+        g = geometry(twin.design)
+        self.twin = twin
+        self.size = (g.length, g.width, g.thickness)  # a segment's box, m
+        reach = -(twin.design.leg_length - twin.design.leg_tip_radius)
+        self.leg_ends = [((0.0, y, 0.0), (reach, y, 0.0)) for y in (g.leg_y, -g.leg_y)]  # in the legs' body
+        self._legs = {s: twin.model.body(s + "_legs").id for s in SEGMENTS}
+
+    def sample(self) -> dict:
+        """{"poses": segment -> (position m, quaternion wxyz), "legs": segment -> [(root, tip), ...] m,
+        "leg_poses": segment -> the legs' body (position, quaternion wxyz)}, all in the world frame, and
+        "size": a segment's box (length, width, thickness) m."""
+        d = self.twin.data
+        poses, legs, leg_poses = {}, {}, {}
+        for s in SEGMENTS:
+            poses[s] = self.twin.segment_pose(s)
+            b = self._legs[s]
+            origin, rot = d.xpos[b].tolist(), d.xmat[b].tolist()
+            legs[s] = [tuple(_apply(rot, origin, p) for p in end) for end in self.leg_ends]
+            leg_poses[s] = (tuple(origin), tuple(d.xquat[b].tolist()))
+        return {"poses": poses, "legs": legs, "leg_poses": leg_poses, "size": self.size}
+
+
+def _apply(rot, origin, p):
+    """origin + R p for a row-major 3x3 `rot` (MuJoCo's xmat)."""
+    return tuple(origin[i] + rot[3 * i] * p[0] + rot[3 * i + 1] * p[1] + rot[3 * i + 2] * p[2] for i in range(3))
+
+
+def _truth_position(frame, segment, axis):
+    if frame.truth is None:
+        return math.nan
+    return frame.truth["poses"][segment][0][axis]
+
+
+def _scalars():
+    """(column, getter) for every scalar of a Frame, SI units in the names."""
+    cols = [("time_s", lambda f: f.time)]
+    for s in SEGMENTS:
+        for k, axis in enumerate("xyz"):
+            cols.append((f"imu_{s}_acc_{axis}_m_s2", lambda f, s=s, k=k: f.imu[s][0][k]))
+        for k, axis in enumerate("xyz"):
+            cols.append((f"imu_{s}_gyro_{axis}_rad_s", lambda f, s=s, k=k: f.imu[s][1][k]))
+    for s in SEGMENTS:
+        cols.append((f"leg_{s}_rad", lambda f, s=s: f.legs[s]))
+        cols.append((f"leg_{s}_target_rad", lambda f, s=s: f.targets[s]))
+    for k, w in enumerate(WHEELS):
+        cols.append((f"wheel_{w}_duty", lambda f, k=k: f.duties[k]))
+        cols.append((f"wheel_{w}_rad_s", lambda f, k=k: f.wheel_speeds[k]))
+    cols += [("battery_v", lambda f: f.battery[0]), ("battery_a", lambda f: f.battery[1]),
+             ("battery_w", lambda f: f.battery[0] * f.battery[1])]
+    for key in ("phase", "pose", "top", "lead", "progress", "flips_ok", "flips_failed"):
+        cols.append((f"gait_{key}", lambda f, key=key: f.gait.get(key)))
+    for s in SEGMENTS:
+        for k, axis in enumerate("xyz"):
+            cols.append((f"true_{s}_{axis}_m", lambda f, s=s, k=k: _truth_position(f, s, k)))
+    cols.append(("events", lambda f: "; ".join(text for _, text in f.events)))
+    return cols
+
+
+SCALARS = _scalars()
+"""(column name, getter(frame)) for every scalar channel: one CSV column each, in this order."""

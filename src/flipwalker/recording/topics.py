@@ -1,0 +1,151 @@
+"""The Foxglove topics a Frame becomes, on one foxglove.Context: the same for an MCAP file and a live server.
+
+Foxglove's well-known schemas where one fits (JointStates for the legs, Log for the commands, SceneUpdate,
+FrameTransforms, CompressedImage); JSON with a JSON Schema where none does (IMU, wheels, battery, gait).
+SI units: m, rad, rad/s, m/s^2, V, A, W. The twin-only topics (scene, tf, camera) appear with their
+first message, so a robot's recording has none of them.
+"""
+
+from __future__ import annotations
+
+from flipwalker.recording.channels import SEGMENTS, WHEELS, Frame
+
+SHELL = (0.85, 0.55, 0.2, 1.0)  # the model's shell and leg colours (sim/model.py)
+LEG = (0.15, 0.15, 0.15, 1.0)
+LEG_THICKNESS = 0.006  # m, drawn line width of a leg
+
+
+def _vector(unit, *axes):
+    return {"type": "object", "description": unit,
+            "properties": {a: {"type": "number"} for a in axes}, "required": list(axes)}
+
+
+_NUMBER = {"type": "number"}
+_LABEL = {"type": ["string", "null"]}
+JSON_TOPICS = {
+    "/imu/a": {"title": "flipwalker.Imu", "type": "object", "properties": {
+        "acc": _vector("specific force, m/s^2, segment frame", "x", "y", "z"),
+        "gyro": _vector("angular rate, rad/s, segment frame", "x", "y", "z")}},
+    "/wheels": {"title": "flipwalker.Wheels", "type": "object", "properties": {
+        "duty": _vector("motor duty in [-1, 1]", *WHEELS), "speed": _vector("wheel speed, rad/s", *WHEELS)}},
+    "/battery": {"title": "flipwalker.Battery", "type": "object", "properties": {
+        "voltage": _NUMBER, "current": _NUMBER, "power": _NUMBER}, "description": "cell V, A, W (INA226)"},
+    "/gait": {"title": "flipwalker.Gait", "type": "object", "properties": {
+        "phase": {"type": "string"}, "pose": {"type": "string"}, "top": _LABEL, "lead": _LABEL,
+        "progress": _NUMBER, "flips_ok": {"type": "integer"}, "flips_failed": {"type": "integer"}}},
+}
+JSON_TOPICS["/imu/b"] = JSON_TOPICS["/imu/a"]
+WELL_KNOWN = {"/legs": "JointStates", "/legs/target": "JointStates", "/commands": "Log",
+              "/scene": "SceneUpdate", "/tf": "FrameTransforms", "/camera/onboard": "CompressedImage"}
+TOPICS = sorted([*JSON_TOPICS, *WELL_KNOWN])
+"""Every topic a twin's recording carries."""
+TWIN_ONLY = ("/scene", "/tf", "/camera/onboard")
+CAMERA_FRAME = "onboard"
+
+
+def _xyz(values, names=("x", "y", "z")):
+    return dict(zip(names, values))
+
+
+class Topics:
+    """The channels of `context`; `log(frame)` writes one Frame to all of them at frame.stamp_ns."""
+
+    def __init__(self, context):
+        import foxglove
+        from foxglove import channels
+
+        self._context, self._channels = context, channels
+        self._json = {t: foxglove.Channel(t, schema=s, context=context) for t, s in JSON_TOPICS.items()}
+        self._typed = {}
+        for topic in WELL_KNOWN:
+            if topic not in TWIN_ONLY:
+                self._channel(topic)
+
+    def _channel(self, topic):
+        channel = self._typed.get(topic)
+        if channel is None:
+            kind = getattr(self._channels, WELL_KNOWN[topic] + "Channel")
+            channel = self._typed[topic] = kind(topic, context=self._context)
+        return channel
+
+    def log(self, frame: Frame) -> None:
+        from foxglove import messages as m
+
+        t = frame.stamp_ns
+        stamp = m.Timestamp(t // 1_000_000_000, t % 1_000_000_000)
+        for s in SEGMENTS:
+            acc, gyro = frame.imu[s]
+            self._json["/imu/" + s].log({"acc": _xyz(acc), "gyro": _xyz(gyro)}, log_time=t)
+        self._json["/wheels"].log({"duty": _xyz(frame.duties, WHEELS),
+                                              "speed": _xyz(frame.wheel_speeds, WHEELS)}, log_time=t)
+        volts, amps = frame.battery
+        self._json["/battery"].log({"voltage": volts, "current": amps, "power": volts * amps},
+                                   log_time=t)
+        if frame.gait:
+            self._json["/gait"].log(frame.gait, log_time=t)
+        for topic, angles in (("/legs", frame.legs), ("/legs/target", frame.targets)):
+            joints = [m.JointState(name=s, position=angles[s]) for s in SEGMENTS]
+            self._channel(topic).log(m.JointStates(timestamp=stamp, joints=joints), log_time=t)
+        for level, text in frame.events:
+            self._channel("/commands").log(m.Log(timestamp=stamp, level=getattr(m.LogLevel, level), message=text,
+                                                 name="gait"), log_time=t)
+        if frame.truth is not None:
+            self._channel("/scene").log(_scene(m, stamp, frame.truth), log_time=t)
+            self._channel("/tf").log(_transforms(m, stamp, frame.truth), log_time=t)
+        if frame.jpeg is not None:
+            self._channel("/camera/onboard").log(m.CompressedImage(timestamp=stamp, frame_id=CAMERA_FRAME,
+                                                                   data=frame.jpeg, format="jpeg"), log_time=t)
+
+
+def _pose(m, position, wxyz):
+    w, x, y, z = wxyz
+    return m.Pose(position=m.Vector3(**_xyz(position)), orientation=m.Quaternion(x=x, y=y, z=z, w=w))
+
+
+def _scene(m, stamp, truth):
+    """Each segment a box at its true pose, its two legs lines from the servo axis to the tips."""
+    size = m.Vector3(**_xyz(truth["size"]))
+    entities = []
+    for s in SEGMENTS:
+        box = m.CubePrimitive(pose=_pose(m, *truth["poses"][s]), size=size, color=m.Color(**_xyz(SHELL, "rgba")))
+        points = [m.Point3(**_xyz(p)) for leg in truth["legs"][s] for p in leg]
+        legs = m.LinePrimitive(type=m.LinePrimitiveLineType.LineList, points=points, thickness=LEG_THICKNESS,
+                               color=m.Color(**_xyz(LEG, "rgba")), pose=_pose(m, (0, 0, 0), (1, 0, 0, 0)))
+        entities.append(m.SceneEntity(timestamp=stamp, frame_id="world", id="segment " + s, cubes=[box],
+                                      lines=[legs]))
+    return m.SceneUpdate(entities=entities)
+
+
+def _transforms(m, stamp, truth):
+    """world -> a, world -> b, and each segment -> its legs (the servo's turn)."""
+    out = []
+    for s in SEGMENTS:
+        (p, q), (lp, lq) = truth["poses"][s], truth["leg_poses"][s]
+        out.append(_transform(m, stamp, "world", s, p, q))
+        out.append(_transform(m, stamp, s, s + "_legs", *_relative(p, q, lp, lq)))
+    return m.FrameTransforms(transforms=out)
+
+
+def _transform(m, stamp, parent, child, position, wxyz):
+    w, x, y, z = wxyz
+    return m.FrameTransform(timestamp=stamp, parent_frame_id=parent, child_frame_id=child,
+                            translation=m.Vector3(**_xyz(position)), rotation=m.Quaternion(x=x, y=y, z=z, w=w))
+
+
+def _relative(p, q, child_p, child_q):
+    """The child's pose in the parent's frame, both given in the world (quaternions wxyz)."""
+    inverse = (q[0], -q[1], -q[2], -q[3])
+    offset = _rotate(inverse, tuple(c - a for c, a in zip(child_p, p)))
+    return offset, _multiply(inverse, child_q)
+
+
+def _multiply(a, b):
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw)
+
+
+def _rotate(q, v):
+    w, x, y, z = _multiply(_multiply(q, (0.0, *v)), (q[0], -q[1], -q[2], -q[3]))
+    return (x, y, z)
