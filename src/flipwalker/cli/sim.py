@@ -17,6 +17,7 @@ import typer
 from flipwalker.cli import climbs
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, Group, fail, preset
+from flipwalker.cli.logs import open_logs
 from flipwalker.sim.terrain import TERRAINS
 
 MODES = ("flip", "drive")
@@ -117,6 +118,8 @@ def register(app: typer.Typer) -> None:
         seed: Annotated[int, typer.Option(help="seed of sensor noise and biases")] = 0,
         video: Annotated[Optional[Path], typer.Option(help="record a chase-camera MP4 here")] = None,
         view: Annotated[bool, typer.Option("--view", help="watch in the passive MuJoCo viewer")] = False,
+        log: Annotated[Optional[Path], typer.Option(help="record the run here as MCAP, for Foxglove")] = None,
+        csv: Annotated[Optional[Path], typer.Option(help="write the scalar channels here, a row per gait tick")] = None,
         as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     ) -> None:
         """Flip-walk (or drive) Model L or S, or any variant, on the epoxy floor (or --terrain) and print the
@@ -138,6 +141,9 @@ def register(app: typer.Typer) -> None:
             if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
                 fail("--view needs a desktop display (DISPLAY is not set); use --video out.mp4 instead")
             hooks.append(_viewer_hook())
+        recorder = open_logs(log, csv, {"model": design.name, "terrain": terrain, "mode": mode, "seed": seed})
+        if recorder is not None:
+            closers.append(recorder.close)
 
         def frame_hook(twin):
             for h in hooks:
@@ -162,11 +168,12 @@ def register(app: typer.Typer) -> None:
                 if mode == "drive":
                     result = scenarios.run_drive(design, distance=(distance or 2500.0) / 1000.0, seed=seed,
                                                  terrain=terrain, frame_hook=frame_hook if hooks else None,
-                                                 progress=progress)
+                                                 progress=progress, recorder=recorder)
                 else:
                     result = scenarios.run_flip(design, cycles=cycles, seed=seed, terrain=terrain,
                                                 distance=None if distance is None else distance / 1000.0,
-                                                frame_hook=frame_hook if hooks else None, progress=progress)
+                                                frame_hook=frame_hook if hooks else None, progress=progress,
+                                                recorder=recorder)
             except SimulationError as e:
                 fail(str(e))
             except (OSError, RuntimeError) as e:
