@@ -16,6 +16,7 @@ RUNS = {
     # Mesa says "cannot render" per backend (tests/sim/test_twin.py checks that rendering works)
     "gait_speed.py": (["--settle", "0.25"], "fastest stable cycle"),
     "serve.py": (["--seconds", "1", "--requests", "10"], "round trip stop"),
+    "env.py": (["--steps", "50", "--repeats", "1"], "ratio FlipWalker-v0 / Hopper-v5"),
 }
 
 

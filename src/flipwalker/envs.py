@@ -1,8 +1,10 @@
-"""Floor 4: a Gymnasium environment over the Twin, "FlipWalker-v0" (registered when this module is imported).
+"""Floor 4: a Gymnasium environment over the Twin, "FlipWalker-v0" (registered when this module is imported,
+with max_episode_steps = MAX_EPISODE_STEPS: `gymnasium.make` adds the TimeLimit, and `make_vec` works).
 
 Action, four numbers in [-1, 1]: the leg targets of segments a and b (times the servo's limit, +-135 deg
-for the DS3225) and the left and right wheel duties. Held for one gait tick (scenarios.GAIT_DT, 20 ms).
-An action out of the box, of the wrong shape or not finite raises ValueError and moves nothing.
+for the DS3225) and the left and right wheel duties. Held for one gait tick (gait.GAIT_DT, 20 ms).
+An action outside the box is clipped to it, as Gymnasium's MuJoCo environments do (there MuJoCo clamps
+the controls to their ranges); one of the wrong shape or not finite raises ValueError and moves nothing.
 
 Observation, 17 float32, only what the robot itself senses (the Body interface), so a policy learnt here
 needs nothing the ESP32 lacks:
@@ -19,10 +21,20 @@ less ENERGY_WEIGHT times the energy drawn from the cell in that step (the twin's
 included) expressed as metres of lift, E / (m g). A gait is rewarded while its cost of transport stays
 below 1 / ENERGY_WEIGHT (the paper's flipping CoT is 16.98, driving 3.27).
 
-Terminated when the physics diverges (SimulationError, reason in info["error"]) or the centroid leaves
-the floor region (|x| or |y| beyond `arena` m of the start, or `fall` m below the ground). Truncated after
-`max_episode_steps`. reset(seed=...) is reproducible: the same seed gives the same observations bit for
-bit. render_mode "rgb_array" returns the onboard camera (segment a's), uint8 (240, 320, 3).
+Terminated when the physics diverges (SimulationError, reason in info["error"]) or the centroid falls
+`fall` m below where it started (off an edge: the episode's end). Truncated when the centroid leaves the
+arena (|x| or |y| beyond `arena` m of the start: the walk could go on, we stop watching) and, through the
+registered TimeLimit, after max_episode_steps.
+
+reset(seed=...) is reproducible: the same seed gives the same terrain (a seeded one such as rocks or
+marble gets new stones from each seed) and the same observations bit for bit; reset() without a seed keeps
+the terrain and draws new sensor noise. reset(options={"terrain": name, "model": "S" | "L" | Design})
+changes the ground or the robot from that episode on.
+
+render_mode "rgb_array" returns the onboard camera (segment a's) by default, or with camera="chase" a
+third-person camera following the robot, uint8 (height, width, 3), 320 x 240 unless width/height say
+otherwise. render_mode "human" opens the passive MuJoCo viewer and keeps each step to real time; it needs
+a desktop display (RuntimeError at construction without one).
 """
 
 from __future__ import annotations
@@ -34,12 +46,16 @@ import numpy as np
 from gymnasium import spaces
 
 from flipwalker.design.flipping import G
-from flipwalker.design.params import MODEL_L, Design
+from flipwalker.design.params import MODEL_L, PRESETS, Design
+from flipwalker.gait import GAIT_DT
 from flipwalker.gait.estimator import tilt
-from flipwalker.scenarios import GAIT_DT
 from flipwalker.sim import SimulationError, Twin
+from flipwalker.sim.terrain import terrain_xml
 from flipwalker.sim.twin import MAX_SPEED
+from flipwalker.sim.views import ChaseCamera, PacedViewer, has_display
 
+MAX_EPISODE_STEPS = 500  # gait ticks per episode (10 s of body time), the registered TimeLimit
+CAMERAS = ("onboard", "chase")
 ENERGY_WEIGHT = 0.01
 """Reward per metre of lift-equivalent energy: 1 / ENERGY_WEIGHT is the break-even cost of transport."""
 
@@ -51,21 +67,39 @@ HIGH = np.array([ACC_RANGE] * 3 + [GYRO_RANGE] * 3 + [ACC_RANGE] * 3 + [GYRO_RAN
 class FlipWalkerEnv(gym.Env):
     """The twin as a Gymnasium environment; see the module docstring for spaces, reward and ending."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1.0 / GAIT_DT)}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": round(1.0 / GAIT_DT)}
 
-    def __init__(self, design: Design = MODEL_L, terrain: str = "floor", max_episode_steps: int = 500,
-                 arena: float = 3.0, fall: float = 0.05, render_mode: str | None = None):
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode {render_mode!r}: allowed None or 'rgb_array'")
-        if not (isinstance(max_episode_steps, int) and max_episode_steps > 0):
-            raise ValueError(f"max_episode_steps {max_episode_steps!r}: allowed an integer > 0")
-        self.render_mode = render_mode
-        self.twin = Twin(design=design, terrain=terrain, seed=0)
-        self.design, self.max_episode_steps, self.arena, self.fall = design, max_episode_steps, arena, fall
-        self.steps_per_tick = self.twin.steps_in(GAIT_DT)
+    def __init__(self, design: Design = MODEL_L, terrain: str = "floor", arena: float = 3.0, fall: float = 0.05,
+                 render_mode: str | None = None, camera: str = "onboard", width: int = 320, height: int = 240):
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode {render_mode!r}: allowed None, 'human' or 'rgb_array'")
+        if camera not in CAMERAS:
+            raise ValueError(f"camera {camera!r}: allowed {' or '.join(map(repr, CAMERAS))}")
+        if not (0 < width <= 640 and 0 < height <= 480):
+            raise ValueError(f"frame {width} x {height}: allowed up to 640 x 480 px")
+        if render_mode == "human" and not has_display():
+            raise RuntimeError("render_mode='human' needs a desktop display (DISPLAY is not set); "
+                               "use render_mode='rgb_array'")
+        self.render_mode, self.camera, self.size = render_mode, camera, (width, height)
+        self.arena, self.fall = arena, fall
+        self._views = {}  # "chase" -> ChaseCamera, "human" -> PacedViewer, made on first use
+        self._build(design, terrain, 0)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
         self.observation_space = spaces.Box(-HIGH, HIGH, dtype=np.float32)
-        self._steps, self._ended, self._start = 0, True, (0.0, 0.0, 0.0)
+        self._ended, self._start = True, (0.0, 0.0, 0.0)
+
+    def _build(self, design, terrain, terrain_seed):
+        """A fresh Twin of `design` on `terrain` laid out from `terrain_seed` (the old one's views closed)."""
+        twin = Twin(design=design, terrain=terrain, seed=terrain_seed)  # an unknown terrain raises here
+        if hasattr(self, "twin"):
+            self._close_views()
+        self.twin, self.design, self.terrain_seed = twin, design, terrain_seed
+        self.steps_per_tick = twin.steps_in(GAIT_DT)
+
+    @property
+    def dt(self) -> float:
+        """Simulated seconds per step (one gait tick), as Gymnasium's MuJoCo environments give theirs."""
+        return self.steps_per_tick * self.twin.timestep
 
     def _obs(self):
         t = self.twin
@@ -80,15 +114,31 @@ class FlipWalkerEnv(gym.Env):
         return {"centroid": centroid, "energy_j": self.twin.power.energy, "time_s": self.twin.now()}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Back to the settled initial pose; the twin's noise seed comes from the env's seeded generator."""
+        """Back to the settled initial pose; a seed (or options) lays the ground out afresh, see the module
+        docstring. The twin's noise seed comes from the env's seeded generator."""
         super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = sorted(set(options) - {"terrain", "model"})
+        if unknown:
+            raise ValueError(f"reset options {', '.join(unknown)}: allowed 'terrain' and 'model'")
+        design = _design(options.get("model", self.design))
+        terrain = options.get("terrain", self.twin.terrain)
+        terrain_seed = self.terrain_seed
+        if seed is not None:
+            terrain_seed = int(self.np_random.integers(2**31 - 1)) if _seeded(terrain) else 0
+        if (design, terrain, terrain_seed) != (self.design, self.twin.terrain, self.terrain_seed):
+            self._build(design, terrain, terrain_seed)
         self.twin.reset(seed=int(self.np_random.integers(2**31 - 1)))
-        self._steps, self._ended = 0, False
+        self._ended = False
         self._start = self.twin.centroid()
+        if self.render_mode == "human":
+            self._human().clock.restart()
+            self.render()
         return self._obs(), self._info(self._start)
 
     def _targets(self, action):
-        """Validate `action` fully before anything moves; returns (leg a, leg b, left, right) in SI."""
+        """Validate `action` fully before anything moves, clip it to the box; returns (leg a, leg b, left,
+        right) in SI."""
         try:
             a = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError):
@@ -97,9 +147,8 @@ class FlipWalkerEnv(gym.Env):
             raise ValueError(f"action of shape {a.shape}: expected (4,) = leg a, leg b, wheel left, wheel right")
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action {a.tolist()}: every entry must be finite")
-        if np.any(np.abs(a) > 1.0):
-            raise ValueError(f"action {a.tolist()}: every entry must lie in [-1, 1]")
-        limit = self.twin.leg_limit  # |a| <= 1, so |a * limit| <= limit exactly: nothing to clip
+        a = np.clip(a, -1.0, 1.0)
+        limit = self.twin.leg_limit  # |a| <= 1, so |a * limit| <= limit exactly
         return a[0] * limit, a[1] * limit, a[2], a[3]
 
     def step(self, action):
@@ -111,7 +160,6 @@ class FlipWalkerEnv(gym.Env):
         t.set_leg("a", float(leg_a))
         t.set_leg("b", float(leg_b))
         t.set_wheels(float(left), float(right))
-        self._steps += 1
         try:
             t.step(self.steps_per_tick)
         except SimulationError as e:
@@ -122,23 +170,59 @@ class FlipWalkerEnv(gym.Env):
         cost = ENERGY_WEIGHT * (t.power.energy - e0) / (self.design.mass * G)
         reward = float(x - x0 - cost)
         sx, sy, sz = self._start
-        terminated = abs(x - sx) > self.arena or abs(y - sy) > self.arena or z < sz - self.fall
-        truncated = not terminated and self._steps >= self.max_episode_steps
+        terminated = z < sz - self.fall
+        truncated = not terminated and (abs(x - sx) > self.arena or abs(y - sy) > self.arena)
         self._ended = terminated or truncated
+        if self.render_mode == "human":
+            self.render()
         return self._obs(), reward, terminated, truncated, self._info(centroid)
 
     def _obs_safe(self):
         """The observation after a divergence: zeros where the state is not finite."""
         return np.nan_to_num(self._obs(), nan=0.0, posinf=0.0, neginf=0.0)
 
+    def _human(self):
+        if "human" not in self._views:
+            self._views["human"] = PacedViewer(self.twin)
+        return self._views["human"]
+
     def render(self):
+        if self.render_mode == "human":
+            self._human().sync()
+            return None
         if self.render_mode != "rgb_array":
             return None
-        return self.twin.camera_frame()
+        if self.camera == "onboard":
+            return self.twin.camera_frame(*self.size)
+        if "chase" not in self._views:
+            self._views["chase"] = ChaseCamera(self.twin, *self.size)
+        return self._views["chase"].frame()
 
-    def close(self):
-        """Free the camera's GL context (OSMesa would otherwise complain when Python shuts down)."""
+    def _close_views(self):
+        for view in self._views.values():
+            view.close()
+        self._views = {}
         self.twin.close_cameras()
 
+    def close(self):
+        """Free the cameras' GL contexts (OSMesa would otherwise complain when Python shuts down) and the
+        viewer."""
+        self._close_views()
 
-gym.register(id="FlipWalker-v0", entry_point="flipwalker.envs:FlipWalkerEnv")
+
+def _design(model) -> Design:
+    """A Design from reset's "model" option: a Design, or the name of a Table 1 preset (S or L)."""
+    if isinstance(model, Design):
+        return model
+    design = PRESETS.get(model.upper()) if isinstance(model, str) else None
+    if design is None:
+        raise ValueError(f"model {model!r}: allowed 'S', 'L' (Table 1) or a flipwalker Design")
+    return design
+
+
+def _seeded(terrain) -> bool:
+    """Whether `terrain`'s layout depends on its seed (rocks and marble do; a plain floor does not)."""
+    return terrain_xml(terrain, 1) != terrain_xml(terrain, 2)
+
+
+gym.register(id="FlipWalker-v0", entry_point="flipwalker.envs:FlipWalkerEnv", max_episode_steps=MAX_EPISODE_STEPS)

@@ -1,14 +1,19 @@
-"""FlipWalker-v0: Gymnasium's checker, seeded determinism, bad actions, reward, endings, camera."""
+"""FlipWalker-v0: Gymnasium's checker and conventions (TimeLimit, truncation, seeded terrain, reset options,
+clipping, make_vec), seeded determinism, bad actions, reward, endings, cameras and real-time pacing."""
 
+import time
 import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
 from flipwalker.design.flipping import G
-from flipwalker.envs import ENERGY_WEIGHT, FlipWalkerEnv
+from flipwalker.envs import ENERGY_WEIGHT, MAX_EPISODE_STEPS, FlipWalkerEnv
+from flipwalker.gait import GAIT_DT
+from flipwalker.sim.views import RealTime, has_display
 
 DRIVE = np.array([0.0, 0.0, 1.0, 1.0], dtype=np.float32)
 
@@ -23,20 +28,32 @@ def env():
 def test_registered_id_passes_gymnasium_checker_without_warnings():
     made = gym.make("FlipWalker-v0", render_mode="rgb_array")
     assert isinstance(made.unwrapped, FlipWalkerEnv)
+    assert made.spec.max_episode_steps == MAX_EPISODE_STEPS and made.unwrapped.dt == pytest.approx(GAIT_DT)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        check_env(made.unwrapped)
+        # the checker opens every declared render mode, "human" too, which needs a desktop display
+        check_env(made.unwrapped, skip_render_check=not has_display())
+        env_render_passive_checker(made.unwrapped)
+    made.close()
 
 
-def test_truncated_at_max_episode_steps():
-    short = FlipWalkerEnv(max_episode_steps=3)
+def test_the_registered_time_limit_truncates():
+    short = gym.make("FlipWalker-v0", max_episode_steps=3)
     short.reset(seed=0)
     ends = [short.step(DRIVE)[2:4] for _ in range(3)]
     assert ends == [(False, False), (False, False), (False, True)]
-    with pytest.raises(RuntimeError, match="reset"):
-        short.step(DRIVE)
     short.reset(seed=0)
     assert short.step(DRIVE)[3] is False
+
+
+def test_make_vec_runs_two_envs_and_resets_them_after_the_time_limit():
+    envs = gym.make_vec("FlipWalker-v0", num_envs=2, max_episode_steps=3)
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (2, 17) and not np.array_equal(obs[0], obs[1])  # seeds 0 and 1: other noise
+    truncated = [envs.step(np.tile(DRIVE, (2, 1)))[3] for _ in range(4)]
+    assert [t.tolist() for t in truncated[:3]] == [[False, False], [False, False], [True, True]]
+    assert truncated[3].tolist() == [False, False]  # the step after the end resets them (autoreset)
+    envs.close()
 
 
 def rollout(env, seed, n=40):
@@ -55,7 +72,6 @@ def test_same_seed_same_observations_other_seed_other_noise(env):
 
 
 @pytest.mark.parametrize("action, match", [
-    (np.array([0.0, 1.5, 0.0, 0.0]), r"\[-1, 1\]"),
     (np.array([np.nan, 0.0, 0.0, 0.0]), "finite"),
     (np.array([0.0, 0.0, 1.0]), r"shape \(3,\)"),
     ("forward", "4 numbers"),
@@ -69,6 +85,15 @@ def test_bad_action_raises_and_moves_nothing(env, action, match):
     after = (env.twin.data.qpos, env.twin.data.ctrl, env.twin.now(), env.twin.power.energy)
     assert all(np.array_equal(b, a) for b, a in zip(before, after))
     env.step(DRIVE)  # the episode goes on
+
+
+def test_actions_outside_the_box_are_clipped_to_it(env):
+    def steps(action):
+        env.reset(seed=3)
+        return [env.step(action)[0] for _ in range(5)]
+
+    assert np.array_equal(steps(np.array([0.0, 1.5, -7.0, 2.0])), steps(np.array([0.0, 1.0, -1.0, 1.0])))
+    assert env.twin.data.ctrl.tolist() == [0.0, env.twin.leg_limit, -1.0, 1.0]
 
 
 def test_reward_is_progress_less_energy_and_driving_forward_pays(env):
@@ -95,14 +120,50 @@ def test_legs_follow_the_normalised_targets(env):
     assert obs[13] == pytest.approx(-0.5 * env.twin.leg_limit, abs=0.05)
 
 
-def test_leaving_the_floor_region_terminates():
+def test_leaving_the_arena_truncates():
     small = FlipWalkerEnv(arena=0.1)
     small.reset(seed=0)
     for step in range(100):
-        terminated = small.step(DRIVE)[2]
-        if terminated:
+        _, _, terminated, truncated, _ = small.step(DRIVE)
+        if terminated or truncated:
             break
-    assert terminated and 0.1 < small.twin.centroid()[0] - small._start[0] < 0.2
+    assert truncated and not terminated and 0.1 < small.twin.centroid()[0] - small._start[0] < 0.2
+    with pytest.raises(RuntimeError, match="reset"):
+        small.step(DRIVE)
+
+
+def stones(env):
+    return env.twin.model.geom_pos[[env.twin.model.geom(f"stone{i}").id for i in range(3)]].copy()
+
+
+def test_a_seed_lays_out_a_seeded_terrain_afresh_and_the_same_seed_the_same_one():
+    rocks = FlipWalkerEnv(terrain="rocks")
+    rocks.reset(seed=0)
+    first, twin = stones(rocks), rocks.twin
+    rocks.reset()  # no seed: the same ground, new noise
+    assert rocks.twin is twin
+    rocks.reset(seed=1)
+    assert not np.array_equal(stones(rocks), first)
+    rocks.reset(seed=0)
+    assert np.array_equal(stones(rocks), first)
+    floor = FlipWalkerEnv()
+    floor.reset(seed=0)
+    twin = floor.twin
+    floor.reset(seed=1)
+    assert floor.twin is twin  # nothing on a plain floor depends on the seed: no rebuild
+
+
+def test_reset_options_change_the_terrain_and_the_model():
+    env = FlipWalkerEnv()
+    obs, _ = env.reset(seed=0, options={"terrain": "marble", "model": "s"})
+    assert env.twin.terrain == "marble" and env.design.name == "S" and env.twin.design.name == "S"
+    assert env.observation_space.contains(obs)
+    env.reset()  # the options hold for the next episodes
+    assert env.twin.terrain == "marble" and env.design.name == "S"
+    for options, match in (({"ground": "rocks"}, "allowed 'terrain' and 'model'"), ({"model": "X"}, "'S', 'L'"),
+                           ({"terrain": "lava"}, "unknown terrain")):
+        with pytest.raises(ValueError, match=match):
+            env.reset(options=options)
 
 
 def test_divergence_terminates_with_the_reason(env):
@@ -115,10 +176,43 @@ def test_divergence_terminates_with_the_reason(env):
         env.step(DRIVE)
 
 
-def test_render_is_the_onboard_camera(env):
+def test_render_is_the_onboard_camera_or_a_chase_camera(env):
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8 and frame.std() > 1.0
     assert FlipWalkerEnv().render() is None
-    with pytest.raises(ValueError, match="render_mode"):
-        FlipWalkerEnv(render_mode="human")
+    chase = FlipWalkerEnv(render_mode="rgb_array", camera="chase", width=160, height=120)
+    chase.reset(seed=0)
+    view = chase.render()
+    assert view.shape == (120, 160, 3) and view.std() > 1.0
+    onboard = FlipWalkerEnv(render_mode="rgb_array", width=160, height=120)
+    onboard.reset(seed=0)
+    assert np.abs(view.astype(int) - onboard.render()).mean() > 10  # another view of the same moment
+    chase.close()
+    onboard.close()
+    for kwargs, match in (({"render_mode": "ansi"}, "render_mode"), ({"camera": "top"}, "camera"),
+                          ({"width": 4000}, "640 x 480")):
+        with pytest.raises(ValueError, match=match):
+            FlipWalkerEnv(**kwargs)
+
+
+def test_human_mode_without_a_display_says_so(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(RuntimeError, match="display"):
+        gym.make("FlipWalker-v0", render_mode="human")
+
+
+def test_real_time_pacing_waits_for_the_wall_clock():
+    sim = [0.0]
+    clock = RealTime(lambda: sim[0])
+    start = time.perf_counter()
+    for _ in range(10):
+        sim[0] += 0.02
+        clock.wait()
+    assert 0.2 <= time.perf_counter() - start < 0.5
+    sim[0] += 5.0  # far ahead of a clock that is then restarted: no long sleep is owed
+    clock.restart()
+    start = time.perf_counter()
+    clock.wait()
+    assert time.perf_counter() - start < 0.05

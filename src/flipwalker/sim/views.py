@@ -1,0 +1,77 @@
+"""Views of the twin from outside the robot: a third-person chase camera, and the passive MuJoCo viewer kept
+to real time. (The robot's own view is sim/camera.py.)"""
+
+import os
+import sys
+import time
+
+import mujoco
+
+CHASE = {"distance": 0.9, "azimuth": 120.0, "elevation": -20.0}  # m and degrees, behind and above segment a
+MAX_LAG_S = 0.25  # simulated time the real-time pacing may fall behind before it stops catching up
+
+
+def has_display() -> bool:
+    """Whether a desktop window can open here (on Linux: DISPLAY or WAYLAND_DISPLAY is set)."""
+    return not sys.platform.startswith("linux") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+class ChaseCamera:
+    """Frames from a camera that follows segment a from behind and above, at the model's full visual
+    quality, uint8 (height, width, 3); at most 640 x 480 (the scene's offscreen buffer). Its GL context
+    belongs to the thread that made it."""
+
+    def __init__(self, twin, width=640, height=480):
+        self.renderer = mujoco.Renderer(twin.model, height, width)
+        self.camera = mujoco.MjvCamera()
+        self.camera.distance, self.camera.azimuth, self.camera.elevation = (
+            CHASE["distance"], CHASE["azimuth"], CHASE["elevation"])
+        self.twin, self._a = twin, twin.model.body("a").id
+
+    def frame(self):
+        with self.twin.lock:
+            self.camera.lookat[:] = self.twin.data.xpos[self._a]
+            self.renderer.update_scene(self.twin.data, camera=self.camera)
+        return self.renderer.render()
+
+    def close(self):
+        self.renderer.close()
+
+
+class RealTime:
+    """Keeps a loop to real time: wait() sleeps until the wall clock has caught up with `now()` (simulated
+    s) since the last restart(); a loop more than MAX_LAG_S behind starts afresh instead of rushing."""
+
+    def __init__(self, now):
+        self.now = now
+        self.restart()
+
+    def restart(self):
+        self._anchor = (time.perf_counter(), self.now())
+
+    def wait(self):
+        wall0, sim0 = self._anchor
+        ahead = (self.now() - sim0) - (time.perf_counter() - wall0)
+        if ahead > 0:
+            time.sleep(ahead)
+        elif ahead < -MAX_LAG_S:
+            self.restart()
+
+
+class PacedViewer:
+    """The passive MuJoCo viewer over a twin, in real time: sync() after each step. Needs a display."""
+
+    def __init__(self, twin):
+        import mujoco.viewer
+
+        if not has_display():
+            raise RuntimeError("the MuJoCo viewer needs a desktop display (DISPLAY is not set)")
+        self.viewer = mujoco.viewer.launch_passive(twin.model, twin.data)
+        self.clock = RealTime(twin.now)
+
+    def sync(self):
+        self.clock.wait()
+        self.viewer.sync()
+
+    def close(self):
+        self.viewer.close()
