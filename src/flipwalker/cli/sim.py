@@ -21,6 +21,7 @@ from flipwalker.cli.logs import open_logs
 from flipwalker.sim.terrain import TERRAINS
 
 MODES = ("flip", "drive")
+FLIP_ONLY = ("advance_per_cycle_m", "flips_ok", "flips_failed")  # rows that say nothing about a drive
 
 
 def _export(model: str, out: Path, terrain: str) -> list[Path]:
@@ -44,9 +45,10 @@ def _export(model: str, out: Path, terrain: str) -> list[Path]:
 def _video_hook(path: Path, fps: int = 30):
     """A frame hook that records a chase camera at `fps` into `path`; returns (hook, close)."""
     import imageio.v2 as imageio
-    import mujoco
 
-    state = {"writer": None, "renderer": None, "next": 0.0, "cam": None}
+    from flipwalker.sim.views import ChaseCamera  # flipwalker.sim picks the GL back end before mujoco loads
+
+    state = {"writer": None, "camera": None, "next": 0.0}
 
     def hook(twin):
         if twin.now() < state["next"]:
@@ -54,19 +56,13 @@ def _video_hook(path: Path, fps: int = 30):
         state["next"] = twin.now() + 1.0 / fps
         if state["writer"] is None:
             state["writer"] = imageio.get_writer(str(path), fps=fps, macro_block_size=8)
-            state["renderer"] = mujoco.Renderer(twin.model, 480, 640)
-            cam = mujoco.MjvCamera()
-            cam.distance, cam.azimuth, cam.elevation = 0.9, 120.0, -20.0
-            state["cam"] = cam
-        cam = state["cam"]
-        cam.lookat[:] = twin.data.xpos[twin.model.body("a").id]
-        state["renderer"].update_scene(twin.data, camera=cam)
-        state["writer"].append_data(state["renderer"].render())
+            state["camera"] = ChaseCamera(twin, 640, 480)
+        state["writer"].append_data(state["camera"].frame())
 
     def close():
         if state["writer"] is not None:
             state["writer"].close()
-            state["renderer"].close()
+            state["camera"].close()
 
     return hook, close
 
@@ -115,7 +111,7 @@ def register(app: typer.Typer) -> None:
         mode: Annotated[str, typer.Option(help="flip (flip-walk) or drive (2.5 m on the wheels)")] = "flip",
         distance: Annotated[Optional[float], typer.Option(
             help="run until this distance, in mm, instead of --cycles (drive: default 2500)")] = None,
-        seed: Annotated[int, typer.Option(help="seed of sensor noise and biases")] = 0,
+        seed: Annotated[int, typer.Option(min=0, help="seed of sensor noise and biases")] = 0,
         video: Annotated[Optional[Path], typer.Option(help="record a chase-camera MP4 here")] = None,
         view: Annotated[bool, typer.Option("--view", help="watch in the passive MuJoCo viewer")] = False,
         log: Annotated[Optional[Path], typer.Option(help="record the run here as MCAP, for Foxglove")] = None,
@@ -194,6 +190,8 @@ def register(app: typer.Typer) -> None:
         for key in ("segment_length_m", "speed_bl_per_s", "advance_per_cycle_m", "distance_m", "flips_ok", "flips_failed",
                     "cost_of_transport", "energy_j", "sim_seconds", "wall_seconds", "max_joint_error_m",
                     "outcome"):
+            if mode == "drive" and key in FLIP_ONLY:
+                continue
             value = data[key]
             table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
         Console().print(table)
@@ -202,7 +200,7 @@ def register(app: typer.Typer) -> None:
     @with_design
     def cot(
         design,
-        seed: Annotated[int, typer.Option(help="seed of sensor noise and biases")] = 0,
+        seed: Annotated[int, typer.Option(min=0, help="seed of sensor noise and biases")] = 0,
         as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
     ) -> None:
         """Predict the cost of transport over 2.5 m, flipping and driving, beside the paper's figures (which
