@@ -5,6 +5,8 @@ import csv
 import io
 import json
 import math
+import subprocess
+import sys
 
 import pytest
 from mcap.reader import make_reader
@@ -200,3 +202,23 @@ def test_bad_log_options_are_one_line(args, message):
     result = runner.invoke(app, ["run", "flat", *args])
     assert result.exit_code == 2 and message in result.output
     assert len(result.output.strip().splitlines()) == 1, result.output
+
+
+WITHOUT_FOXGLOVE = """
+import sys
+class Block:
+    def find_spec(self, name, path=None, target=None):
+        if name.split('.')[0] == 'foxglove':
+            raise ImportError('No module named ' + repr(name), name=name)
+sys.meta_path.insert(0, Block())
+from flipwalker.cli import main
+sys.argv = ['flipwalker', 'run', 'flat', '--log', sys.argv[1]]
+main()
+"""
+
+
+def test_without_the_log_extra_the_option_says_what_to_install(tmp_path):
+    done = subprocess.run([sys.executable, "-c", WITHOUT_FOXGLOVE, str(tmp_path / "run.mcap")], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 2 and "flipwalker[log]" in done.stderr, done.stderr[-2000:]
+    assert len(done.stderr.strip().splitlines()) == 1 and not (tmp_path / "run.mcap").exists()

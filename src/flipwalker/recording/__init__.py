@@ -83,6 +83,8 @@ class Recorder:
         Without a tap (a plain frame hook) it taps the twin itself and reads its IMUs, which draws sensor
         noise: use Run(recorder=...) to log a walk without changing it."""
         if self._tap is None:
+            if twin is None:
+                raise RuntimeError("a Recorder without a twin logs through its tap: call tap(body) first")
             self._tap = Tap(twin)
         t = self._tap.now()
         truth = jpeg = None
