@@ -46,8 +46,9 @@ def test_the_registered_time_limit_truncates():
     assert short.step(DRIVE)[3] is False
 
 
-def test_make_vec_runs_two_envs_and_resets_them_after_the_time_limit():
-    envs = gym.make_vec("FlipWalker-v0", num_envs=2, max_episode_steps=3)
+@pytest.mark.parametrize("mode", ["sync", "async"])
+def test_make_vec_runs_two_envs_and_resets_them_after_the_time_limit(mode):
+    envs = gym.make_vec("FlipWalker-v0", num_envs=2, max_episode_steps=3, vectorization_mode=mode)
     obs, _ = envs.reset(seed=0)
     assert obs.shape == (2, 17) and not np.array_equal(obs[0], obs[1])  # seeds 0 and 1: other noise
     truncated = [envs.step(np.tile(DRIVE, (2, 1)))[3] for _ in range(4)]
