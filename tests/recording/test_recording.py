@@ -21,7 +21,7 @@ from flipwalker.gait import GAIT_DT
 from flipwalker.gait.estimator import tilt
 from flipwalker.recording import CAMERA_HZ, Recorder, Tap, open_recorder
 from flipwalker.recording.channels import SCALARS
-from flipwalker.recording.topics import JSON_TOPICS, TOPICS, WELL_KNOWN
+from flipwalker.recording.topics import JSON_TOPICS, TOPICS, TWIN_ONLY, WELL_KNOWN
 
 CYCLES = 2
 START_NS = 1_700_000_000_000_000_000
@@ -173,6 +173,25 @@ def test_a_recorder_as_a_plain_frame_hook_logs_the_twin(tmp_path):
     scenarios.run_drive(MODEL_L, distance=0.05, frame_hook=lambda twin: frames.append(recorder(twin)))
     assert len(frames) == recorder.frames > 2 and frames[-1].truth["poses"]["a"][0][0] > 0.05
     assert frames[-1].gait == {} and frames[-1].jpeg is None
+
+
+def test_a_robots_recording_has_no_twin_topics(tmp_path):
+    from flipwalker.gait.sequencer import Sequencer
+    from flipwalker.sim import Twin
+
+    recorder = open_recorder(mcap=tmp_path / "robot.mcap")
+    body = recorder.tap(Twin())  # any Body: what the robot's drivers would be
+    recorder.follow(Sequencer(body))
+    recorder.note("Warning", "#1 drive: cancelled")
+    for _ in range(3):
+        frame = recorder(None)
+    recorder.close()
+    assert frame.truth is None and frame.jpeg is None and frame.gait["pose"] == "flat"
+    with open(tmp_path / "robot.mcap", "rb") as f:
+        summary = make_reader(f).get_summary()
+    assert sorted(c.topic for c in summary.channels.values()) == sorted(set(TOPICS) - set(TWIN_ONLY))
+    with pytest.raises(RuntimeError, match="tap"):
+        Recorder([])(None)
 
 
 runner = CliRunner()

@@ -60,20 +60,22 @@ class Recorder:
         """A validated protocol command was given (a drive given while one runs supersedes it)."""
         self._ids += 1
         if self._pending is not None:
-            self._note("Info", "#%d %s: superseded by #%d" % (*self._pending, self._ids))
+            self.note("Info", "#%d %s: superseded by #%d" % (*self._pending, self._ids))
         args = " ".join("%s=%s" % (k, v) for k, v in command.items() if k != "cmd")
         self._pending = (self._ids, command["cmd"])
-        self._note("Info", ("#%d %s %s" % (self._ids, command["cmd"], args)).rstrip())
+        self.note("Info", ("#%d %s %s" % (self._ids, command["cmd"], args)).rstrip())
 
     def outcome(self, outcome) -> None:
         """The running command's outcome (protocol.DONE or 'failed: ...'); None: still running."""
         if outcome is None or self._pending is None:
             return
         level = "Info" if outcome == protocol.DONE else "Error"
-        self._note(level, "#%d %s: %s" % (*self._pending, outcome))
+        self.note(level, "#%d %s: %s" % (*self._pending, outcome))
         self._pending = None
 
-    def _note(self, level, text):
+    def note(self, level: str, text: str) -> None:
+        """Log one line on /commands with the next frame: level "Info", "Warning" or "Error" (the server can
+        log its controller's records here: "#12 drive: done")."""
         self._events.append((level, text))
 
     # -- the frame hook ----------------------------------------------------------------------------

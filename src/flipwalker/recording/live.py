@@ -1,9 +1,20 @@
 """The recording's topics served live over the Foxglove WebSocket protocol (foxglove-sdk), loopback by
 default: open Foxglove, "Open connection", "Foxglove WebSocket", ws://127.0.0.1:PORT.
 
-For the server (`flipwalker serve --foxglove`, to come): build the Controller over a `Recorder`'s tap,
-hand the Recorder a `LiveServer`, and call the Recorder once per gait tick with the twin (or with None on
-the real robot: no ground truth, no camera).
+For the server (`flipwalker serve --foxglove`, to come):
+
+    live = LiveServer(port)                       # or open_recorder(live_port=port, mcap=...)
+    recorder = Recorder([live])
+    body = recorder.tap(twin)                     # the gait and the controller talk to the twin through it
+    controller = Controller(body, Sequencer(body, geometry=...))
+    recorder.follow(controller.sequencer)
+    each gait tick, under the twin's lock:  controller.tick(); twin.step(n); recorder(twin)
+    each answered command:                  recorder.note("Info", "#%d %s: %s" % (id, cmd, status))
+    on shutdown:                            recorder.close()
+
+On the real robot call recorder(None) over a tap of its body: no ground truth and no camera. The recorder
+renders the onboard camera in the thread that calls it (camera_hz=0 leaves that to the server's camera
+thread); close() frees that GL context, so call it from the same thread.
 """
 
 from __future__ import annotations
