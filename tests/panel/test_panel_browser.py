@@ -235,6 +235,7 @@ def test_the_panel_shows_who_drives_and_takes_over_once_the_lease_is_free(panel)
     page.fill("#angle", "20")
     page.click("button[data-cmd=leg][data-segment=a]")
     page.wait_for_selector("#lease:text('you drive')", timeout=5000)
+    assert wait_for(lambda: abs(status(client)["legs"]["a"] - 20) < 5, 5), status(client)["legs"]  # there first
     assert not page.locator("#takeover").is_visible()
     mine = page.evaluate("sessionStorage.getItem('flipwalker-lease')")
     assert status(client)["lease"]["tag"] == mine[:4]

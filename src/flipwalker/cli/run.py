@@ -8,8 +8,6 @@ with exit code 2.
 from __future__ import annotations
 
 import json
-import os
-import sys
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -17,10 +15,12 @@ import typer
 
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, Group, fail
+from flipwalker.cli.logs import open_logs
 from flipwalker.sim.terrain import SURFACES, TERRAINS
 
 MODES = ("flip", "drive")
-SEED = Annotated[int, typer.Option(help="seed of sensor noise and biases")]
+SEED = Annotated[int, typer.Option(min=0, help="seed of sensor noise and biases")]
+FLIP_ONLY = ("advance_per_cycle_m", "flips_ok", "flips_failed")  # rows that say nothing about a drive
 AS_JSON = Annotated[bool, typer.Option("--json", help="print one JSON object")]
 GROUND = Annotated[str, typer.Option("--terrain", help="the ground's surface: " + ", ".join(SURFACES))]
 
@@ -48,19 +48,17 @@ def _table(title: str, data: dict, keys) -> None:
 
 def _frame_hooks(video: Optional[Path], view: bool):
     """The frame hook that records `video` and/or shows the viewer (None if neither), and their closers."""
+    from flipwalker.sim.views import ChaseVideo, ViewerHook, has_display  # flipwalker.sim picks the GL back end
+
     looks = []
     if video is not None:
         if video.suffix.lower() != ".mp4":
             fail(f"--video {video}: the file name must end in .mp4")
-        from flipwalker.sim.video import ChaseVideo
-
         looks.append(ChaseVideo(video))
     if view:
-        if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        if not has_display():
             fail("--view needs a desktop display (DISPLAY is not set); use --video out.mp4 instead")
-        from flipwalker.sim.video import PacedViewer
-
-        looks.append(PacedViewer())
+        looks.append(ViewerHook())
     if not looks:
         return None, []
 
@@ -85,6 +83,8 @@ def flat(
                                        "the spread (--json: every run and the summary)")] = 1,
     video: Annotated[Optional[Path], typer.Option(help="record a chase-camera MP4 here")] = None,
     view: Annotated[bool, typer.Option("--view", help="watch in the passive MuJoCo viewer, in real time")] = False,
+    log: Annotated[Optional[Path], typer.Option(help="record the run here as MCAP, for Foxglove")] = None,
+    csv: Annotated[Optional[Path], typer.Option(help="write the scalar channels here, a row per gait tick")] = None,
     as_json: AS_JSON = False,
 ) -> None:
     """Flip-walk (or drive) Model L or S, or any variant, on the epoxy floor (or --terrain) and print the
@@ -95,9 +95,12 @@ def flat(
         fail(f"--mode {mode!r}: allowed {', '.join(MODES)}")
     if distance is not None and not 0 < distance <= 50000:
         fail(f"--distance {distance:g} mm: allowed 0 < distance <= 50000")
-    if seeds > 1 and (video is not None or view):
-        fail("--seeds: record or view one run at a time (leave out --video and --view)")
+    if seeds > 1 and (video is not None or view or log is not None or csv is not None):
+        fail("--seeds: record, log or view one run at a time (leave out --video, --view, --log and --csv)")
     hook, closers = _frame_hooks(video, view)
+    recorder = open_logs(log, csv, {"model": design.name, "terrain": terrain, "mode": mode, "seed": seed})
+    if recorder is not None:
+        closers.append(recorder.close)
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from flipwalker import experiments
@@ -119,11 +122,12 @@ def flat(
             try:
                 if mode == "drive":
                     result = experiments.run_drive(design, distance=(distance or 2500.0) / 1000.0, seed=run_seed,
-                                                   terrain=terrain, frame_hook=hook, progress=progress)
+                                                   terrain=terrain, frame_hook=hook, progress=progress,
+                                                   recorder=recorder)
                 else:
                     result = experiments.run_flip(design, cycles=cycles, seed=run_seed, terrain=terrain,
                                                   distance=None if distance is None else distance / 1000.0,
-                                                  frame_hook=hook, progress=progress)
+                                                  frame_hook=hook, progress=progress, recorder=recorder)
             except SimulationError as e:
                 fail(str(e))
             except (OSError, RuntimeError) as e:
@@ -139,9 +143,10 @@ def flat(
     if as_json:
         typer.echo(json.dumps(data))
         return
+    keys = ("segment_length_m", "speed_bl_per_s", "advance_per_cycle_m", "distance_m", "flips_ok", "flips_failed",
+            "cost_of_transport", "energy_j", "sim_seconds", "wall_seconds", "max_joint_error_m", "outcome")
     _table(f"FlipWalker {design.name} on the {terrain}: {mode}, seed {seed}", data,
-           ("segment_length_m", "speed_bl_per_s", "advance_per_cycle_m", "distance_m", "flips_ok", "flips_failed",
-            "cost_of_transport", "energy_j", "sim_seconds", "wall_seconds", "max_joint_error_m", "outcome"))
+           [k for k in keys if mode == "flip" or k not in FLIP_ONLY])
 
 
 def spread(results: list) -> dict:

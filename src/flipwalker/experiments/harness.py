@@ -13,8 +13,7 @@ from dataclasses import asdict, dataclass
 from flipwalker import protocol
 from flipwalker.design import transport
 from flipwalker.design.params import MODEL_L, Design
-
-GAIT_DT = 1.0 / protocol.GAIT_HZ  # s of body time per gait tick
+from flipwalker.gait import GAIT_DT
 
 
 class Record:
@@ -26,10 +25,14 @@ class Record:
 
 class Run:
     """A Twin with the shared Sequencer, ticked at the gait rate; `frame_hook(twin)` sees every tick, and
-    `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait."""
+    `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait.
+
+    A `recorder` (flipwalker.recording.Recorder) logs the run: the gait talks to the twin through its tap
+    (so it logs the readings the gait got without drawing new sensor noise: the walk stays the same), and
+    it hears of every command, every outcome and every tick."""
 
     def __init__(self, design: Design = MODEL_L, terrain="floor", seed: int = 0, frame_hook=None,
-                 gait: dict | None = None):
+                 gait: dict | None = None, recorder=None):
         from flipwalker.gait.sequencer import DEFAULTS, Sequencer
         from flipwalker.sim import Twin, gait_settings
 
@@ -38,8 +41,11 @@ class Run:
             raise ValueError("unknown gait setting %s; known: %s" % (", ".join(unknown), ", ".join(sorted(DEFAULTS))))
         self.design, self.seed = design, seed
         self.twin = Twin(design=design, terrain=terrain, seed=seed)
-        self.sequencer = Sequencer(self.twin, {**gait_settings(design), **(gait or {})})
-        self.hook = frame_hook
+        body = self.twin if recorder is None else recorder.tap(self.twin)
+        self.sequencer = Sequencer(body, {**gait_settings(design), **(gait or {})})
+        self.hook, self.recorder = frame_hook, recorder
+        if recorder is not None:
+            recorder.follow(self.sequencer)
         self.steps_per_tick = self.twin.steps_in(GAIT_DT)
 
     def tick(self):
@@ -47,18 +53,31 @@ class Run:
         self.twin.step(self.steps_per_tick)
         if self.hook is not None:
             self.hook(self.twin)
+        if self.recorder is not None:
+            self.recorder.outcome(outcome)
+            self.recorder(self.twin)
         return outcome
+
+    def start(self, obj):
+        """Hand one protocol command to the sequencer (the recorder notes it)."""
+        command = protocol.parse_command(obj)
+        if self.recorder is not None:
+            self.recorder.command(command)
+        self.sequencer.start(command)
 
     def command(self, obj, timeout):
         """Run one protocol command to its outcome (or `timeout` s of body time); returns the outcome."""
-        self.sequencer.start(protocol.parse_command(obj))
+        self.start(obj)
         end = self.twin.now() + timeout
         while self.twin.now() < end:
             outcome = self.tick()
             if outcome is not None:
                 return outcome
         self.sequencer.halt()
-        return "failed: timeout after %.1f s" % timeout
+        outcome = "failed: timeout after %.1f s" % timeout
+        if self.recorder is not None:
+            self.recorder.outcome(outcome)
+        return outcome
 
     def settle(self, timeout=4.0):
         """Tick until both segments lie still; False if `timeout` s of body time pass first."""

@@ -10,9 +10,10 @@ STEP = {"cmd": "step", "direction": "forward"}
 
 
 def run_flip(design: Design = MODEL_L, cycles: int = 4, seed: int = 0, terrain: str = "floor",
-             distance: float | None = None, frame_hook=None, progress=None, gait: dict | None = None) -> RunResult:
+             distance: float | None = None, frame_hook=None, progress=None, gait: dict | None = None,
+             recorder=None) -> RunResult:
     """Flip-walk `cycles` full cycles (or until `distance` m); progress(done, total) after each flip."""
-    run = Run(design, terrain, seed, frame_hook, gait)
+    run = Run(design, terrain, seed, frame_hook, gait, recorder)
     start = Measured(run)
     outcome, flips, total = protocol.DONE, 0, 4 * cycles
     while (distance is None and flips < total) or (distance is not None and run.twin.centroid()[0] - start.x0 < distance):
