@@ -120,7 +120,19 @@ def test_every_design_option_rejects_bad_values_by_name(option, value):
     result = run("--" + option.replace("_", "-"), value)
     assert result.exit_code == 2
     text = result.output.strip()
-    assert text.startswith("error: --" + option.replace("_", "-")) and FIELDS[option][0] in text
+    assert text.startswith(f"error: --{option.replace('_', '-')} {value} {FIELDS[option][2]}: allowed "), text
+
+
+def test_errors_speak_in_the_units_typed_and_name_the_flag_typed():
+    # the model checks in SI; the user typed millimetres (and may have typed another flag the check reads)
+    leg = run("--leg", "-10").output.strip()
+    assert leg == "error: --leg -10 mm: allowed a number > 0"
+    offset = run("--offset", "500").output.strip()
+    assert offset.startswith("error: --offset 500 mm: allowed") and "d = 500 mm" in offset and "0.5" not in offset
+    short = run("--segment", "200").output.strip()
+    assert short.startswith("error: --segment 200 mm:") and "segment length 200 mm" in short
+    assert run("solve", "--height", "-10").output.strip().endswith("> 0 mm")
+    assert run("--stacked-height", "120", "--json").exit_code == 0  # the robot's height, apart from solve's --height
 
 
 def test_designs_that_cannot_climb_say_why():

@@ -107,3 +107,12 @@ def test_run_flat_over_seeds_prints_the_spread():
     assert text.exit_code == 0 and "seeds 0-1: 2 of 2 done" in text.output, text.output
     both = runner.invoke(app, ["run", "flat", "--seeds", "2", "--video", "x.mp4"])
     assert both.exit_code == 2 and len(both.output.strip().splitlines()) == 1
+
+
+def test_one_climb_or_step_that_fails_exits_1_after_saying_so():
+    high = runner.invoke(app, ["run", "step", "--height", "150"])
+    assert high.exit_code == 1 and "did not climb" in high.output
+    ledge = runner.invoke(app, ["run", "climb", "--drop", "140", "--json"])
+    assert ledge.exit_code == 1 and json.loads(ledge.output)["climbed"] is False
+    low = runner.invoke(app, ["run", "step", "--height", "30"])
+    assert low.exit_code == 0 and "climbed" in low.output

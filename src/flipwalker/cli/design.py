@@ -13,7 +13,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from flipwalker.cli.designs import MM, design_error, with_design
+from flipwalker.cli.designs import MM, design_error, edge_units, with_design
 from flipwalker.cli.errors import Command, Group, fail
 from flipwalker.design.params import DesignError
 
@@ -123,7 +123,8 @@ def solve_cmd(
     try:
         data = solve_report(ctx.obj, height * MM)
     except DesignError as e:
-        fail(f"--height {height:g} mm: {e}" if e.field == "height" else f"--rom (theta_max = rom / 2): {e}")
+        fail(f"--height {height:g} mm: allowed {edge_units(e.allowed)}" if e.field == "height"
+             else f"--rom (theta_max = rom / 2): allowed {edge_units(e.allowed)}")
     if as_json:
         typer.echo(json.dumps(data))
         return

@@ -11,6 +11,7 @@ from __future__ import annotations
 import functools
 import inspect
 import math
+import re
 import typing
 from typing import Annotated, Optional
 
@@ -24,7 +25,7 @@ MM, DEG, G_ = 1e-3, math.pi / 180.0, 1e-3
 FIELDS = {
     "segment": ("segment_length", MM, "mm", "one segment's length, end to end (1 BL)"),
     "width": ("width", MM, "mm", "robot width"),
-    "height": ("height", MM, "mm", "robot height, two segments stacked"),
+    "stacked_height": ("height", MM, "mm", "robot height, two segments stacked (Table 1)"),
     "mass": ("mass", G_, "g", "total mass of both segments"),
     "inner_radius": ("r", MM, "mm", "r, inner radius of the end"),
     "outer_radius": ("R", MM, "mm", "R, outer radius of the end"),
@@ -43,13 +44,26 @@ FIELDS = {
 OPTION_OF_FIELD = {spec[0]: name for name, spec in FIELDS.items()}
 
 
+_SI_TO_EDGE = ((re.compile(r"(-?\d+(?:\.\d+)?(?:e-?\d+)?) m\b"), 1e3, "mm"),
+               (re.compile(r"(-?\d+(?:\.\d+)?(?:e-?\d+)?) kg\b"), 1e3, "g"))
+
+
+def edge_units(text: str) -> str:
+    """`text` with its SI lengths and masses in the CLI's millimetres and grams."""
+    for pattern, factor, unit in _SI_TO_EDGE:
+        text = pattern.sub(lambda m: f"{float(m.group(1)) * factor:.6g} {unit}", text)
+    return text
+
+
 def design_error(e, given: dict) -> str:
-    """A DesignError in the user's terms: the option and value as typed, then the model's own message (SI)."""
-    name = OPTION_OF_FIELD.get(e.field)
-    if name is None:
-        return str(e)
+    """A DesignError in the user's terms: the option they typed (of the fields the check reads), its value as
+    typed, and what is allowed in millimetres and grams."""
+    names = [OPTION_OF_FIELD[f] for f in (e.field, *e.involves) if f in OPTION_OF_FIELD]
+    if not names:
+        return edge_units(str(e))
+    name = next((n for n in names if n in given), names[0])
     typed = f" {given[name]:g} {FIELDS[name][2]}" if name in given else ""
-    return f"--{name.replace('_', '-')}{typed}: {e}"
+    return f"--{name.replace('_', '-')}{typed}: allowed {edge_units(e.allowed)}"
 
 
 def build(model: str, given: dict):

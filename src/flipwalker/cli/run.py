@@ -213,7 +213,7 @@ def _check_ground(terrain: str) -> None:
 def _measure(design, as_json: bool, label: str, one, search):
     """one() if it is not None, else search(progress) under a spinner, with eq. (3)'s h and the paper's
     h_trial added (model_h_m, trial_h_m). Printed as JSON (and None returned) with `as_json`; a diverged
-    twin is one red line."""
+    twin is one red line. One run that did not climb exits 1 (after printing): scripts can tell."""
     from flipwalker.design.climbing import climbing_height
     from flipwalker.sim import SimulationError
 
@@ -233,8 +233,14 @@ def _measure(design, as_json: bool, label: str, one, search):
     data["trial_h_m"] = design.trial.h_trial if design.trial else None
     if as_json:
         typer.echo(json.dumps(data))
+        _exit_if_failed(one, data)
         return None
     return data
+
+
+def _exit_if_failed(one, data) -> None:
+    if one is not None and not data["climbed"]:
+        raise typer.Exit(1)
 
 
 def _paper(data: dict) -> str:
@@ -273,10 +279,12 @@ def climb(
         hang = "—" if data["hang_deg"] is None else f"{data['hang_deg']:.1f}"
         typer.echo(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {mm(data['climb_height_m'])} mm, "
                    f"hanging {hang} deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})")
+        typer.echo(_paper(data))
+        _exit_if_failed(drop, data)
     else:
         typer.echo(f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm "
                    f"and fails at {mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs")
-    typer.echo(_paper(data))
+        typer.echo(_paper(data))
 
 
 @run_app.command("step", cls=Command)
@@ -314,13 +322,15 @@ def step(
         typer.echo(f"FlipWalker {design.name}, step {height:g} mm, {approach:g} mm ahead: "
                    f"{'climbed' if data['climbed'] else 'did not climb'} in {data['flips_ok']} flips "
                    f"({data['outcome']})")
+        typer.echo(_paper(data))
+        _exit_if_failed(height, data)
     else:
         tries = ", ".join(f"{1e3 * a:g} mm: {mm(h)}" for a, h in data["by_approach"].items())
         approach_mm = "—" if data["approach_m"] is None else f"{1e3 * data['approach_m']:g}"
         typer.echo(f"FlipWalker {design.name}: walks onto a {mm(data['height_m'])} mm step from {approach_mm} mm "
                    f"ahead and fails at {mm(data['failed_height_m'])} mm ({data['failure']}); highest by "
                    f"approach: {tries}; {len(data['runs'])} runs")
-    typer.echo(_paper(data))
+        typer.echo(_paper(data))
 
 
 def register(app: typer.Typer) -> None:

@@ -13,10 +13,11 @@ from flipwalker import paper
 
 
 class DesignError(ValueError):
-    """A design parameter is out of its physical range. The message names the field, value and range."""
+    """A design parameter is out of its physical range. The message names the field, value and range;
+    `involves` names the other fields a check that ties several together also read (any may be to blame)."""
 
-    def __init__(self, name: str, value: object, allowed: str):
-        self.field, self.value, self.allowed = name, value, allowed
+    def __init__(self, name: str, value: object, allowed: str, involves: tuple = ()):
+        self.field, self.value, self.allowed, self.involves = name, value, allowed, tuple(involves)
         super().__init__(f"invalid design: {name} = {value!r}; allowed: {allowed}")
 
 
@@ -116,12 +117,15 @@ def _validate(d: Design) -> None:
         raise DesignError("idle_power", d.idle_power, "a number >= 0")
     if d.leg_length <= d.servo_offset:
         raise DesignError("leg_length", d.leg_length,
-                          f"longer than the servo offset d = {d.servo_offset!r} m (its mount)")
+                          f"L = {d.leg_length!r} m longer than the servo offset d = {d.servo_offset!r} m (its mount)",
+                          ("servo_offset",))
     if d.r >= d.R:
-        raise DesignError("r", d.r, f"0 < r < R = {d.R!r} m (internal radius below external)")
+        raise DesignError("r", d.r, f"0 < r < R = {d.R!r} m (internal radius below external)", ("R",))
     if d.servo_offset + d.leg_length + d.R > d.segment_length:
         raise DesignError("leg_length", d.leg_length,
-                          f"d + L + R <= segment length {d.segment_length!r} m (legs fold inside their segment)")
+                          f"d + L + R = {d.servo_offset + d.leg_length + d.R!r} m <= segment length "
+                          f"{d.segment_length!r} m (legs fold inside their segment)",
+                          ("servo_offset", "segment_length", "R"))
 
 
 def _preset(key: str, leg_tip_radius: float) -> Design:
