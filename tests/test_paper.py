@@ -33,3 +33,14 @@ def test_the_presets_are_table_1(design, key):
     assert (design.segment_length, design.leg_length, design.servo_offset, design.mass) == (
         t["length"].si, t["L"].si, t["d"].si, t["weight"].si)
     assert design.trial.h_trial == t["h_trial"].si and design.trial.drive_speed_bl_per_s == t["drive_speed"].si
+
+
+def test_each_printed_number_is_typed_once_in_the_source():
+    # the presets, the model and the report read them from flipwalker.paper (a docstring may name a table)
+    from pathlib import Path
+
+    src = Path(paper.__file__).parent
+    for number in ("16.98", "3.27", "2.58", "153.5", "777.78", "708.43", "173.5", "143.5", "26.8", "138.7"):
+        where = [str(p.relative_to(src)) for p in src.rglob("*") if p.suffix in (".py", ".js", ".html")
+                 and number in p.read_text()]
+        assert where == ["paper.py"], (number, where)

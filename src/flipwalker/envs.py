@@ -19,7 +19,7 @@ IMU readings carry the twin's seeded bias and noise and saturate at the MPU-6050
 Reward per step: forward progress of the robot's centroid (mean of the two segments' centres) along +x, m,
 less ENERGY_WEIGHT times the energy drawn from the cell in that step (the twin's power model, idle draw
 included) expressed as metres of lift, E / (m g). A gait is rewarded while its cost of transport stays
-below 1 / ENERGY_WEIGHT (the paper's flipping CoT is 16.98, driving 3.27).
+below 1 / ENERGY_WEIGHT (the paper's flipping and driving CoT, paper.COT, are far below it).
 
 Terminated when the physics diverges (SimulationError, reason in info["error"]) or the centroid falls
 `fall` m below where it started (off an edge: the episode's end). Truncated when the centroid leaves the
