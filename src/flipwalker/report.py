@@ -254,6 +254,36 @@ def terrains(runs: dict, cycles: int) -> list[dict]:
     return rows
 
 
+def gap_runs(design: Design, seed: int = 0) -> dict:
+    """The gap crossing of Fig. 5 for `design`: {"flip": the scripted sequence at the paper's width, "drive":
+    the wheels alone, "scan": the same script over widths}."""
+    from flipwalker import experiments
+
+    return {"flip": experiments.run_gap(design, seed=seed), "drive": experiments.run_gap(design, seed=seed, mode="drive"),
+            "scan": experiments.gap_widths(design, seed=seed)}
+
+
+def section_iv_a(gaps: dict) -> list[dict]:
+    """Section IV-A's gap: crossed by the paper's sequence (scripted), not by driving; the widths it crosses."""
+    s = "Section IV-A, the gap, Model L"
+    flip, drive = gaps["flip"], gaps["drive"]
+    timeline = "; ".join(f"{start:g}-{end:g} s {name}" for name, start, end, _ in flip.phases)
+    crossed = ", ".join(f"{1e3 * w:g}" for w in gaps["scan"]["crossed"]) or "none"
+    tried = ", ".join(f"{1e3 * r['width_m']:g}" for r in gaps["scan"]["runs"])
+    return [_row(s, "gap width crossed by flipping (twin: the paper's sequence, scripted; 0: not crossed)", "mm",
+                 paper.GAP.value, 1e3 * flip.width_m if flip.crossed else 0.0, "twin",
+                 f"{'crossed' if flip.crossed else 'not crossed: ' + flip.outcome} in {flip.sim_seconds:.1f} s "
+                 f"(paper: about 19 s): {timeline}; the drive times are the script's (an operator's), not sensed"),
+            _row(s, "gap width crossed by driving alone (twin; 0: not crossed)", "mm", paper.GAP.value,
+                 1e3 * drive.width_m if drive.crossed else 0.0, "twin",
+                 f"{'crossed' if drive.crossed else 'not crossed'}: {drive.outcome} (the paper: wider than the "
+                 f"{paper.WHEEL_DISTANCE.value:g} mm between the wheels)"),
+            _row(s, "widest of the scanned widths the same script crosses (twin; 0: none)", "mm", paper.GAP.value,
+                 1e3 * max(gaps["scan"]["crossed"]) if gaps["scan"]["crossed"] else 0.0, "twin",
+                 f"crossed {crossed} of {tried} mm; narrower gaps need other drive times (no search: success "
+                 f"is not monotonic in the width)")]
+
+
 def not_reproduced() -> list[dict]:
     """The experiments the twin cannot run yet, each with what is missing."""
     s, missing = "Not reproduced yet", "missing"
@@ -263,9 +293,9 @@ def not_reproduced() -> list[dict]:
              "softness, the transitions between surfaces"),
         _row(s, "natural snow at -4 C with the magnetic plate (Fig. 6b)", "-", "traversed", None, missing,
              "missing: the flexible contact plate and a granular, sinking ground model"),
-        _row(s, f"gap crossing, wider than the {paper.WHEEL_DISTANCE.value:g} mm between the wheels (Fig. 5)", "mm",
-             paper.GAP.value, None, missing,
-             "missing: the drive-flip-reposition-flip sequence of Fig. 5 in the gait (a plain flip-walk only)"),
+        _row(s, "gap crossing by a sensed maneuver in the gait (Fig. 5)", "mm", paper.GAP.value, None, missing,
+             "missing: the gait does not sense the edge nor the fall-back that call for a reposition; the "
+             "twin crosses by the paper's sequence scripted (Section IV-A above)"),
         _row(s, "two robots climb an elevated stage", "mm", paper.STAGE.value, None, missing,
              "missing: the twin models one robot; no second body, no coordination"),
         _row(s, "two robots climb the slotted wood frame", "mm", paper.FRAME.value, None, missing,
@@ -292,6 +322,7 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     for key in ("S", "L"):
         sections[f"Section III-B, Model {key}"] = section_iii_b(key, flips[key])
     sections["Section IV-C, cost of transport, Model L"] = section_iv_c(designs["L"], runs["L"])
+    sections["Section IV-A, the gap, Model L"] = section_iv_a(gap_runs(designs["L"], seed))
     sections["Table 2, CoT and weight"] = table_2(designs["L"], runs["L"])
     sections["Terrains, plain flip-walk in the twin, Model L"] = terrains(ground, cycles)
     sections["Not reproduced yet"] = not_reproduced()

@@ -333,6 +333,48 @@ def step(
         typer.echo(_paper(data))
 
 
+@run_app.command("gap", cls=Command)
+@with_design
+def gap(
+    design,
+    width: Annotated[Optional[float], typer.Option(
+        help="gap width in mm (the paper's 180); default: the paper's, and a scan of widths")] = None,
+    mode: Annotated[str, typer.Option(help="flip (the paper's sequence, scripted) or drive (the wheels alone)")] = "flip",
+    seed: SEED = 0,
+    as_json: AS_JSON = False,
+) -> None:
+    """Cross a gap (Fig. 5): flip to a bridge, reposition, flip onto the far side; or drive, which falls in.
+
+    Without --width: the paper's 180 mm, then the same script at 100 to 260 mm. One try that does not cross
+    exits 1 (after printing).
+    """
+    from flipwalker import experiments
+    from flipwalker.sim import SimulationError
+    from flipwalker.sim.terrain import Gap
+
+    if mode not in MODES:
+        fail(f"--mode {mode!r}: allowed {', '.join(MODES)}")
+    if width is not None and not 0 < width <= 1e3 * Gap.MAX_WIDTH:
+        fail(f"--width {width:g} mm: allowed above 0 up to {1e3 * Gap.MAX_WIDTH:g} mm")
+    try:
+        one = experiments.run_gap(design, None if width is None else width / 1000.0, seed, mode).as_dict()
+        scan = None if width is not None or mode == "drive" else experiments.gap_widths(design, seed=seed)
+    except SimulationError as e:
+        fail(str(e))
+    if as_json:
+        typer.echo(json.dumps({**one, "scan": scan}))
+    else:
+        typer.echo(f"FlipWalker {design.name}, {1e3 * one['width_m']:g} mm gap, {mode}: "
+                   f"{'crossed' if one['crossed'] else 'did not cross'} in {one['sim_seconds']:.1f} s ({one['outcome']})")
+        for name, start, end, outcome in one["phases"]:
+            typer.echo(f"  {start:5.1f}-{end:5.1f} s  {name}: {outcome}")
+        if scan is not None:
+            typer.echo("  the same script crosses: " + (", ".join(f"{1e3 * w:g} mm" for w in scan["crossed"]) or
+                                                        "no width") + f" (of {len(scan['runs'])} tried)")
+    if not one["crossed"]:
+        raise typer.Exit(1)
+
+
 def register(app: typer.Typer) -> None:
     """Add `run` to the root app."""
     app.add_typer(run_app, name="run")

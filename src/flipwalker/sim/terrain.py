@@ -54,13 +54,6 @@ def _stones(seed, radius, count, rgba):
 START_FRONT = 0.2  # m: where the robot's starting platform ends, ahead of its front end (at x = l/2 <= 0.125)
 
 
-def _gap(width=paper.GAP.si, depth=0.1):
-    """Two platforms with a gap between them (paper Fig. 5, wider than the distance between the wheels)."""
-    near = _box("near", (START_FRONT - 0.6, 0, -depth / 2), (0.6, 0.4, depth / 2))
-    far = _box("far", (START_FRONT + width + 0.6, 0, -depth / 2), (0.6, 0.4, depth / 2))
-    return [_plane(-depth), near, far]
-
-
 def _frame(beam=0.04, slot=0.03, depth=0.1):
     """A slotted wooden frame: beams across the path with open slots between (Section IV-B)."""
     out = [_plane(-depth), _box("deck", (START_FRONT - 0.5, 0, -depth / 2), (0.5, 0.4, depth / 2))]
@@ -100,6 +93,33 @@ class Ledge:
 
 
 @dataclass(frozen=True)
+class Gap:
+    """Two platforms `depth` m above the floor with a gap `width` m wide between them, its near edge at x =
+    `edge` m (paper Fig. 5: 180 mm, wider than the distance between the robot's wheels)."""
+
+    width: float = paper.GAP.si
+    edge: float = START_FRONT
+    depth: float = 0.1
+
+    MAX_WIDTH = 0.5  # m: two segments end to end
+
+    def __post_init__(self):
+        if not (math.isfinite(self.width) and 0.0 < self.width <= self.MAX_WIDTH):
+            raise ValueError("gap width %r m: allowed above 0 up to %g m" % (self.width, self.MAX_WIDTH))
+        if not (math.isfinite(self.edge) and math.isfinite(self.depth) and self.depth > 0):
+            raise ValueError("gap edge %r m and depth %r m: must be finite, the depth above 0" % (self.edge, self.depth))
+
+    def __str__(self):
+        return "gap %.1f mm" % (1e3 * self.width)
+
+    def geoms(self, seed=0):
+        d = self.depth
+        near = _box("near", (self.edge - 0.6, 0, -d / 2), (0.6, 0.4, d / 2))
+        far = _box("far", (self.edge + self.width + 0.6, 0, -d / 2), (0.6, 0.4, d / 2))
+        return [_plane(-d), near, far]
+
+
+@dataclass(frozen=True)
 class Step:
     """A step up from the floor: a block `height` m high whose face stands at x = `face` m and whose top
     runs `length` m on (the robot starts on the floor behind it, its leading segment's front at x = l/2)."""
@@ -135,7 +155,7 @@ TERRAINS = {
     "rocks": lambda seed: _stones(seed, 0.02, 160, "0.55 0.5 0.45 1"),
     "marble": lambda seed: _stones(seed, 0.035, 70, "0.92 0.92 0.9 1"),
     "step": lambda seed: Step(0.08, START_FRONT, 0.4).geoms(seed),
-    "gap": lambda seed: _gap(),
+    "gap": lambda seed: Gap().geoms(seed),
     "frame": lambda seed: _frame(),
 }
 
