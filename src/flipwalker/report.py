@@ -238,9 +238,22 @@ def terrain_runs(design: Design, cycles: int, seeds: range, progress=None) -> di
             for t in TERRAIN_TRIALS}
 
 
-def terrains(runs: dict, cycles: int) -> list[dict]:
+PASS_RUNS = 0.8  # share of the seeded walks that must walk every flip ...
+PASS_ADVANCE = 0.9  # ... with a median advance of at least this share of 2 segment lengths a cycle
+
+
+def traversed(tries: list, cycles: int, segment_length: float) -> bool:
+    """The pass criterion of a terrain: PASS_RUNS of the seeded walks walk every flip, and the median advance
+    is at least PASS_ADVANCE of the kinematic 2 segment lengths a cycle (what the floor gives)."""
+    done = sum(r.outcome == "done" for r in tries)
+    advance = sorted(r.distance_m for r in tries)[len(tries) // 2]
+    return done >= PASS_RUNS * len(tries) and advance >= PASS_ADVANCE * 2 * segment_length * cycles
+
+
+def terrains(runs: dict, cycles: int, segment_length: float) -> list[dict]:
     """The twin's plain flip-walk on each terrain beside what the paper's prototype did there: how many
-    seeded runs walked every flip, and the median advance (one seed says little on random stones)."""
+    seeded runs walked every flip, the median advance (one seed says little on random stones), and whether
+    that passes as traversed."""
     s = "Terrains, plain flip-walk in the twin, Model L"
     rows = []
     for t, tries in runs.items():
@@ -248,9 +261,12 @@ def terrains(runs: dict, cycles: int) -> list[dict]:
         advance = sorted(r.distance_m for r in tries)[len(tries) // 2]
         first = next((r for r in tries if r.outcome != "done"), None)
         failure = "" if first is None else f"; seed {first.seed}: {first.outcome}"
+        verdict = "traversed" if traversed(tries, cycles, segment_length) else "not traversed"
         rows.append(_row(s, f"{t}: forward advance (median)", "m", TERRAIN_TRIALS[t], advance, "twin",
-                         f"{len(done)} of {len(tries)} seeded runs walked all {4 * cycles} "
-                         f"flips{failure}; ground friction and softness are typical values, not measured"))
+                         f"{verdict} (pass: {PASS_RUNS:.0%} of the runs walk every flip and the median advance is "
+                         f"{PASS_ADVANCE:.0%} of 2 segment lengths a cycle); {len(done)} of {len(tries)} seeded "
+                         f"runs walked all {4 * cycles} flips{failure}; ground friction and softness are typical "
+                         f"values, not measured"))
     return rows
 
 
@@ -289,8 +305,8 @@ def not_reproduced() -> list[dict]:
     s, missing = "Not reproduced yet", "missing"
     return [
         _row(s, "artificial grass, river rocks, white marble: traversed (Fig. 6a)", "-", "traversed", None, missing,
-             "the twin flip-walks on each (terrain table); missing: a pass criterion, measured friction and "
-             "softness, the transitions between surfaces"),
+             "the twin flip-walks on each and a pass criterion judges it (terrain table); missing: measured "
+             "friction and softness, the transitions between surfaces"),
         _row(s, "natural snow at -4 C with the magnetic plate (Fig. 6b)", "-", "traversed", None, missing,
              "missing: the flexible contact plate and a granular, sinking ground model"),
         _row(s, "gap crossing by a sensed maneuver in the gait (Fig. 5)", "mm", paper.GAP.value, None, missing,
@@ -324,7 +340,7 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     sections["Section IV-C, cost of transport, Model L"] = section_iv_c(designs["L"], runs["L"])
     sections["Section IV-A, the gap, Model L"] = section_iv_a(gap_runs(designs["L"], seed))
     sections["Table 2, CoT and weight"] = table_2(designs["L"], runs["L"])
-    sections["Terrains, plain flip-walk in the twin, Model L"] = terrains(ground, cycles)
+    sections["Terrains, plain flip-walk in the twin, Model L"] = terrains(ground, cycles, designs["L"].segment_length)
     sections["Not reproduced yet"] = not_reproduced()
     command = COMMAND + (" --quick" if quick else "") + (f" --seed {seed}" if seed else "")
     return {"command": command, "quick": quick, "seed": seed,

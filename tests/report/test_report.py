@@ -60,8 +60,19 @@ def test_presets_match_the_printed_table_and_the_twin_ran(quick):
     assert table_2["ours"] == cot["ours"]
     ground = [v for (s, _), v in r.items() if s.startswith("Terrains")]
     assert [v["quantity"].split(":")[0] for v in ground] == list(report.TERRAIN_TRIALS)
-    assert all(re.match(r"[01] of 1 seeded runs walked all 4 flips", v["status"]) and isinstance(v["paper"], str)
-               for v in ground)
+    assert all(re.search(r"\b[01] of 1 seeded runs walked all 4 flips", v["status"]) and isinstance(v["paper"], str)
+               and re.match(r"(not )?traversed \(pass: ", v["status"]) for v in ground)
+
+
+def test_a_terrain_passes_as_traversed_only_with_most_runs_done_and_the_floors_advance():
+    from types import SimpleNamespace as Run
+
+    seg = MODEL_L.segment_length
+    good = [Run(outcome="done", distance_m=4 * 2 * seg)] * 4 + [Run(outcome="failed: x", distance_m=0.1)]
+    assert report.traversed(good, 4, seg)
+    assert not report.traversed(good[:3] + [Run(outcome="failed: x", distance_m=2.0)] * 2, 4, seg)  # 3 of 5
+    short = [Run(outcome="done", distance_m=0.8 * 4 * 2 * seg)] * 5  # every flip, but the pair slipped back
+    assert not report.traversed(short, 4, seg)
 
 
 def test_ours_follows_the_design(quick):
