@@ -1,7 +1,7 @@
 """The robot's HTTP API over microdot: the routes of protocol.ROUTES with the same codes and bodies as
 `flipwalker serve`, so the one panel drives either. Errors answer {"error": message}.
 
-Every request passes protocol.Gate first, as on the server (Host/Origin 403, token 401, 429 after repeated
+Every request passes gate.Gate first, as on the server (Host/Origin 403, token 401, 429 after repeated
 wrong tokens); a command must be application/json (415). GuardedMicrodot gives each request READ_TIMEOUT_S
 to arrive whole (408) and serves at most MAX_CONNECTIONS at once (503): an ESP32 has a handful of sockets.
 """
@@ -11,6 +11,7 @@ import os
 
 import clock
 from flipwalker import protocol
+from flipwalker.gate import Gate, content_type_refused
 from flipwalker.gait.controller import http_outcome
 from microdot import Microdot, Request, Response, redirect
 from microdot.sse import sse_response
@@ -127,8 +128,8 @@ _robot = {}
 
 def create_app(controller, token, panel_dir="panel", capture=None, camera_url="", names=(), gate=None):
     """The microdot app over `controller`. capture: a function giving one JPEG, or None (then camera_url).
-    names: host names to serve besides IP addresses and localhost; gate: a protocol.Gate of a test's own."""
-    _robot.update(controller=controller, gate=gate or protocol.Gate(token, names), panel_dir=panel_dir,
+    names: host names to serve besides IP addresses and localhost; gate: a gate.Gate of a test's own."""
+    _robot.update(controller=controller, gate=gate or Gate(token, names), panel_dir=panel_dir,
                   capture=capture, camera_url=camera_url)
     Request.max_content_length = protocol.MAX_BODY_BYTES
     Request.max_body_length = protocol.MAX_BODY_BYTES
@@ -148,7 +149,7 @@ def create_app(controller, token, panel_dir="panel", capture=None, camera_url=""
 
 
 async def check_gate(request):
-    """protocol.Gate's answer for this request (None lets it through), on the body's monotonic clock."""
+    """gate.Gate's answer for this request (None lets it through), on the body's monotonic clock."""
     headers = request.headers
     client = request.client_addr[0] if request.client_addr else None
     refused = _robot["gate"].refused(request.path, headers.get("Host"), headers.get("Origin"),
@@ -187,7 +188,7 @@ async def status(request):
 
 
 async def command(request):
-    refused = protocol.content_type_refused(request.headers.get("Content-Type"))
+    refused = content_type_refused(request.headers.get("Content-Type"))
     if refused:
         return _error(415, refused)
     try:

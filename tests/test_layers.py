@@ -1,4 +1,4 @@
-"""The layer rules: protocol and gait import nothing MicroPython lacks, design imports no MuJoCo."""
+"""The layer rules: protocol, gate and gait import nothing MicroPython lacks, design imports no MuJoCo."""
 
 import subprocess
 import sys
@@ -16,6 +16,7 @@ sys.meta_path.insert(0, Block())
 sys.path.insert(0, {src!r})
 import importlib, os
 importlib.import_module('flipwalker.protocol')
+importlib.import_module('flipwalker.gate')
 for f in sorted(os.listdir(os.path.join({src!r}, 'flipwalker', 'gait'))):
     if f.endswith('.py'):
         importlib.import_module('flipwalker.gait.' + f[:-3])
@@ -43,8 +44,8 @@ def test_design_imports_without_mujoco():
     assert out.returncode == 0, out.stderr
 
 
-FLOORS = {"paper": 1, "design": 1, "protocol": 1, "gait": 2, "sim": 3, "experiments": 4, "server": 4,
-          "envs": 4, "firmware_build": 4, "sweeps": 5, "report": 5, "cli": 6, "__main__": 6}
+FLOORS = {"paper": 1, "design": 1, "protocol": 1, "gate": 1, "gait": 2, "sim": 3, "experiments": 4,
+          "server": 4, "envs": 4, "firmware_build": 4, "sweeps": 5, "report": 5, "cli": 6, "__main__": 6}
 """docs/architecture.md's floors, by the first name under flipwalker."""
 
 
@@ -77,3 +78,4 @@ def test_no_import_runs_up_a_floor():
             if target in FLOORS and FLOORS[target] > FLOORS[top]:
                 up.append(f"{path.relative_to(root)} (floor {FLOORS[top]}) imports {name} (floor {FLOORS[target]})")
     assert not up, "\n".join(up)
+

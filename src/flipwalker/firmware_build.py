@@ -1,8 +1,8 @@
 """`flipwalker firmware build`: the folder to copy onto the ESP32, every module checked by mpy-cross.
 
 The bundle mirrors the board's filesystem: firmware/ at the root (main.py runs at boot), the shared
-`flipwalker/protocol.py` and `flipwalker/gait/`, microdot under lib/, the panel under panel/, and a
-config.json with the API token and the Wi-Fi settings. Each .py is compiled with
+`flipwalker/protocol.py`, `flipwalker/gate.py` and `flipwalker/gait/`, microdot under lib/, the panel under
+panel/, and a config.json with the API token and the Wi-Fi settings. Each .py is compiled with
 `mpy-cross -march=xtensawin` (the ESP32's Xtensa LX6/LX7) so a file MicroPython cannot load fails here,
 not on the robot; with mpy=True the compiled .mpy files are shipped instead (less RAM at import).
 """
@@ -21,6 +21,7 @@ FIRMWARE = PACKAGE.parent.parent / "firmware"  # a source checkout: src/flipwalk
 MICRODOT_MODULES = ("__init__.py", "microdot.py", "helpers.py", "sse.py")  # what the app imports
 ARCH = "xtensawin"
 KEEP_SOURCE = ("main.py", "boot.py")  # MicroPython runs these by name, as .py
+SHARED = ("__init__.py", "protocol.py", "gate.py")  # flipwalker's floor-1 modules the robot runs (and gait/)
 
 
 class BuildError(Exception):
@@ -37,7 +38,7 @@ def sources():
         raise BuildError("microdot is not installed: pip install 'flipwalker[firmware]'") from None
     files = [(str(p.relative_to(FIRMWARE)), p) for p in sorted(FIRMWARE.rglob("*.py"))
              if "__pycache__" not in p.parts]
-    files += [("flipwalker/__init__.py", PACKAGE / "__init__.py"), ("flipwalker/protocol.py", PACKAGE / "protocol.py")]
+    files += [("flipwalker/" + name, PACKAGE / name) for name in SHARED]
     files += [("flipwalker/gait/" + p.name, p) for p in sorted((PACKAGE / "gait").glob("*.py"))]
     microdot_dir = Path(microdot.__file__).resolve().parent
     files += [("lib/microdot/" + name, microdot_dir / name) for name in MICRODOT_MODULES]

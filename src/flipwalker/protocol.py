@@ -114,7 +114,7 @@ class ProtocolError(ValueError):
     """A command that does not follow the protocol. The message says what and why; nothing moved."""
 
 
-def _shown(value):
+def shown(value):
     """`value` for an error message: repr, cut to 40 characters (a 400-digit number is not worth echoing)."""
     text = repr(value)
     return text if len(text) <= 40 else text[:37] + "..."
@@ -123,13 +123,13 @@ def _shown(value):
 def _number(name, value, kind, low, high):
     """Check one numeric argument against its kind and range; return it converted."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ProtocolError("argument '%s' must be a number, got %s" % (name, _shown(value)))
+        raise ProtocolError("argument '%s' must be a number, got %s" % (name, shown(value)))
     try:
         number = float(value)  # a 400-digit integer is no float: OverflowError
     except OverflowError:
         number = float("inf")
     if number != number or number in (float("inf"), float("-inf")):
-        raise ProtocolError("argument '%s' must be a finite number, got %s" % (name, _shown(value)))
+        raise ProtocolError("argument '%s' must be a finite number, got %s" % (name, shown(value)))
     if kind == "int":
         if int(value) != value:
             raise ProtocolError("argument '%s' must be a whole number, got %r" % (name, value))
@@ -151,12 +151,12 @@ def parse_command(obj):
         raise ProtocolError("a command must be a JSON object like {\"cmd\": \"stop\"}")
     name = obj.get("cmd")
     if not isinstance(name, str) or name not in COMMANDS:
-        raise ProtocolError("unknown command %s; known: %s" % (_shown(name), ", ".join(sorted(COMMANDS))))
+        raise ProtocolError("unknown command %s; known: %s" % (shown(name), ", ".join(sorted(COMMANDS))))
     spec = COMMANDS[name]
     for key in obj:
         if key != "cmd" and key != LEASE and key not in spec:
             raise ProtocolError("command '%s' takes no argument %s; it takes: %s"
-                                % (name, _shown(key), ", ".join(sorted(spec)) or "nothing"))
+                                % (name, shown(key), ", ".join(sorted(spec)) or "nothing"))
     out = {"cmd": name, LEASE: None}
     for arg in spec:
         kind, low, high, default = spec[arg]
@@ -169,7 +169,7 @@ def parse_command(obj):
         if isinstance(kind, tuple):
             if value not in kind:
                 raise ProtocolError("argument '%s' must be one of %s, got %s"
-                                    % (arg, ", ".join(kind), _shown(value)))
+                                    % (arg, ", ".join(kind), shown(value)))
             out[arg] = value
         elif kind == LEASE:
             out[arg] = _lease(value)
@@ -184,7 +184,7 @@ def _lease(value):
     """Check a 'lease' argument: a lease ID as the answer that took the lease gave it."""
     if not isinstance(value, str) or not 0 < len(value) <= LEASE_MAX_CHARS or not _plain(value):
         raise ProtocolError("argument 'lease' must be the lease ID a command's answer gave (1 to %d letters "
-                            "and digits), got %s" % (LEASE_MAX_CHARS, _shown(value)))
+                            "and digits), got %s" % (LEASE_MAX_CHARS, shown(value)))
     return value
 
 
@@ -215,7 +215,7 @@ def decode_json(body):
         raise ProtocolError("malformed JSON: %s" % (error,))
     twice = _duplicate_key(raw)
     if twice is not None:
-        raise ProtocolError("malformed JSON: key %s appears twice in one object" % _shown(twice))
+        raise ProtocolError("malformed JSON: key %s appears twice in one object" % shown(twice))
     if _has_surrogate(value):
         raise ProtocolError("malformed JSON: a string holds a lone UTF-16 surrogate (\\ud800-\\udfff)")
     return value
@@ -274,133 +274,10 @@ def _has_surrogate(value):
     return False
 
 
-def presented_token(header, query):
-    """The token a request presents: the TOKEN_HEADER's "Bearer <token>", else the TOKEN_QUERY value, else None.
-
-    `header` and `query` are those values as the request has them (None when absent)."""
-    if header and header.startswith("Bearer "):
-        return header[len("Bearer "):]
-    return query
-
-
 def failure_reason(outcome):
     """The reason in a motion's "failed: <reason>" outcome (an outcome without that prefix, as it is)."""
     prefix = FAILED + ":"
     return outcome[len(prefix):].strip() if outcome.startswith(prefix) else outcome
-
-
-def token_refused(given):
-    """The 401 text for a request that presented `given` (None: no token) instead of the right one."""
-    how = "send '%s: Bearer <token>' or ?%s=<token>" % (TOKEN_HEADER, TOKEN_QUERY)
-    return ("token required: " if given is None else "wrong token: ") + how
-
-
-def same(given, expected):
-    """Whether string `given` equals `expected`, in time that depends on len(expected) only, not on where
-    (or whether) they differ. Lengths differing is folded into the result, not returned early."""
-    try:
-        a, b = given.encode(), expected.encode()
-    except (UnicodeError, AttributeError):
-        return False
-    diff = len(a) ^ len(b)
-    n = len(a)
-    for i in range(len(b)):
-        diff |= (a[i] if i < n else 0) ^ b[i]
-    return diff == 0
-
-
-def content_type_refused(value):
-    """The 415 text for a command body sent as media type `value` (a Content-Type header, or None), or
-    None when it is JSON. A form or text/plain body is what a cross-site page can send without asking."""
-    media = (value or "").split(";")
-    if media[0].strip().lower() == JSON_TYPE:
-        for param in media[1:]:
-            if param.strip().lower().replace(" ", "") not in ("charset=utf-8", ""):
-                break
-        else:
-            return None
-    return "send the command as Content-Type: %s (UTF-8), got %s" % (JSON_TYPE, _shown(value))
-
-
-def _host_name(netloc):
-    """The lower-case host name of 'name[:port]' or '[v6]:port'."""
-    netloc = netloc.strip().lower()
-    if netloc.startswith("["):
-        return netloc[:netloc.find("]") + 1]
-    return netloc.split(":")[0]
-
-
-def _ip_literal(name):
-    if name.startswith("[") and name.endswith("]"):
-        return len(name) > 2 and all(c in "0123456789abcdef:." for c in name[1:-1])
-    parts = name.split(".")
-    return len(parts) == 4 and all(p.isdigit() and len(p) <= 3 and int(p) <= 255 for p in parts)
-
-
-def host_allowed(netloc, names=()):
-    """Whether a Host header (or an Origin's host) may be served: loopback names, any IP address literal
-    (DNS rebinding needs a name that resolves to us), and the configured `names` (lower case)."""
-    name = _host_name(netloc)
-    return name == "localhost" or _ip_literal(name) or name in names
-
-
-class Gate:
-    """The checks every request passes before its route, the same on both servers: Host and Origin
-    (403), then, for /api/* and /stream, the token (401) with a lockout after repeated wrong ones (429).
-
-    `names`: host names to serve besides loopback and IP literals. `limit` wrong tokens from one address
-    within `window_s` lock it out for `lockout_s`; at most `clients` addresses are remembered."""
-
-    def __init__(self, token, names=(), limit=WRONG_TOKENS, window_s=WRONG_TOKEN_WINDOW_S, lockout_s=LOCKOUT_S,
-                 clients=64):
-        if not isinstance(token, str) or not token:
-            raise ValueError("a non-empty token is required")
-        self.token = token
-        self.names = tuple(n.lower() for n in names)
-        self.limit, self.window_s, self.lockout_s, self.clients = limit, window_s, lockout_s, clients
-        self._wrong = {}  # address -> [first wrong token time, count, locked until]
-
-    def refused(self, path, host, origin, header, query, client, now):
-        """None if the request may go on; else (HTTP status, error text). `header`/`query` are the
-        Authorization header and the ?token= value; `client` the peer address; `now` seconds."""
-        if host is not None and not host_allowed(host, self.names):
-            return 403, ("host %s is not served here (DNS rebinding?): use an IP address, localhost, or a "
-                         "name given to the server" % _shown(host))
-        if origin is not None and not self._same_origin(origin, host):
-            return 403, "origin %s may not use this API: open the panel from this server" % _shown(origin)
-        if not (path.startswith("/api/") or path == "/stream"):
-            return None
-        entry = self._wrong.get(client)
-        if entry and now < entry[2]:
-            return 429, "too many wrong tokens from %s: try again in %d s" % (client, int(entry[2] - now) + 1)
-        given = presented_token(header, query)
-        if given is not None and same(given, self.token):
-            return None
-        if given is not None:
-            self._count(client, now)
-        return 401, token_refused(given)
-
-    def _same_origin(self, origin, host):
-        for scheme in ("http://", "https://"):
-            if origin.lower().startswith(scheme):
-                netloc = origin[len(scheme):]
-                return (host is not None and netloc.lower() == host.strip().lower()) or \
-                    _host_name(netloc) in self.names
-        return False  # "null" (a sandboxed frame, a file:// page) or junk
-
-    def _count(self, client, now):
-        entry = self._wrong.get(client)
-        if entry is None or now - entry[0] > self.window_s:
-            if entry is None and len(self._wrong) >= self.clients:  # forget the longest-known address
-                oldest = None
-                for key in self._wrong:
-                    if oldest is None or self._wrong[key][0] < self._wrong[oldest][0]:
-                        oldest = key
-                self._wrong.pop(oldest)
-            entry = self._wrong[client] = [now, 0, 0.0]
-        entry[1] += 1
-        if entry[1] >= self.limit:
-            entry[0], entry[1], entry[2] = now, 0, now + self.lockout_s
 
 
 MJPEG_BOUNDARY = "frame"

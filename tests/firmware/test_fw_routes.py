@@ -9,7 +9,7 @@ import os
 
 import fake_machine
 import main
-from flipwalker import protocol
+from flipwalker import gate, protocol
 from fw_support import AUTH, HOST, PANEL, REAL_CLOCK, TOKEN, board, close, raises, scratch, settings
 from kinematic import KinematicFlips
 from microdot.test_client import TestClient
@@ -75,8 +75,8 @@ async def test_every_api_route_needs_the_token():
         for headers in ({}, {"Authorization": "Bearer wrong-token-000"}, {"Authorization": TOKEN}):
             res = await robot.client.get(path, headers=headers)
             assert res.status_code == 401, (path, headers, res.status_code)
-            given = protocol.presented_token(headers.get("Authorization"), None)
-            assert res.json["error"] == protocol.token_refused(given)  # the server's words too
+            given = gate.presented_token(headers.get("Authorization"), None)
+            assert res.json["error"] == gate.token_refused(given)  # the server's words too
     res = await robot.command({"cmd": "drive", "left": 1, "right": 1}, headers={})
     assert res.status_code == 401 and robot.controller.outcome(1) is None
     assert robot.pwm("motors", "left").duty_u16() == 0
@@ -481,7 +481,7 @@ def test_token_comparison_takes_the_same_steps_wherever_the_strings_differ():
     for given in ("x", "wrong-token-0000", TOKEN[:-1] + "!", TOKEN, TOKEN + "-and-more"):
         seen = []
         expected = Counting(TOKEN, seen)
-        assert protocol.same(given, expected) == (given == TOKEN)
+        assert gate.same(given, expected) == (given == TOKEN)
         assert seen == list(range(len(TOKEN))), given  # every byte looked at: no early return
 
 

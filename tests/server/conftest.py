@@ -3,7 +3,7 @@
 import httpx
 import pytest
 
-from flipwalker import protocol
+from flipwalker import gate
 from flipwalker.design.params import MODEL_L
 from flipwalker.server.app import create_app
 from flipwalker.server.backends import TwinBackend
@@ -23,7 +23,7 @@ def runner():
 @pytest.fixture(scope="module")
 def live(runner):
     """The app over the runner (the lockout after wrong tokens has its own tests, over its own server)."""
-    with LiveServer(create_app(TwinBackend(runner), TOKEN, gate=protocol.Gate(TOKEN, limit=MANY))) as server:
+    with LiveServer(create_app(TwinBackend(runner), TOKEN, gate=gate.Gate(TOKEN, limit=MANY))) as server:
         yield server
 
 

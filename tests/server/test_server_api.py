@@ -10,7 +10,7 @@ import pytest
 
 from live_server import AUTH, TOKEN, final_record
 from polling import wait_for
-from flipwalker import protocol
+from flipwalker import gate, protocol
 
 GUARDED = [("GET", "/api/status"), ("POST", "/api/command"), ("GET", "/api/command/1"),
            ("GET", "/api/events"), ("GET", "/stream"), ("GET", "/api/twin"), ("POST", "/api/twin/reset")]
@@ -42,8 +42,8 @@ def test_every_guarded_route_needs_the_right_token(live, method, path, headers, 
     response = httpx.request(method, live.url + path, headers=headers, params=params,
                              json={"cmd": "stop"} if method == "POST" else None)
     assert response.status_code == 401
-    given = protocol.presented_token(headers.get("Authorization"), params.get("token"))
-    assert response.json()["error"] == protocol.token_refused(given)  # the firmware's words too
+    given = gate.presented_token(headers.get("Authorization"), params.get("token"))
+    assert response.json()["error"] == gate.token_refused(given)  # the firmware's words too
 
 
 def test_token_in_the_query_works_for_img_and_eventsource(live):

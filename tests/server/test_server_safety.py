@@ -8,7 +8,7 @@ import time
 import httpx
 import pytest
 
-from flipwalker import protocol
+from flipwalker import gate, protocol
 from flipwalker.server.app import create_app
 from flipwalker.server.backends import RobotBackend, TwinBackend
 from live_server import AUTH, TOKEN, Driver, LiveServer, final_record, kill, killable
@@ -187,8 +187,8 @@ def test_a_command_from_another_origin_is_403(client, live, origin, code):
 
 
 def test_repeated_wrong_tokens_get_429_even_with_the_right_token_until_the_lockout_ends():
-    gate = protocol.Gate(TOKEN, lockout_s=1.0)  # the shipped limit, a short lockout
-    with LiveServer(create_app(RobotBackend("http://127.0.0.1:9", TOKEN, timeout=0.5), TOKEN, gate=gate)) as server:
+    guard = gate.Gate(TOKEN, lockout_s=1.0)  # the shipped limit, a short lockout
+    with LiveServer(create_app(RobotBackend("http://127.0.0.1:9", TOKEN, timeout=0.5), TOKEN, gate=guard)) as server:
         codes = [httpx.get(server.url + "/api/status", params={"token": "guess-%d" % k}).status_code
                  for k in range(protocol.WRONG_TOKENS + 2)]
         assert codes == [401] * protocol.WRONG_TOKENS + [429, 429], codes

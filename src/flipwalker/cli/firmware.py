@@ -26,7 +26,7 @@ def build(
     mpy: bool = typer.Option(False, "--mpy", help="ship the compiled .mpy files (less RAM on the ESP32) instead of .py"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON object instead of a table"),
 ) -> None:
-    """Bundle firmware/, protocol.py, gait/, the panel and microdot into OUT, each .py checked with
+    """Bundle firmware/, protocol.py, gate.py, gait/, the panel and microdot into OUT, each .py checked with
     mpy-cross -march=xtensawin, plus config.json with the token and Wi-Fi; print the sizes in bytes."""
     from flipwalker.firmware_build import BuildError, build as build_bundle, robot_settings
 

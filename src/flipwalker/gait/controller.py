@@ -18,6 +18,7 @@ The lease (protocol.LEASE_IDLE_S, protocol.DEADMAN_S):
 import math
 
 from flipwalker import protocol
+from flipwalker.gate import same
 
 ID_BLOCK = 1024  # command ids reserved in the state store at a time: one write per this many commands
 LEASE_CHARS = "abcdefghijkmnpqrstuvwxyz23456789"  # 32 symbols, no look-alikes: 5 bits each
@@ -227,7 +228,7 @@ class Controller:
     # -- the lease ------------------------------------------------------------------------------------
 
     def _holds(self, lease):
-        return self._lease is not None and protocol.same(lease, self._lease["id"])
+        return self._lease is not None and same(lease, self._lease["id"])
 
     def _lease_refusal(self, name, lease, holder):
         """Why a command that needs the lease may not have it, or None; when it may, a sign of life."""

@@ -1,6 +1,6 @@
 """The FastAPI app: protocol.ROUTES over a backend (the twin or a robot), the panel, token access.
 
-Every request passes protocol.Gate first, as on the firmware: a Host or Origin that is not ours is 403
+Every request passes gate.Gate first, as on the firmware: a Host or Origin that is not ours is 403
 (DNS rebinding, cross-site pages), and every /api/* route and /stream need the token (`Authorization:
 Bearer <token>`, or `?token=` for the panel's <img> and EventSource, which cannot set headers), with 429
 after repeated wrong ones. Errors are JSON `{"error": message}` with a 4xx status; a bad request can never
@@ -22,6 +22,7 @@ from fastapi.responses import JSONResponse, Response, StreamingResponse
 from starlette.exceptions import HTTPException
 
 from flipwalker import protocol
+from flipwalker.gate import Gate, content_type_refused
 from flipwalker.server.backends import BackendError
 from flipwalker.server.runner import SEED_MAX
 
@@ -87,7 +88,7 @@ async def until(closing, parts):
 
 
 class Gatekeeper:
-    """ASGI middleware: protocol.Gate's checks before any route (the panel and /docs too), in the event loop's
+    """ASGI middleware: gate.Gate's checks before any route (the panel and /docs too), in the event loop's
     thread (the Gate keeps its count of wrong tokens unlocked)."""
 
     def __init__(self, app, gate):
@@ -116,14 +117,14 @@ class Gatekeeper:
 def create_app(backend, token, names=(), gate=None):
     """The app over `backend` (TwinBackend or RobotBackend), guarded by `token`.
 
-    names: host names to serve besides loopback and IP addresses (protocol.host_allowed); gate: a
-    protocol.Gate to use instead (a test's own limits). Set `app.state.closing` (a threading.Event) before
+    names: host names to serve besides loopback and IP addresses (gate.host_allowed); gate: a
+    gate.Gate to use instead (a test's own limits). Set `app.state.closing` (a threading.Event) before
     shutting the server down: the camera stream and the event stream then end by themselves instead of
     being cancelled by uvicorn.
     """
     if not isinstance(token, str) or not token:
         raise ValueError("a non-empty token is required")
-    gate = gate or protocol.Gate(token, names)
+    gate = gate or Gate(token, names)
     closing = threading.Event()
 
     @asynccontextmanager
@@ -174,7 +175,7 @@ def create_app(backend, token, names=(), gate=None):
               responses={200: RECORD, 202: RECORD, 400: RECORD, 401: ERROR, 409: RECORD, 413: ERROR,
                          415: ERROR, 429: ERROR, 503: ERROR})
     async def command(request: Request):
-        refused = protocol.content_type_refused(request.headers.get("content-type"))
+        refused = content_type_refused(request.headers.get("content-type"))
         if refused:
             return error(415, refused)
         length = request.headers.get("content-length")

@@ -1,0 +1,133 @@
+"""The gate every request passes before its route, the same on `flipwalker serve` and the firmware.
+
+Host and Origin allow-lists (403: DNS rebinding and cross-site pages), the token check in constant time
+(401) with a lockout after repeated wrong tokens (429), and the media type a command must come as (415).
+The limits and names are the protocol's (protocol.TOKEN_HEADER, WRONG_TOKENS, LOCKOUT_S, JSON_TYPE...);
+this module applies them. MicroPython-safe, like protocol.py: no typing, dataclasses, enum or numpy.
+"""
+
+from flipwalker import protocol
+from flipwalker.protocol import shown
+
+
+def presented_token(header, query):
+    """The token a request presents: the TOKEN_HEADER's "Bearer <token>", else the TOKEN_QUERY value, else None.
+
+    `header` and `query` are those values as the request has them (None when absent)."""
+    if header and header.startswith("Bearer "):
+        return header[len("Bearer "):]
+    return query
+
+
+def token_refused(given):
+    """The 401 text for a request that presented `given` (None: no token) instead of the right one."""
+    how = "send '%s: Bearer <token>' or ?%s=<token>" % (protocol.TOKEN_HEADER, protocol.TOKEN_QUERY)
+    return ("token required: " if given is None else "wrong token: ") + how
+
+
+def same(given, expected):
+    """Whether string `given` equals `expected`, in time that depends on len(expected) only, not on where
+    (or whether) they differ. Lengths differing is folded into the result, not returned early."""
+    try:
+        a, b = given.encode(), expected.encode()
+    except (UnicodeError, AttributeError):
+        return False
+    diff = len(a) ^ len(b)
+    n = len(a)
+    for i in range(len(b)):
+        diff |= (a[i] if i < n else 0) ^ b[i]
+    return diff == 0
+
+
+def content_type_refused(value):
+    """The 415 text for a command body sent as media type `value` (a Content-Type header, or None), or
+    None when it is JSON. A form or text/plain body is what a cross-site page can send without asking."""
+    media = (value or "").split(";")
+    if media[0].strip().lower() == protocol.JSON_TYPE:
+        for param in media[1:]:
+            if param.strip().lower().replace(" ", "") not in ("charset=utf-8", ""):
+                break
+        else:
+            return None
+    return "send the command as Content-Type: %s (UTF-8), got %s" % (protocol.JSON_TYPE, shown(value))
+
+
+def _host_name(netloc):
+    """The lower-case host name of 'name[:port]' or '[v6]:port'."""
+    netloc = netloc.strip().lower()
+    if netloc.startswith("["):
+        return netloc[:netloc.find("]") + 1]
+    return netloc.split(":")[0]
+
+
+def _ip_literal(name):
+    if name.startswith("[") and name.endswith("]"):
+        return len(name) > 2 and all(c in "0123456789abcdef:." for c in name[1:-1])
+    parts = name.split(".")
+    return len(parts) == 4 and all(p.isdigit() and len(p) <= 3 and int(p) <= 255 for p in parts)
+
+
+def host_allowed(netloc, names=()):
+    """Whether a Host header (or an Origin's host) may be served: loopback names, any IP address literal
+    (DNS rebinding needs a name that resolves to us), and the configured `names` (lower case)."""
+    name = _host_name(netloc)
+    return name == "localhost" or _ip_literal(name) or name in names
+
+
+class Gate:
+    """The checks every request passes before its route, the same on both servers: Host and Origin
+    (403), then, for /api/* and /stream, the token (401) with a lockout after repeated wrong ones (429).
+
+    `names`: host names to serve besides loopback and IP literals. `limit` wrong tokens from one address
+    within `window_s` lock it out for `lockout_s`; at most `clients` addresses are remembered."""
+
+    def __init__(self, token, names=(), limit=protocol.WRONG_TOKENS, window_s=protocol.WRONG_TOKEN_WINDOW_S,
+                 lockout_s=protocol.LOCKOUT_S, clients=64):
+        if not isinstance(token, str) or not token:
+            raise ValueError("a non-empty token is required")
+        self.token = token
+        self.names = tuple(n.lower() for n in names)
+        self.limit, self.window_s, self.lockout_s, self.clients = limit, window_s, lockout_s, clients
+        self._wrong = {}  # address -> [first wrong token time, count, locked until]
+
+    def refused(self, path, host, origin, header, query, client, now):
+        """None if the request may go on; else (HTTP status, error text). `header`/`query` are the
+        Authorization header and the ?token= value; `client` the peer address; `now` seconds."""
+        if host is not None and not host_allowed(host, self.names):
+            return 403, ("host %s is not served here (DNS rebinding?): use an IP address, localhost, or a "
+                         "name given to the server" % shown(host))
+        if origin is not None and not self._same_origin(origin, host):
+            return 403, "origin %s may not use this API: open the panel from this server" % shown(origin)
+        if not (path.startswith("/api/") or path == "/stream"):
+            return None
+        entry = self._wrong.get(client)
+        if entry and now < entry[2]:
+            return 429, "too many wrong tokens from %s: try again in %d s" % (client, int(entry[2] - now) + 1)
+        given = presented_token(header, query)
+        if given is not None and same(given, self.token):
+            return None
+        if given is not None:
+            self._count(client, now)
+        return 401, token_refused(given)
+
+    def _same_origin(self, origin, host):
+        for scheme in ("http://", "https://"):
+            if origin.lower().startswith(scheme):
+                netloc = origin[len(scheme):]
+                return (host is not None and netloc.lower() == host.strip().lower()) or \
+                    _host_name(netloc) in self.names
+        return False  # "null" (a sandboxed frame, a file:// page) or junk
+
+    def _count(self, client, now):
+        entry = self._wrong.get(client)
+        if entry is None or now - entry[0] > self.window_s:
+            if entry is None and len(self._wrong) >= self.clients:  # forget the longest-known address
+                oldest = None
+                for key in self._wrong:
+                    if oldest is None or self._wrong[key][0] < self._wrong[oldest][0]:
+                        oldest = key
+                self._wrong.pop(oldest)
+            entry = self._wrong[client] = [now, 0, 0.0]
+        entry[1] += 1
+        if entry[1] >= self.limit:
+            entry[0], entry[1], entry[2] = now, 0, now + self.lockout_s
