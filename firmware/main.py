@@ -24,7 +24,8 @@ import config
 from app import create_app, create_recovery_app
 from body import from_config
 from drivers.camera import open_camera
-from flipwalker.gait.controller import Controller, FileStore
+from flipwalker.gait.controller import Controller
+from flipwalker.gait.store import FileStore
 from flipwalker.gait.sequencer import Sequencer
 
 WDT_MS = 2000  # the control loop must feed the watchdog at least this often, or the board resets

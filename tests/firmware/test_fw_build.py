@@ -16,7 +16,8 @@ SRC = Path(firmware_build.__file__).resolve().parent
 
 def test_protocol_gate_and_gait_compile_for_the_esp32(tmp_path):
     sources = [SRC / "protocol.py", SRC / "gate.py"] + sorted((SRC / "gait").glob("*.py"))
-    assert {p.name for p in sources} >= {"protocol.py", "gate.py", "body.py", "controller.py", "sequencer.py"}
+    assert {p.name for p in sources} >= {"protocol.py", "gate.py", "body.py", "controller.py", "lease.py", "store.py",
+                                         "sequencer.py"}
     for source in sources:
         target = tmp_path / (source.stem + ".mpy")
         size = compile_mpy(source, target, ARCH)
@@ -42,7 +43,7 @@ def test_build_writes_the_whole_bundle_with_sizes_and_config(tmp_path):
     assert shipped == {entry["path"] for entry in report["files"]}
     assert {"main.py", "app.py", "body.py", "config.json", "drivers/servo.py", "drivers/ina226.py",
             "flipwalker/protocol.py", "flipwalker/gate.py", "flipwalker/gait/controller.py",
-            "flipwalker/gait/sequencer.py",
+            "flipwalker/gait/lease.py", "flipwalker/gait/store.py", "flipwalker/gait/sequencer.py",
             "lib/microdot/microdot.py", "lib/microdot/sse.py", "panel/index.html"} <= shipped
     assert not any("test_client" in path for path in shipped)
     assert report["total_bytes"] == sum((out / path).stat().st_size for path in shipped)

@@ -9,8 +9,9 @@ MicroPython-safe: tests/micropython runs this module inside MicroPython too.
 import math
 
 from flipwalker import protocol
-from flipwalker.gait.controller import Controller, FileStore
+from flipwalker.gait.controller import Controller
 from flipwalker.gait.sequencer import Sequencer
+from flipwalker.gait.store import ID_BLOCK, FileStore
 from kinematic import KinematicBody
 
 DT = 0.02  # the gait rate, 50 Hz
@@ -289,7 +290,7 @@ def test_every_command_gets_exactly_one_final_outcome():
         if seed % 3:
             controller.submit(menu[seed % len(menu)])
         run(controller, body, DT * (seed % 7))
-        for command_id in range(1, controller._next_id):
+        for command_id in range(1, controller._kept.next_id):
             out = controller.outcome(command_id)
             if out is None:
                 continue
@@ -298,7 +299,7 @@ def test_every_command_gets_exactly_one_final_outcome():
             elif out["status"] in protocol.FINAL:
                 finals[command_id] = out
     controller.submit({"cmd": "stop"})
-    for command_id in range(1, controller._next_id):
+    for command_id in range(1, controller._kept.next_id):
         out = controller.outcome(command_id)
         assert out is None or out["status"] in protocol.FINAL, out
 
@@ -517,9 +518,7 @@ def test_the_estop_and_the_ids_survive_a_restart():
 def test_ids_stay_unique_past_a_reserved_block():
     store = FileStore(scratch("flipwalker-state-block.json"))
     controller, body = bare(store=store)
-    from flipwalker.gait import controller as module
-
-    last = [controller.submit({"cmd": "stop"})["id"] for _ in range(module.ID_BLOCK + 5)][-1]
+    last = [controller.submit({"cmd": "stop"})["id"] for _ in range(ID_BLOCK + 5)][-1]
     restarted, body = bare(store=FileStore(store.path))
     assert restarted.submit({"cmd": "stop"})["id"] > last
 

@@ -13,75 +13,20 @@ The lease (protocol.LEASE_IDLE_S, protocol.DEADMAN_S):
   A motion goes on only while its lease's last sign of life is at most DEADMAN_S old: past that, wheels
   and legs stop at once, and a flip sequence at the end of the flip in progress (never mid-air).
 - `release` ends the lease (its motion stops as above); so does LEASE_IDLE_S without a sign of life.
+The lease itself is kept by lease.Lease; the e-stop latch and the ids across restarts by store.Kept.
 """
 
 import math
 
 from flipwalker import protocol
-from flipwalker.gate import same
-
-ID_BLOCK = 1024  # command ids reserved in the state store at a time: one write per this many commands
-LEASE_CHARS = "abcdefghijkmnpqrstuvwxyz23456789"  # 32 symbols, no look-alikes: 5 bits each
-LEASE_ID_CHARS = 20  # 100 bits
-TAG_CHARS = 4  # the public part of a lease ID that telemetry shows (the panel knows its own lease by it)
-
-
-def _random_bytes(n):
-    """n random bytes: os.urandom where there is one (CPython, the ESP32's hardware RNG)."""
-    try:
-        import os
-
-        return os.urandom(n)
-    except (ImportError, AttributeError, NotImplementedError):
-        import random  # MicroPython ports without os.urandom: seeded from the hardware where it has one
-
-        return bytes(random.getrandbits(8) for _ in range(n))
-
-
-def new_lease_id(random_bytes=_random_bytes):
-    return "".join(LEASE_CHARS[b & 31] for b in random_bytes(LEASE_ID_CHARS))
-
-
-class FileStore:
-    """What must outlive a restart (the e-stop latch, the next free command id) as a small JSON file.
-
-    Written to `path`.tmp and renamed, so a power cut mid-write leaves the old file or the new one."""
-
-    def __init__(self, path):
-        self.path = path
-
-    def load(self):
-        """The saved dict; {} when there is no file yet. ValueError if the file is unreadable or corrupt."""
-        import json
-
-        try:
-            with open(self.path) as f:
-                text = f.read()
-        except OSError as error:
-            if error.args and error.args[0] == 2:  # ENOENT: the first start
-                return {}
-            raise ValueError("%s: %s" % (self.path, error))
-        try:
-            state = json.loads(text)
-        except ValueError as error:
-            raise ValueError("%s is corrupt: %s" % (self.path, error))
-        if not isinstance(state, dict):
-            raise ValueError("%s is corrupt: not a JSON object" % self.path)
-        return state
-
-    def save(self, state):
-        import json
-        import os
-
-        with open(self.path + ".tmp", "w") as f:
-            f.write(json.dumps(state))
-        os.rename(self.path + ".tmp", self.path)
+from flipwalker.gait.lease import LEASE_COMMANDS, Lease, new_lease_id
+from flipwalker.gait.store import Kept
 
 
 class Controller:
     """Turns decoded JSON commands into sequencer work and keeps a record of each command's fate.
 
-    store: a FileStore (or anything with load() and save(dict)) for the e-stop and the ids; None keeps
+    store: a store.FileStore (or anything with load() and save(dict)) for the e-stop and the ids; None keeps
     them in memory only. clock: seconds for the lease and the deadman (the server passes the wall clock,
     since the one who must show signs of life lives in wall time); default body.now. deadman_s, lease_idle_s:
     the protocol's values unless a test asks for others. new_lease: a function giving a fresh lease ID."""
@@ -93,63 +38,22 @@ class Controller:
         self.store = store
         self.clock = clock or body.now
         self.deadman_s, self.lease_idle_s = deadman_s, lease_idle_s
-        self._new_lease = new_lease
+        self._lease = Lease(self.clock, deadman_s, lease_idle_s, new_lease)
         self._records = {}  # id -> record dict; final ones are forgotten after protocol.OUTCOMES_KEPT
         self._finished = []  # ids of final records, oldest first
         self._queue = []  # motions waiting, as _Motion
         self._current = None  # the _Motion running, or None
         self._drive_until = None  # body time at which the running drive/turn expires
-        self._lease = None  # the live lease: {'id', 'holder', 'seen'}, or None
-        self._estop = False
         self.last_error = None
+        self._kept = Kept(store, self._complain)  # the e-stop latch and the ids, across restarts
         self._battery = (0.0, 0.0)
         self._power = None  # why motion is not allowed on this power, or None
-        self._next_id, self._reserved = 1, 0
-        self._restore()
         self._read_battery()
         self._started = body.now()
 
-    # -- what outlives a restart ----------------------------------------------------------------------
-
-    def _restore(self):
-        if self.store is None:
-            return
-        try:
-            state = self.store.load()
-            first = state.get("next_id", 1)
-            estop = state.get("estop", False)
-            if isinstance(first, bool) or not isinstance(first, int) or first < 1 or not isinstance(estop, bool):
-                raise ValueError("state has no valid 'next_id' and 'estop'")
-        except ValueError as error:  # we cannot know whether the e-stop was latched: latch it
-            first, estop = 1, True
-            self.last_error = "state unreadable (%s): emergency stop latched to be safe" % (error,)
-        self._next_id = self._reserved = first
-        self._estop = estop
-        self._save()
-
-    def _save(self):
-        """Write the e-stop and reserve the next block of ids (before any of them is handed out)."""
-        if self.store is None:
-            self._reserved = self._next_id + ID_BLOCK
-            return
-        reserved = self._next_id + ID_BLOCK
-        try:
-            self.store.save({"estop": self._estop, "next_id": reserved})
-            self._reserved = reserved
-        except Exception as error:  # flash full, say: keep running, say so, try again at the next id
-            self._reserved = self._next_id + 1
-            self.last_error = "state not saved: %s" % (error,)
-
-    def _take_id(self):
-        if self._next_id >= self._reserved:
-            self._save()
-        self._next_id += 1
-        return self._next_id - 1
-
-    def _latch(self, on):
-        if self._estop != on:
-            self._estop = on
-            self._save()
+    def _complain(self, text):
+        """Trouble with the state store: shown as the last error; the controller keeps running."""
+        self.last_error = text
 
     # -- commands -------------------------------------------------------------------------------------
 
@@ -176,7 +80,7 @@ class Controller:
         """submit's work; returns (record copy, True if obj broke the protocol, lease ID taken or None)."""
         name = obj.get("cmd") if isinstance(obj, dict) else None
         known = isinstance(name, str) and name in protocol.COMMANDS
-        record = {"id": self._take_id(), "cmd": name if known else None,
+        record = {"id": self._kept.take_id(), "cmd": name if known else None,
                   "status": protocol.QUEUED, "reason": None}
         self._records[record["id"]] = record
         try:
@@ -185,39 +89,38 @@ class Controller:
             self._finish(record, protocol.REJECTED, str(error))
             return dict(record), True, None
         name = command["cmd"]
-        self._expire()
+        self._lease.expire()
         taken = None
-        if name in protocol.LEASED_COMMANDS or name in ("keepalive", "release"):
-            refusal = self._lease_refusal(name, command[protocol.LEASE], holder)
+        if name in protocol.LEASED_COMMANDS or name in LEASE_COMMANDS:
+            refusal = self._lease.refusal(name, command[protocol.LEASE], holder)
             if refusal is None and name not in protocol.IMMEDIATE_COMMANDS:
                 refusal = self._refusal(command)  # a refused motion takes no lease
             if refusal:
                 self._finish(record, protocol.REJECTED, refusal)
                 return dict(record), False, None
-            if self._lease is None:
-                self._lease = {"id": self._new_lease(), "holder": holder, "seen": self.clock()}
-                taken = self._lease["id"]
-        elif command[protocol.LEASE] is not None and self._holds(command[protocol.LEASE]):
-            self._lease["seen"] = self.clock()  # a stop (or an e-stop) from the holder is a sign of life too
+            if self._lease.live is None:
+                taken = self._lease.take(holder)
+        else:  # a stop (or an e-stop) from the holder is a sign of life too
+            self._lease.seen(command[protocol.LEASE])
         if name == "stop":
             self._cancel_all("stop")
             self._finish(record, protocol.DONE)
         elif name == "estop":
-            self._latch(True)
+            self._kept.latch(True)
             self._cancel_all("estop")
             self._finish(record, protocol.DONE)
         elif name == "clear":
-            self._latch(False)
+            self._kept.latch(False)
             self.last_error = None
             self._finish(record, protocol.DONE)
         elif name == "keepalive":
             self._finish(record, protocol.DONE)
         elif name == "release":
-            self._lease = None
+            self._lease.release()
             self._orphaned("lease released")
             self._finish(record, protocol.DONE)
         else:
-            motion = _Motion(record, command, self._lease["id"])
+            motion = _Motion(record, command, self._lease.live["id"])
             if name in protocol.DRIVE_COMMANDS:
                 self._drive(motion)
             else:
@@ -225,49 +128,16 @@ class Controller:
                 self._advance()
         return dict(record), False, taken
 
-    # -- the lease ------------------------------------------------------------------------------------
-
-    def _holds(self, lease):
-        return self._lease is not None and same(lease, self._lease["id"])
-
-    def _lease_refusal(self, name, lease, holder):
-        """Why a command that needs the lease may not have it, or None; when it may, a sign of life."""
-        now = self.clock()
-        if self._lease is None:
-            if lease is not None:
-                return ("lease %s... has ended (released, idle %.0f s, or a restart): send the command without "
-                        "'lease' to take a new one" % (lease[:TAG_CHARS], self.lease_idle_s))
-            if name in ("keepalive", "release"):
-                return "no lease is live: a motion command or 'clear' takes one"
-            return None
-        if lease is None or not self._holds(lease):
-            held = self._lease
-            return ("lease held by %s (tag %s, idle %.1f s): send its 'lease', or wait until it is released or "
-                    "idle for %.0f s" % (held["holder"] or "another client", held["id"][:TAG_CHARS],
-                                         now - held["seen"], self.lease_idle_s))
-        self._lease["seen"] = now
-        if holder is not None:
-            self._lease["holder"] = holder
-        return None
-
-    def _expire(self):
-        """End a lease idle for lease_idle_s."""
-        if self._lease is not None and self.clock() - self._lease["seen"] > self.lease_idle_s:
-            self._lease = None
-
-    def _alive(self, motion):
-        """Whether `motion`'s lease has shown a sign of life within the deadman time."""
-        lease = self._lease
-        return lease is not None and lease["id"] == motion.lease and self.clock() - lease["seen"] <= self.deadman_s
+    # -- motion without a living lease ---------------------------------------------------------------
 
     def _orphaned(self, why):
         """Stop what runs or waits without a living owner: wheels and legs now, a flip at its end."""
-        self._queue, waiting = [m for m in self._queue if self._alive(m)], self._queue
+        self._queue, waiting = [m for m in self._queue if self._lease.alive(m.lease)], self._queue
         for motion in waiting:
-            if not self._alive(motion):
+            if not self._lease.alive(motion.lease):
                 self._finish(motion.record, protocol.CANCELLED, why)
         running = self._current
-        if running is None or self._alive(running) or running.stopping:
+        if running is None or self._lease.alive(running.lease) or running.stopping:
             return
         if running.command["cmd"] in protocol.FLIP_COMMANDS:
             running.stopping = why  # the flip in the air lands first; _step_done then ends the sequence
@@ -282,7 +152,7 @@ class Controller:
         """Why a motion command cannot be taken now, or None (the sequencer's say on the present pose, when
         the command would start now)."""
         name = command["cmd"]
-        if self._estop:
+        if self._kept.estop:
             return "emergency stop latched: send 'clear' first"
         if self._power:
             return self._power
@@ -347,7 +217,7 @@ class Controller:
         """Advance the sequencer (its estimate too, when idle) and enforce the lease, the deadman and the
         battery."""
         self._read_battery()
-        self._expire()
+        self._lease.expire()
         if self._current is not None or self._queue:
             self._orphaned("deadman: no sign of life from the lease holder for %.1f s" % self.deadman_s)
         running = self._current
@@ -441,7 +311,7 @@ class Controller:
         """The status record: exactly the keys of protocol.TELEMETRY_FIELDS, legs in degrees."""
         body = self.body
         running = self._current.command["cmd"] if self._current else None
-        if self._estop:
+        if self._kept.estop:
             mode = "estop"
         elif running in protocol.DRIVE_COMMANDS:
             mode = "driving"
@@ -470,18 +340,10 @@ class Controller:
             "battery": {"v": round(volts, 3), "i": round(amps, 3), "p": round(volts * amps, 3)},
             "queue": len(self._queue),
             "current": self._current.record["id"] if self._current else None,
-            "estop": self._estop,
+            "estop": self._kept.estop,
             "last_error": self.last_error,
-            "lease": self._lease_view(),
+            "lease": self._lease.view(),
         }
-
-    def _lease_view(self):
-        lease = self._lease
-        if lease is None:
-            return None
-        idle = self.clock() - lease["seen"]
-        return {"tag": lease["id"][:TAG_CHARS], "holder": lease["holder"], "idle_s": round(idle, 2),
-                "expires_s": round(max(0.0, self.lease_idle_s - idle), 2)}
 
 
 class _Motion:

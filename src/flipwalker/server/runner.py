@@ -78,7 +78,8 @@ class TwinRunner:
         only). The lease and the deadman run on the wall clock: the one who must show signs of life does.
         controller_options: more Controller arguments (a test's short deadman, say)."""
         check_speed(options.get("speed", 1.0))
-        from flipwalker.gait.controller import Controller, FileStore
+        from flipwalker.gait.controller import Controller
+        from flipwalker.gait.store import FileStore
         from flipwalker.gait.sequencer import Sequencer
         from flipwalker.sim import gait_settings
         from flipwalker.sim.twin import Twin
