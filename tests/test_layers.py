@@ -79,3 +79,24 @@ def test_no_import_runs_up_a_floor():
                 up.append(f"{path.relative_to(root)} (floor {FLOORS[top]}) imports {name} (floor {FLOORS[target]})")
     assert not up, "\n".join(up)
 
+
+MAX_LINES = 400
+"""The issue's bound on one module: past it, a module does more than one job and is split along them."""
+
+
+def _too_long(root, limit=MAX_LINES):
+    """['path (n lines)'] for every .py under `root` longer than `limit` lines."""
+    found = []
+    for path in sorted(Path(root).rglob("*.py")):
+        n = len(path.read_text().splitlines())
+        if n > limit:
+            found.append(f"{path.relative_to(root)} ({n} lines)")
+    return found
+
+
+def test_no_module_in_src_is_over_400_lines(tmp_path):
+    assert not _too_long(Path(SRC) / "flipwalker"), _too_long(Path(SRC) / "flipwalker")
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "big.py").write_text("x = 1\n" * (MAX_LINES + 1))  # the check sees one line too many
+    (tmp_path / "pkg" / "fits.py").write_text("x = 1\n" * MAX_LINES)
+    assert _too_long(tmp_path) == [f"pkg/big.py ({MAX_LINES + 1} lines)"]
