@@ -5,6 +5,10 @@ The bundle mirrors the board's filesystem: firmware/ at the root (main.py runs a
 panel/, and a config.json with the API token and the Wi-Fi settings. Each .py is compiled with
 `mpy-cross -march=xtensawin` (the ESP32's Xtensa LX6/LX7) so a file MicroPython cannot load fails here,
 not on the robot; with mpy=True the compiled .mpy files are shipped instead (less RAM at import).
+
+A build is byte-reproducible: each .mpy carries its path in the bundle (mpy-cross -s), not the checkout's,
+and the files come in a fixed order, so two checkouts anywhere give the same bytes for the same sources,
+token and passphrases (config.json holds those, generated afresh unless given).
 """
 
 import json
@@ -47,13 +51,17 @@ def sources():
     return files
 
 
-def compile_mpy(source, target, arch=ARCH):
-    """Compile `source` to `target` with mpy-cross for `arch`; BuildError with the compiler's message."""
+def compile_mpy(source, target, arch=ARCH, name=None):
+    """Compile `source` to `target` with mpy-cross for `arch`; BuildError with the compiler's message.
+
+    name: the file name the .mpy carries for tracebacks (mpy-cross -s), e.g. its path in the bundle;
+    without it mpy-cross embeds `source` as given, and the bytes depend on where the checkout lies."""
     try:
         import mpy_cross
     except ImportError:
         raise BuildError("mpy-cross is not installed: pip install 'flipwalker[firmware]'") from None
-    process = mpy_cross.run("-march=" + arch, "-o", str(target), str(source),
+    named = ("-s", name) if name else ()
+    process = mpy_cross.run("-march=" + arch, *named, "-o", str(target), str(source),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     stdout, stderr = process.communicate()
     if process.returncode != 0:
@@ -125,7 +133,7 @@ def build(out, token=None, wifi_mode="ap", ssid="flipwalker", password="", camer
             if dest.endswith(".py"):
                 compiled = Path(scratch) / ("%d.mpy" % k)
                 try:
-                    entry["mpy_bytes"] = compile_mpy(source, compiled)
+                    entry["mpy_bytes"] = compile_mpy(source, compiled, name=dest)
                 except BuildError as error:
                     errors.append(str(error))
                 entry["compiled"] = compiled

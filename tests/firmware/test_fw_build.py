@@ -1,6 +1,7 @@
 """`flipwalker firmware build` and the mpy-cross check (CPython only: it runs the compiler and the CLI)."""
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -78,6 +79,33 @@ def test_mpy_bundle_ships_compiled_modules_but_keeps_main_py(tmp_path):
     assert not any(p.endswith(".py") and p != "main.py" for p in paths)
     source = build(tmp_path / "py", token="robot-token-42")
     assert report["total_bytes"] < source["total_bytes"]
+
+
+def test_mpy_builds_from_two_checkouts_in_different_folders_are_byte_identical(tmp_path):
+    # src/ and firmware/ copied to two folders, each built by the CLI from its own copy with the same token
+    # and passphrase (config.json holds them; without them it differs by design): every shipped file has the
+    # same bytes, and none names a folder of either checkout or of the installed microdot
+    repo, skip = firmware_build.FIRMWARE.parent, shutil.ignore_patterns("__pycache__")
+    built = []
+    for name in ("one", "another-checkout"):
+        root = tmp_path / name
+        for part in ("src", "firmware"):
+            shutil.copytree(repo / part, root / part, ignore=skip)
+        env = dict(os.environ, PYTHONPATH=str(root / "src"))
+        where = subprocess.run([sys.executable, "-c", "import flipwalker.firmware_build as b; print(b.FIRMWARE)"],
+                               env=env, cwd=root, capture_output=True, text=True, timeout=60)
+        assert where.stdout.strip() == str(root / "firmware"), where  # this copy is what gets built
+        out = root / "bundle"
+        done = subprocess.run([sys.executable, "-m", "flipwalker", "firmware", "build", "--mpy", "--out", str(out),
+                               "--token", "robot-token-42", "--password", "fixed-pass-123", "--json"],
+                              env=env, cwd=root, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stderr
+        built.append({p.relative_to(out).as_posix(): p.read_bytes() for p in out.rglob("*") if p.is_file()})
+        for path, data in built[-1].items():
+            assert str(tmp_path).encode() not in data and b"site-packages" not in data, path
+    first, second = built
+    assert sorted(first) == sorted(second) and sum(p.endswith(".mpy") for p in first) >= 20
+    assert [p for p in sorted(first) if first[p] != second[p]] == []
 
 
 def test_the_default_access_point_is_wpa2_with_a_generated_passphrase_printed_beside_the_token(tmp_path):
