@@ -6,6 +6,8 @@
 // --path puts a folder on sys.path, --setup runs Python before the tests (e.g. install a fake module).
 // Every callable named test_* in each MODULE runs; an `async def` test is awaited. One line per test
 // ("PASS mod.test" / "FAIL mod.test" + traceback), then "RESULT {json}". Exit status 1 if any failed.
+// With --setup and no MODULE only the setup runs (benchmarks/firmware.py measures the heap that way);
+// an exception in it is a failure too.
 
 import fs from "node:fs";
 import path from "node:path";
@@ -20,7 +22,7 @@ for (let k = 0; k < argv.length; k++) {
   else if (flag === "--setup") setups.push(argv[++k]);
   else modules.push(flag);
 }
-if (!modules.length) {
+if (!modules.length && !setups.length) {
   console.error("usage: node run.mjs --mount SRC:DEST ... [--path DIR] [--setup PY] MODULE ...");
   process.exit(2);
 }

@@ -6,45 +6,35 @@ microdot's TestClient added; the same test modules as on CPython then run there.
 """
 
 import json
-import shutil
-import subprocess
 from pathlib import Path
 
 import microdot
 import pytest
 
+import wasm
 from flipwalker.firmware_build import build
 from needs import unavailable
 
-HERE = Path(__file__).resolve().parent
-TESTS = HERE.parent
+TESTS = Path(__file__).resolve().parent.parent
 MODULES = ["test_fw_drivers", "test_fw_routes", "test_controller"]
 SETUP = ("import fake_machine, fake_network; sys.modules['machine'] = fake_machine; "
          "sys.modules['network'] = fake_network")
 
 
-def _node():
-    node, npm = shutil.which("node"), shutil.which("npm")
-    if node is None or npm is None:
-        unavailable("node and npm are needed to run MicroPython (WebAssembly); install nodejs")
-    if not (HERE / "node_modules" / "@micropython" / "micropython-webassembly-pyscript").is_dir():
-        done = subprocess.run([npm, "ci", "--prefix", str(HERE), "--no-audit", "--no-fund"],
-                              capture_output=True, text=True, timeout=300)
-        assert done.returncode == 0, "npm ci failed: " + done.stderr[-2000:]
-    return node
-
-
 @pytest.mark.parametrize("mpy", [False, True], ids=["py", "mpy"])
 def test_firmware_tests_pass_inside_micropython(tmp_path, mpy):
-    node = _node()
+    try:
+        wasm.node()
+    except wasm.Missing as missing:
+        unavailable(str(missing))
     bundle = tmp_path / "bundle"
     build(bundle, token="unused-by-the-tests", mpy=mpy)
     test_client = Path(microdot.__file__).resolve().parent / "test_client.py"
-    args = [node, str(HERE / "run.mjs"), "--mount", "%s:/" % bundle,
+    args = ["--mount", "%s:/" % bundle,
             "--mount", "%s:/lib/microdot/test_client.py" % test_client,
             "--mount", "%s:/tests/firmware" % (TESTS / "firmware"), "--mount", "%s:/tests/gait" % (TESTS / "gait"),
             "--path", "/tests/firmware", "--path", "/tests/gait", "--setup", SETUP] + MODULES
-    done = subprocess.run(args, capture_output=True, text=True, timeout=120, cwd=HERE)
+    done = wasm.run(args)
     lines = done.stdout.splitlines()
     results = [json.loads(line[7:]) for line in lines if line.startswith("RESULT ")]
     assert results, "no result from MicroPython:\n" + done.stdout[-3000:] + done.stderr[-3000:]
