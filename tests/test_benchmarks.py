@@ -1,6 +1,7 @@
 """Every benchmark still runs (with its smallest arguments) and prints its figures. No speed is asserted
 here: the figures are for docs/performance.md, and a shared test machine's timings would only be noise."""
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -16,6 +17,7 @@ RUNS = {
     # Mesa says "cannot render" per backend (tests/sim/test_twin.py checks that rendering works)
     "gait_speed.py": (["--settle", "0.25"], "fastest stable cycle"),
     "serve.py": (["--seconds", "1", "--requests", "10"], "round trip stop"),
+    "firmware.py": ([], "heap at import"),  # without node it says so on that line (the test below)
 }
 
 
@@ -31,3 +33,14 @@ def test_the_benchmark_runs_and_prints_its_figures(script):
     assert done.returncode == 0, done.stderr[-2000:]
     assert expected in done.stdout, done.stdout[-2000:]
     assert "Traceback" not in done.stderr, done.stderr[-2000:]
+
+
+def test_the_firmware_benchmark_without_node_prints_the_sizes_and_says_why_not_the_heap_in_one_line(tmp_path):
+    env = dict(os.environ, PATH=str(tmp_path))  # an empty folder: no node, no npm
+    done = subprocess.run([sys.executable, str(BENCHMARKS / "firmware.py")], capture_output=True, text=True,
+                          timeout=300, env=env)
+    assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr[-2000:]
+    heap = [line for line in done.stdout.splitlines() if "heap" in line]
+    assert heap == ["heap at import: not measured: node and npm are needed to run MicroPython (WebAssembly); "
+                    "install nodejs"], done.stdout
+    assert any(line.startswith("total ") for line in done.stdout.splitlines())
