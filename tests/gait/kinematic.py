@@ -1,12 +1,16 @@
 """A kinematic stand-in for the robot's flips, for tests that need the real Sequencer to see flips happen.
 
 Not physics (that is the MuJoCo twin's job): a rule of thumb with the gait's geometry. A segment lying
-flat whose legs swing past PUSH_DEG into the ground tips over onto the other (stacked, face down); the
-bottom segment of a stack whose legs swing past -PUSH_DEG lifts the top one, which carries on turning the
-same way and lands flat beyond it. A turn takes FLIP_S; the IMUs read gravity and the pitch rate of that
-motion. `weak=True` models servos too weak to flip: nothing ever turns; `props=n` stops the first n flips
-from flat upright, as a stone on rough ground does, until the segment's legs push again. `KinematicBody` is a Body over it
-for the sequencer and controller tests (the hardware edge). MicroPython-safe.
+flat whose legs swing past PUSH_DEG into the ground turns over forward (pitch rate > 0) and lies face down,
+stacked: the trailing one onto the leading one, as a step does; the leading one because its push vaults
+the pair forward over its own front end, as in the twin (docs/paper-errata.md, backward flip-walking from
+flat), so nothing ever turns backward from flat. The bottom segment of a stack whose legs swing past
+-PUSH_DEG lifts the top one, which carries on turning the same way and lands flat beyond it; the top one's
+own legs swung that far turn it back (a backward step off the stack). A turn takes FLIP_S; the IMUs read
+gravity and the pitch rate of that motion. `weak=True` models servos too weak to flip: nothing ever turns;
+`props=n` stops the first n flips from flat upright, as a stone on rough ground does, until the segment's
+legs push again. `KinematicBody` is a Body over it for the sequencer and controller tests (the hardware
+edge). MicroPython-safe.
 """
 
 import math
@@ -54,11 +58,11 @@ class KinematicFlips:
                 self.turning = (s, rate, math.copysign(math.pi, rate))
             return
         down = [s for s in ("a", "b") if abs(self.pitch[s]) > 1]
-        if not down:  # flat: a segment pushing the ground tips onto the other
+        if not down:  # flat: a segment pushing the ground turns over forward, whichever leads (docstring)
             for s in ("a", "b"):
                 if legs[s] > push:
-                    rate = (1 if s != self.front else -1) * math.pi / FLIP_S  # trailing one flips forward
-                    self.turning = (s, rate, math.copysign(math.pi / 2 if self.props else math.pi, rate))
+                    rate = math.pi / FLIP_S
+                    self.turning = (s, rate, math.pi / 2 if self.props else math.pi)
                     self.props, self.rearmed = max(0, self.props - 1), False
                     return
         else:  # stacked: the bottom segment's legs send the top one on over to the front (pitch rate > 0),

@@ -116,3 +116,21 @@ def test_a_flip_that_lands_as_it_should_just_before_the_timeout_is_done_not_fail
     outcome, _ = run(seq, body)
     assert outcome == protocol.DONE and (seq.flips_ok, seq.flips_failed) == (1, 0)
     assert seq.config["pose"] == "stacked" and seq.config["top"] == "b"
+
+
+def test_backward_from_flat_is_refused_and_tried_anyway_it_vaults_forward_so_the_check_fails_it():
+    # the leading segment's push lifts its rear end, not its front: it turns over forward (the twin's
+    # tests/sim/test_walk.py shows it), and the sequencer's wrong-way check says so instead of "done"
+    body = KinematicBody()
+    seq = Sequencer(body)
+    command = protocol.parse_command({"cmd": "step", "direction": "backward"})
+    with pytest.raises(ValueError, match="cannot flip backward from flat"):
+        seq.start(command)
+    assert not seq.busy and body.log == []
+    seq.refusal = lambda command: None  # what the push does, tried anyway
+    seq.start(command)
+    outcome, _ = run(seq, body)
+    assert outcome == "failed: segment a turned over forward, not backward"
+    assert body.flips.pitch["a"] == pytest.approx(math.pi) and body.flips.flips == 1  # over forward, face down
+    assert seq.config["pose"] == "stacked" and seq.config["top"] == "a"
+    assert (seq.flips_ok, seq.flips_failed) == (0, 1) and body.target["a"] == 0.0  # legs folded, no retry
