@@ -450,7 +450,7 @@ def test_a_flip_sequence_whose_client_is_gone_stops_at_the_end_of_the_current_fl
     waiting = controller.submit({"cmd": "leg", "segment": "a", "angle": 20, "lease": record["lease"]})
     run(controller, body, protocol.DEADMAN_S + 2 * DT)
     assert status(controller, waiting) == protocol.CANCELLED  # what waited is dropped at once
-    assert body.flips.turning is not None or body.flips.flips == 0  # the first flip goes on: never mid-air
+    assert body.flips.turning is not None and body.flips.flips == 0  # the deadman came mid-air: it flies on
     ticks_until(controller, body, lambda: status(controller, record) in protocol.FINAL, 10.0)
     out = controller.outcome(record["id"])
     assert out["status"] == protocol.CANCELLED and "stopped after flip 1/100" in out["reason"], out

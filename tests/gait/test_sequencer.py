@@ -78,7 +78,9 @@ def test_a_flip_that_never_happens_is_retried_then_failed_with_the_reason():
     body = flat_body()  # the IMUs never see a turn: the segment "falls back" every time
     seq = Sequencer(body)
     seq.start(protocol.parse_command({"cmd": "flip_forward", "steps": 4}))
-    assert seq.phase == "idle" or seq.busy
+    seq.tick()  # lying flat with a in front: the first tick starts step 1, the trailing b's push
+    assert seq.phase == "flip 1/4, step 1/4: b pushes off the ground"
+    assert body.target["b"] == seq.settings["push_angle"] and body.target["a"] == 0.0
     outcome, _ = run(seq, body)
     assert outcome == "failed: flip failed: segment b fell back after 2 tries"
     pushes = [e[2] for e in body.log if e[:2] == ("leg", "b") and e[2] > 2.0]

@@ -24,17 +24,29 @@ def test_exported_scene_loads_and_steps_with_random_controls(tmp_path, design):
     assert sum(w.number for w in data.warning) == 0
 
 
-def test_model_has_the_design_mass_and_menagerie_structure():
+def test_model_has_the_design_mass_and_the_cable_as_one_equality():
     model = compile_model(MODEL_L)
     assert model.body_mass.sum() == pytest.approx(MODEL_L.mass, rel=1e-6)
     # the discrete integrator takes a cable stiffer than twice the step as given (the others clamp it)
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_DISCRETE
     assert model.eq_solref[0][0] < 2 * model.opt.timestep and model.neq == 1  # the roll; the link is rigid
-    xml = robot_xml(MODEL_L)
-    assert "<default class=\"servo\">" in xml and "<worldbody>" in xml and "floor" not in xml
-    ctrl = model.actuator_ctrlrange[model.actuator("servo_a").id]
-    assert ctrl[1] == pytest.approx(np.radians(135))
-    assert model.actuator_forcerange[model.actuator("servo_a").id][1] == pytest.approx(MODEL_L.servo_stall_torque)
+
+
+def test_the_robot_alone_has_no_floor_or_light_and_its_classes_give_both_servos_the_designs_servo():
+    design = MODEL_L.with_(servo_stall_torque=3.1)  # not the preset's: the figures below come from the design
+    robot = mujoco.MjModel.from_xml_string(robot_xml(design))  # as a scene includes it
+    assert robot.nlight == 0 and mujoco.mjtGeom.mjGEOM_PLANE not in robot.geom_type
+    assert {robot.body(i).name for i in range(robot.nbody)} >= {"a", "cable_link", "b"}
+    for segment in ("a", "b"):  # the "servo" class, on each segment's joint and position actuator
+        joint, servo = robot.joint(segment + "_servo"), robot.actuator("servo_" + segment)
+        dof = joint.dofadr[0]
+        assert robot.dof_damping[dof] == pytest.approx(3.1 / design.servo_no_load_speed)
+        assert robot.dof_armature[dof] > 0 and robot.dof_frictionloss[dof] > 0
+        assert joint.range[1] > design.theta_max  # the hard stop lies beyond the commanded range
+        assert servo.ctrlrange[1] == pytest.approx(np.radians(135)) and servo.forcerange[1] == pytest.approx(3.1)
+        assert servo.gainprm[0] == -servo.biasprm[1] > 0  # a position servo: kp (q_target - q)
+    friction = {name: robot.geom(name).friction[0] for name in ("a_plate", "b_leg_l", "wheel_left")}
+    assert friction == {"a_plate": 0.35, "b_leg_l": 0.6, "wheel_left": 0.9}  # shell, leg, tyre classes
 
 
 def test_unknown_terrain_is_refused():
