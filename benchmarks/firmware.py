@@ -1,14 +1,15 @@
 """The firmware bundle: every file's size, the totals, and the heap its import takes inside MicroPython.
 
 Builds the bundle twice (`flipwalker firmware build`: once as .py, once with --mpy), prints each file's
-shipped bytes in both, the totals and the panel's gzipped size, then boots each bundle's modules inside MicroPython 1.27's WebAssembly
-port under node (tests/micropython/run.mjs, with the fake `machine` and `network` of tests/firmware) and
-reads gc.mem_alloc() around `import main`, which imports everything the robot loads at power-up:
+shipped bytes in both, the totals and the panel's gzipped size, then boots each bundle's modules inside
+MicroPython 1.27's WebAssembly port under node (tests/micropython/run.mjs, with the fake `machine` and
+`network` of tests/firmware) and reads gc.mem_alloc() around `import main`, which imports everything the
+robot loads at power-up:
 
-- allocated: the heap `import main` allocates, with nothing collected meanwhile (the port's 64 MB heap never
-  fills), the compiler's garbage of the .py files included: an upper bound on what the import keeps;
-- kept: what is still allocated after gc.collect(). This port's gc.collect() frees nothing (it grows its
-  heap instead), so kept equals allocated there; the figure is printed in case a later port does free.
+- allocated: the heap `import main` allocates, nothing collected meanwhile (run.mjs gives the port a 64 MB
+  heap), the compiler's garbage of the .py files included: an upper bound on what the import keeps;
+- kept: what is still allocated after gc.collect(). Under node this port's gc.collect() frees nothing (a
+  dropped 100 KB list stays counted), so kept equals allocated there; it is printed in case a port frees.
 
     .venv/bin/python benchmarks/firmware.py [--json]
 
