@@ -1,4 +1,4 @@
-"""The layer rules: protocol and gait import nothing MicroPython lacks, design imports no MuJoCo."""
+"""The layer rules: protocol, gate and gait import nothing MicroPython lacks, design imports no MuJoCo."""
 
 import subprocess
 import sys
@@ -16,6 +16,7 @@ sys.meta_path.insert(0, Block())
 sys.path.insert(0, {src!r})
 import importlib, os
 importlib.import_module('flipwalker.protocol')
+importlib.import_module('flipwalker.gate')
 for f in sorted(os.listdir(os.path.join({src!r}, 'flipwalker', 'gait'))):
     if f.endswith('.py'):
         importlib.import_module('flipwalker.gait.' + f[:-3])
@@ -43,8 +44,9 @@ def test_design_imports_without_mujoco():
     assert out.returncode == 0, out.stderr
 
 
-FLOORS = {"paper": 1, "design": 1, "protocol": 1, "gait": 2, "sim": 3, "experiments": 4, "server": 4, "recording": 4,
-          "envs": 4, "firmware_build": 4, "sweeps": 5, "report": 5, "cli": 6, "__main__": 6}
+FLOORS = {"paper": 1, "design": 1, "protocol": 1, "gate": 1, "gait": 2, "sim": 3, "experiments": 4,
+          "server": 4, "recording": 4, "envs": 4, "firmware_build": 4, "sweeps": 5, "report": 5, "cli": 6,
+          "__main__": 6}
 """docs/architecture.md's floors, by the first name under flipwalker."""
 
 
@@ -77,3 +79,25 @@ def test_no_import_runs_up_a_floor():
             if target in FLOORS and FLOORS[target] > FLOORS[top]:
                 up.append(f"{path.relative_to(root)} (floor {FLOORS[top]}) imports {name} (floor {FLOORS[target]})")
     assert not up, "\n".join(up)
+
+
+MAX_LINES = 400
+"""The issue's bound on one module: past it, a module does more than one job and is split along them."""
+
+
+def _too_long(root, limit=MAX_LINES):
+    """['path (n lines)'] for every .py under `root` longer than `limit` lines."""
+    found = []
+    for path in sorted(Path(root).rglob("*.py")):
+        n = len(path.read_text().splitlines())
+        if n > limit:
+            found.append(f"{path.relative_to(root)} ({n} lines)")
+    return found
+
+
+def test_no_module_in_src_is_over_400_lines(tmp_path):
+    assert not _too_long(Path(SRC) / "flipwalker"), _too_long(Path(SRC) / "flipwalker")
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "big.py").write_text("x = 1\n" * (MAX_LINES + 1))  # the check sees one line too many
+    (tmp_path / "pkg" / "fits.py").write_text("x = 1\n" * MAX_LINES)
+    assert _too_long(tmp_path) == [f"pkg/big.py ({MAX_LINES + 1} lines)"]

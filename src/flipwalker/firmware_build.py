@@ -1,10 +1,14 @@
 """`flipwalker firmware build`: the folder to copy onto the ESP32, every module checked by mpy-cross.
 
 The bundle mirrors the board's filesystem: firmware/ at the root (main.py runs at boot), the shared
-`flipwalker/protocol.py` and `flipwalker/gait/`, microdot under lib/, the panel under panel/, and a
-config.json with the API token and the Wi-Fi settings. Each .py is compiled with
+`flipwalker/protocol.py`, `flipwalker/gate.py` and `flipwalker/gait/`, microdot under lib/, the panel under
+panel/, and a config.json with the API token and the Wi-Fi settings. Each .py is compiled with
 `mpy-cross -march=xtensawin` (the ESP32's Xtensa LX6/LX7) so a file MicroPython cannot load fails here,
 not on the robot; with mpy=True the compiled .mpy files are shipped instead (less RAM at import).
+
+A build is byte-reproducible: each .mpy carries its path in the bundle (mpy-cross -s), not the checkout's,
+and the files come in a fixed order, so two checkouts anywhere give the same bytes for the same sources,
+token and passphrases (config.json holds those, generated afresh unless given).
 """
 
 import json
@@ -21,6 +25,7 @@ FIRMWARE = PACKAGE.parent.parent / "firmware"  # a source checkout: src/flipwalk
 MICRODOT_MODULES = ("__init__.py", "microdot.py", "helpers.py", "sse.py")  # what the app imports
 ARCH = "xtensawin"
 KEEP_SOURCE = ("main.py", "boot.py")  # MicroPython runs these by name, as .py
+SHARED = ("__init__.py", "protocol.py", "gate.py")  # flipwalker's floor-1 modules the robot runs (and gait/)
 
 
 class BuildError(Exception):
@@ -37,7 +42,7 @@ def sources():
         raise BuildError("microdot is not installed: pip install 'flipwalker[firmware]'") from None
     files = [(str(p.relative_to(FIRMWARE)), p) for p in sorted(FIRMWARE.rglob("*.py"))
              if "__pycache__" not in p.parts]
-    files += [("flipwalker/__init__.py", PACKAGE / "__init__.py"), ("flipwalker/protocol.py", PACKAGE / "protocol.py")]
+    files += [("flipwalker/" + name, PACKAGE / name) for name in SHARED]
     files += [("flipwalker/gait/" + p.name, p) for p in sorted((PACKAGE / "gait").glob("*.py"))]
     microdot_dir = Path(microdot.__file__).resolve().parent
     files += [("lib/microdot/" + name, microdot_dir / name) for name in MICRODOT_MODULES]
@@ -46,13 +51,17 @@ def sources():
     return files
 
 
-def compile_mpy(source, target, arch=ARCH):
-    """Compile `source` to `target` with mpy-cross for `arch`; BuildError with the compiler's message."""
+def compile_mpy(source, target, arch=ARCH, name=None):
+    """Compile `source` to `target` with mpy-cross for `arch`; BuildError with the compiler's message.
+
+    name: the file name the .mpy carries for tracebacks (mpy-cross -s), e.g. its path in the bundle;
+    without it mpy-cross embeds `source` as given, and the bytes depend on where the checkout lies."""
     try:
         import mpy_cross
     except ImportError:
         raise BuildError("mpy-cross is not installed: pip install 'flipwalker[firmware]'") from None
-    process = mpy_cross.run("-march=" + arch, "-o", str(target), str(source),
+    named = ("-s", name) if name else ()
+    process = mpy_cross.run("-march=" + arch, *named, "-o", str(target), str(source),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     stdout, stderr = process.communicate()
     if process.returncode != 0:
@@ -124,7 +133,7 @@ def build(out, token=None, wifi_mode="ap", ssid="flipwalker", password="", camer
             if dest.endswith(".py"):
                 compiled = Path(scratch) / ("%d.mpy" % k)
                 try:
-                    entry["mpy_bytes"] = compile_mpy(source, compiled)
+                    entry["mpy_bytes"] = compile_mpy(source, compiled, name=dest)
                 except BuildError as error:
                     errors.append(str(error))
                 entry["compiled"] = compiled

@@ -1,6 +1,7 @@
 """`flipwalker firmware build` and the mpy-cross check (CPython only: it runs the compiler and the CLI)."""
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -14,9 +15,10 @@ from flipwalker.firmware_build import ARCH, BuildError, build, compile_mpy
 SRC = Path(firmware_build.__file__).resolve().parent
 
 
-def test_protocol_and_gait_compile_for_the_esp32(tmp_path):
-    sources = [SRC / "protocol.py"] + sorted((SRC / "gait").glob("*.py"))
-    assert {p.name for p in sources} >= {"protocol.py", "body.py", "controller.py", "sequencer.py"}
+def test_protocol_gate_and_gait_compile_for_the_esp32(tmp_path):
+    sources = [SRC / "protocol.py", SRC / "gate.py"] + sorted((SRC / "gait").glob("*.py"))
+    assert {p.name for p in sources} >= {"protocol.py", "gate.py", "body.py", "controller.py", "lease.py", "store.py",
+                                         "sequencer.py"}
     for source in sources:
         target = tmp_path / (source.stem + ".mpy")
         size = compile_mpy(source, target, ARCH)
@@ -41,7 +43,8 @@ def test_build_writes_the_whole_bundle_with_sizes_and_config(tmp_path):
     shipped = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
     assert shipped == {entry["path"] for entry in report["files"]}
     assert {"main.py", "app.py", "body.py", "config.json", "drivers/servo.py", "drivers/ina226.py",
-            "flipwalker/protocol.py", "flipwalker/gait/controller.py", "flipwalker/gait/sequencer.py",
+            "flipwalker/protocol.py", "flipwalker/gate.py", "flipwalker/gait/controller.py",
+            "flipwalker/gait/lease.py", "flipwalker/gait/store.py", "flipwalker/gait/sequencer.py",
             "lib/microdot/microdot.py", "lib/microdot/sse.py", "panel/index.html"} <= shipped
     assert not any("test_client" in path for path in shipped)
     assert report["total_bytes"] == sum((out / path).stat().st_size for path in shipped)
@@ -76,6 +79,33 @@ def test_mpy_bundle_ships_compiled_modules_but_keeps_main_py(tmp_path):
     assert not any(p.endswith(".py") and p != "main.py" for p in paths)
     source = build(tmp_path / "py", token="robot-token-42")
     assert report["total_bytes"] < source["total_bytes"]
+
+
+def test_mpy_builds_from_two_checkouts_in_different_folders_are_byte_identical(tmp_path):
+    # src/ and firmware/ copied to two folders, each built by the CLI from its own copy with the same token
+    # and passphrase (config.json holds them; without them it differs by design): every shipped file has the
+    # same bytes, and none names a folder of either checkout or of the installed microdot
+    repo, skip = firmware_build.FIRMWARE.parent, shutil.ignore_patterns("__pycache__")
+    built = []
+    for name in ("one", "another-checkout"):
+        root = tmp_path / name
+        for part in ("src", "firmware"):
+            shutil.copytree(repo / part, root / part, ignore=skip)
+        env = dict(os.environ, PYTHONPATH=str(root / "src"))
+        where = subprocess.run([sys.executable, "-c", "import flipwalker.firmware_build as b; print(b.FIRMWARE)"],
+                               env=env, cwd=root, capture_output=True, text=True, timeout=60)
+        assert where.stdout.strip() == str(root / "firmware"), where  # this copy is what gets built
+        out = root / "bundle"
+        done = subprocess.run([sys.executable, "-m", "flipwalker", "firmware", "build", "--mpy", "--out", str(out),
+                               "--token", "robot-token-42", "--password", "fixed-pass-123", "--json"],
+                              env=env, cwd=root, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stderr
+        built.append({p.relative_to(out).as_posix(): p.read_bytes() for p in out.rglob("*") if p.is_file()})
+        for path, data in built[-1].items():
+            assert str(tmp_path).encode() not in data and b"site-packages" not in data, path
+    first, second = built
+    assert sorted(first) == sorted(second) and sum(p.endswith(".mpy") for p in first) >= 20
+    assert [p for p in sorted(first) if first[p] != second[p]] == []
 
 
 def test_the_default_access_point_is_wpa2_with_a_generated_passphrase_printed_beside_the_token(tmp_path):

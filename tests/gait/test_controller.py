@@ -9,8 +9,9 @@ MicroPython-safe: tests/micropython runs this module inside MicroPython too.
 import math
 
 from flipwalker import protocol
-from flipwalker.gait.controller import Controller, FileStore
+from flipwalker.gait.controller import Controller
 from flipwalker.gait.sequencer import Sequencer
+from flipwalker.gait.store import ID_BLOCK, FileStore
 from kinematic import KinematicBody
 
 DT = 0.02  # the gait rate, 50 Hz
@@ -289,7 +290,7 @@ def test_every_command_gets_exactly_one_final_outcome():
         if seed % 3:
             controller.submit(menu[seed % len(menu)])
         run(controller, body, DT * (seed % 7))
-        for command_id in range(1, controller._next_id):
+        for command_id in range(1, controller._kept.next_id):
             out = controller.outcome(command_id)
             if out is None:
                 continue
@@ -298,7 +299,7 @@ def test_every_command_gets_exactly_one_final_outcome():
             elif out["status"] in protocol.FINAL:
                 finals[command_id] = out
     controller.submit({"cmd": "stop"})
-    for command_id in range(1, controller._next_id):
+    for command_id in range(1, controller._kept.next_id):
         out = controller.outcome(command_id)
         assert out is None or out["status"] in protocol.FINAL, out
 
@@ -449,7 +450,7 @@ def test_a_flip_sequence_whose_client_is_gone_stops_at_the_end_of_the_current_fl
     waiting = controller.submit({"cmd": "leg", "segment": "a", "angle": 20, "lease": record["lease"]})
     run(controller, body, protocol.DEADMAN_S + 2 * DT)
     assert status(controller, waiting) == protocol.CANCELLED  # what waited is dropped at once
-    assert body.flips.turning is not None or body.flips.flips == 0  # the first flip goes on: never mid-air
+    assert body.flips.turning is not None and body.flips.flips == 0  # the deadman came mid-air: it flies on
     ticks_until(controller, body, lambda: status(controller, record) in protocol.FINAL, 10.0)
     out = controller.outcome(record["id"])
     assert out["status"] == protocol.CANCELLED and "stopped after flip 1/100" in out["reason"], out
@@ -517,9 +518,7 @@ def test_the_estop_and_the_ids_survive_a_restart():
 def test_ids_stay_unique_past_a_reserved_block():
     store = FileStore(scratch("flipwalker-state-block.json"))
     controller, body = bare(store=store)
-    from flipwalker.gait import controller as module
-
-    last = [controller.submit({"cmd": "stop"})["id"] for _ in range(module.ID_BLOCK + 5)][-1]
+    last = [controller.submit({"cmd": "stop"})["id"] for _ in range(ID_BLOCK + 5)][-1]
     restarted, body = bare(store=FileStore(store.path))
     assert restarted.submit({"cmd": "stop"})["id"] > last
 
