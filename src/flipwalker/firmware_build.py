@@ -115,13 +115,24 @@ def bundle_config(token, wifi_mode, ssid, password, camera_url, settings):
     return config, generated
 
 
+def kept_token(out):
+    """The token of the bundle already in `out` (a rebuild keeps it: the robot and its users know it), or None."""
+    try:
+        token = json.loads((Path(out) / "config.json").read_text()).get("token")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return token if isinstance(token, str) and len(token) >= 8 else None
+
+
 def build(out, token=None, wifi_mode="ap", ssid="flipwalker", password="", camera_url="", mpy=False,
-          settings=None):
+          settings=None, new_token=False):
     """Write the bundle to `out`; return a report dict with every file's size in bytes and the token.
 
+    Without `token` a rebuild into an older bundle keeps its token (new_token: a fresh one).
     settings: more config.json entries (a robot_settings() dict), e.g. pins; the options above win."""
-    generated = token is None
-    token = secrets.token_urlsafe(16) if generated else token
+    kept = None if token is not None or new_token else kept_token(out)
+    generated = token is None and kept is None
+    token = kept or (secrets.token_urlsafe(16) if generated else token)
     config, wifi_generated = bundle_config(token, wifi_mode, ssid, password, camera_url, settings)
     out = Path(out)
     if out.exists() and any(out.iterdir()) and not (out / "main.py").is_file():
@@ -162,4 +173,5 @@ def build(out, token=None, wifi_mode="ap", ssid="flipwalker", password="", camer
         groups[part] = groups.get(part, 0) + entry["shipped_bytes"]
     return {"out": str(out), "arch": ARCH, "mpy": mpy, "files": entries, "groups": groups,
             "total_bytes": sum(e["shipped_bytes"] for e in entries), "token": token, "token_generated": generated,
+            "token_kept": kept is not None,
             "ssid": ssid, "wifi_password": wifi_generated, "ap_password": config["wifi"]["ap_password"]}

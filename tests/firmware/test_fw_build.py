@@ -187,3 +187,16 @@ def test_only_the_control_loop_feeds_the_watchdog():
                     if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "feed":
                         feeds.append((path.name, function.name))
     assert feeds == [("main.py", "control_loop")], feeds
+
+
+def test_a_rebuild_into_an_older_bundle_keeps_its_token_unless_asked_for_a_new_one(tmp_path):
+    out = tmp_path / "bundle"
+    first = build(out)
+    assert first["token_generated"] and not first["token_kept"]
+    again = build(out)  # the robot and its users know the first token: a rebuild must not change it silently
+    assert again["token"] == first["token"] and again["token_kept"] and not again["token_generated"]
+    assert json.loads((out / "config.json").read_text())["token"] == first["token"]
+    fresh = build(out, new_token=True)
+    assert fresh["token"] != first["token"] and fresh["token_generated"]
+    given = build(out, token="chosen-token-123")
+    assert given["token"] == "chosen-token-123" and not given["token_kept"]

@@ -15,7 +15,9 @@ firmware_app = typer.Typer(cls=Group, no_args_is_help=True,
 def build(
     out: Path = typer.Option(..., "--out", help="folder to write the bundle to (new, empty, or an older bundle)"),
     token: str = typer.Option(None, envvar="FLIPWALKER_ROBOT_TOKEN",
-                              help="API token the robot will demand; a fresh one is generated and printed if not given"),
+                              help="API token the robot will demand; if not given, an older bundle's in --out is kept, "
+                                   "else a fresh one is generated and printed"),
+    new_token: bool = typer.Option(False, "--new-token", help="generate a fresh token even over an older bundle"),
     wifi: str = typer.Option("ap", help="ap: the robot opens its own network; sta: it joins --ssid"),
     ssid: str = typer.Option("flipwalker", help="network name to open (ap) or to join (sta)"),
     password: str = typer.Option("", help="WPA2 password, 8-63 characters; without it (mode ap) one is generated "
@@ -32,7 +34,7 @@ def build(
 
     try:
         settings = robot_settings(config) if config else None
-        report = build_bundle(out, token, wifi, ssid, password, camera_url, mpy, settings)
+        report = build_bundle(out, token, wifi, ssid, password, camera_url, mpy, settings, new_token)
     except (BuildError, OSError) as error:
         fail(str(error))
     if as_json:
@@ -57,6 +59,9 @@ def _print(report):
     console.print("total: [bold]%d bytes[/bold] to copy" % report["total_bytes"])
     if report["token_generated"]:
         console.print("API token (generated; it is in config.json): [bold]%s[/bold]" % report["token"], soft_wrap=True)
+    elif report["token_kept"]:
+        console.print("API token (kept from the bundle that was there; --new-token for a fresh one): [bold]%s[/bold]"
+                      % report["token"], soft_wrap=True)
     if report["wifi_password"]:
         console.print("Wi-Fi: the robot opens WPA2 network '%s', passphrase (generated): [bold]%s[/bold]"
                       % (report["ssid"], report["wifi_password"]), soft_wrap=True)
