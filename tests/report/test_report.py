@@ -127,3 +127,8 @@ def test_a_stale_number_in_the_doc_is_found(full):
 def test_same_seed_same_report(quick):
     again = json.loads(json.dumps(report.reproduce(quick=True, seed=0)))
     assert again == quick  # every twin run is seeded: bit for bit the same numbers
+
+
+def test_a_negative_seed_is_one_line_not_a_numpy_traceback():
+    result = CliRunner().invoke(app, ["report", "--quick", "--seed", "-1"])
+    assert result.exit_code == 2 and "--seed" in result.output and len(result.output.strip().splitlines()) == 1

@@ -38,7 +38,7 @@ def register(app: typer.Typer) -> None:
     def report(
         out: Annotated[Optional[Path], typer.Option(help="write the Markdown here (e.g. docs/reproduction.md)")] = None,
         quick: Annotated[bool, typer.Option("--quick", help="0.5 m twin runs instead of the paper's 2.5 m")] = False,
-        seed: Annotated[int, typer.Option(help="seed of the twin's sensor noise and biases")] = 0,
+        seed: Annotated[int, typer.Option(min=0, help="seed of the twin's sensor noise and biases")] = 0,
         as_json: Annotated[bool, typer.Option("--json", help="print one JSON object instead of Markdown")] = False,
     ) -> None:
         """Regenerate every number of the paper this project can compute, beside the paper's value.
