@@ -193,3 +193,49 @@ def test_serve_with_robot_forwards_the_same_api(robot):
         assert proxy.post("/api/command", headers=proxy_auth, json={"cmd": "estop"}).status_code == 200
         assert proxy.post("/api/command", headers=proxy_auth, json={"cmd": "step", "lease": lease}).status_code == 409
         assert proxy.post("/api/command", headers=proxy_auth, json={"cmd": "clear", "lease": lease}).status_code == 200
+        assert proxy.post("/api/command", headers=proxy_auth, json={"cmd": "release", "lease": lease}).status_code == 200
+
+
+def test_serve_robot_log_records_the_robots_telemetry_and_commands(robot, tmp_path):
+    """`serve --robot URL --log DIR`: the robot's telemetry (its open-loop leg estimate, IMUs, battery) and the
+    commands forwarded to it, in an MCAP with no twin topics; what the telemetry lacks is NaN, not a guess."""
+    import json
+    import math
+
+    from live_server import LiveServer
+    from mcap_read import read_mcap
+
+    from flipwalker.recording import open_recorder
+    from flipwalker.recording.topics import TOPICS, TWIN_ONLY
+    from flipwalker.server.app import create_app
+    from flipwalker.server.backends import RobotBackend
+
+    path = tmp_path / "robot.mcap"
+    backend = RobotBackend(robot[0], TOKEN, recorder=open_recorder(mcap=path))
+    proxy_auth = {"Authorization": "Bearer proxy-token-9"}
+    with LiveServer(create_app(backend, "proxy-token-9")) as live, \
+            httpx.Client(base_url=live.url, headers=proxy_auth, timeout=10) as proxy:
+        record = proxy.post("/api/command", json={"cmd": "leg", "segment": "b", "angle": -40}).json()
+        assert record["status"] == "running", record
+        assert wait_for(lambda: abs(proxy.get("/api/status").json()["legs"]["b"] + 40) < 0.5, 5)
+        assert wait_for(lambda: not backend._commands.pending, 5)  # the recording asked for its outcome
+        frames = backend.recorder.frames
+        assert wait_for(lambda: backend.recorder.frames > frames, 5)  # a record from after it (2 Hz here)
+        proxy.post("/api/command", json={"cmd": "release", "lease": record["lease"]})
+    assert backend.recording_error is None
+    summary, messages, decoded, _ = read_mcap(path)
+    assert sorted(c.topic for c in summary.channels.values()) == sorted(set(TOPICS) - set(TWIN_ONLY))
+    assert len(messages["/battery"]) >= 2
+    legs = [{j.name: j.position for j in proto.joints} for proto in decoded["/legs"]]
+    assert legs[-1]["b"] == pytest.approx(math.radians(-40), abs=0.01) and abs(legs[-1]["a"]) < 0.01
+    targets = {j.name: j.position for j in decoded["/legs/target"][-1].joints}
+    assert all(math.isnan(v) for v in targets.values())  # the telemetry does not carry the targets
+    wheels = json.loads(messages["/wheels"][-1][1].data)
+    assert wheels["duty"] == {"left": None, "right": None} and wheels["speed"] == {"left": 0.0, "right": 0.0}
+    battery = json.loads(messages["/battery"][-1][1].data)
+    assert battery["voltage"] > 3.0 and battery["power"] == pytest.approx(battery["voltage"] * battery["current"])
+    logs = [proto.message for proto in decoded["/commands"]]
+    assert "#%d leg segment=b angle=-40: running" % record["id"] in logs
+    assert "#%d leg: done" % record["id"] in logs
+    stamps = [m.log_time for _, m in messages["/legs"]]
+    assert len(set(stamps)) == len(stamps)  # one frame per telemetry record

@@ -2,7 +2,6 @@
 every topic advertised, subscribes and receives the twin's messages as it walks."""
 
 import json
-import struct
 import time
 
 import pytest
@@ -14,9 +13,7 @@ from flipwalker.design.params import MODEL_L
 from flipwalker.recording import Recorder
 from flipwalker.recording.live import LiveServer
 from flipwalker.recording.topics import TOPICS
-
-SUBPROTOCOLS = ["foxglove.sdk.v1", "foxglove.websocket.v1"]
-MESSAGE_DATA = 0x01  # binary opcode of the Foxglove WebSocket protocol: subscription id, log time, payload
+from foxglove_client import SUBPROTOCOLS, Schema, advertised_until, control, data, subscribe
 
 
 @pytest.fixture
@@ -26,16 +23,6 @@ def server():
     live.close()
 
 
-def _control(ws, op, timeout=5.0):
-    """The next JSON control message with `op` (others are skipped)."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        message = ws.recv(timeout=max(0.01, deadline - time.monotonic()))
-        if isinstance(message, str) and json.loads(message)["op"] == op:
-            return json.loads(message)
-    raise AssertionError(f"no {op!r} within {timeout} s")
-
-
 def test_a_client_subscribes_and_receives_the_walk(server):
     assert server.port > 0 and server.url == f"ws://127.0.0.1:{server.port}"
     recorder = Recorder([server], camera_hz=0)
@@ -43,18 +30,14 @@ def test_a_client_subscribes_and_receives_the_walk(server):
     run.start({"cmd": "step", "direction": "forward"})
     with connect(server.url, subprotocols=SUBPROTOCOLS, open_timeout=5) as ws:
         assert ws.subprotocol in SUBPROTOCOLS
-        assert "name" in _control(ws, "serverInfo")
-        advertised = {}
-        while set(TOPICS) - {"/scene", "/tf", "/camera/onboard"} - set(advertised):
-            advertised.update({c["topic"]: c for c in _control(ws, "advertise")["channels"]})
+        assert "name" in control(ws, "serverInfo")
+        advertised = advertised_until(ws, set(TOPICS) - {"/scene", "/tf", "/camera/onboard"})
         run.tick()  # the twin's first frame brings its ground-truth topics
-        while not {"/scene", "/tf"} <= set(advertised):
-            advertised.update({c["topic"]: c for c in _control(ws, "advertise")["channels"]})
+        advertised_until(ws, {"/scene", "/tf"}, advertised)
         assert advertised["/imu/a"]["schemaName"] == "flipwalker.Imu"
         assert advertised["/scene"]["schemaName"] == "foxglove.SceneUpdate"
         wanted = {1: "/imu/a", 2: "/scene", 3: "/commands"}
-        ws.send(json.dumps({"op": "subscribe", "subscriptions": [
-            {"id": sid, "channelId": advertised[topic]["id"]} for sid, topic in wanted.items()]}))
+        subscribe(ws, advertised, wanted)
         got = {topic: [] for topic in wanted.values()}
         deadline = time.monotonic() + 10.0
         while min(len(v) for v in got.values()) < 3 and time.monotonic() < deadline:
@@ -63,10 +46,9 @@ def test_a_client_subscribes_and_receives_the_walk(server):
                 run.start({"cmd": "step", "direction": "forward"})
             try:
                 while True:
-                    message = ws.recv(timeout=0.002)
-                    if isinstance(message, bytes) and message[0] == MESSAGE_DATA:
-                        sid, log_time = struct.unpack_from("<IQ", message, 1)
-                        got[wanted[sid]].append((log_time, message[13:]))
+                    frame = data(ws.recv(timeout=0.002))
+                    if frame is not None:
+                        got[wanted[frame[0]]].append(frame[1:])
             except TimeoutError:
                 pass
     assert min(len(v) for v in got.values()) >= 3, {k: len(v) for k, v in got.items()}
@@ -75,21 +57,10 @@ def test_a_client_subscribes_and_receives_the_walk(server):
     imu = json.loads(got["/imu/a"][-1][1])
     assert set(imu) == {"acc", "gyro"} and abs(imu["acc"]["z"]) < 200
     schema = advertised["/scene"]
-    decoder = DecoderFactory().decoder_for("protobuf", _Schema(schema))
+    decoder = DecoderFactory().decoder_for("protobuf", Schema(schema))
     scene = decoder(got["/scene"][-1][1])
     assert [e.id for e in scene.entities] == ["segment a", "segment b"]
     assert scene.entities[0].cubes[0].size.x == MODEL_L.segment_length
-
-
-class _Schema:
-    """The advertised schema in the shape mcap's decoder factory reads (base64 FileDescriptorSet)."""
-
-    def __init__(self, channel):
-        import base64
-
-        self.name, self.encoding = channel["schemaName"], channel["schemaEncoding"]
-        self.data = base64.b64decode(channel["schema"])
-        self.id = channel["id"]
 
 
 def test_a_bad_port_is_refused_in_one_sentence():

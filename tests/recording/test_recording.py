@@ -10,7 +10,6 @@ import sys
 
 import pytest
 from mcap.reader import make_reader
-from mcap_protobuf.decoder import DecoderFactory
 from PIL import Image
 from typer.testing import CliRunner
 
@@ -22,6 +21,7 @@ from flipwalker.gait.estimator import tilt
 from flipwalker.recording import CAMERA_HZ, Recorder, Tap, open_recorder
 from flipwalker.recording.channels import SCALARS
 from flipwalker.recording.topics import JSON_TOPICS, TOPICS, TWIN_ONLY, WELL_KNOWN
+from mcap_read import read_mcap
 
 CYCLES = 2
 START_NS = 1_700_000_000_000_000_000
@@ -44,19 +44,7 @@ def recorded(tmp_path_factory):
         run, outcomes = walk(recorder)
     finally:
         recorder.close()
-    with open(folder / "run.mcap", "rb") as f:
-        summary = make_reader(f).get_summary()
-        messages = {}
-        f.seek(0)
-        for schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
-            messages.setdefault(channel.topic, []).append((schema, message))
-        f.seek(0)
-        decoded = {}
-        for _, channel, message, proto in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
-                topics=sorted(WELL_KNOWN)):
-            decoded.setdefault(channel.topic, []).append(proto)
-        f.seek(0)
-        metadata = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+    summary, messages, decoded, metadata = read_mcap(folder / "run.mcap")
     with open(folder / "run.csv", newline="") as f:
         rows = list(csv.reader(f))
     return {"run": run, "outcomes": outcomes, "recorder": recorder, "summary": summary, "messages": messages,

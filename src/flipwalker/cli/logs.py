@@ -1,4 +1,5 @@
-"""`--log run.mcap` and `--csv run.csv` of a twin run: the options' checks and the Recorder behind them."""
+"""`--log run.mcap` and `--csv run.csv` of a twin run, `serve --log DIR --foxglove`: the options' checks and the
+Recorder behind them."""
 
 from __future__ import annotations
 
@@ -24,4 +25,32 @@ def open_logs(log: Path | None, csv: Path | None, metadata: dict):
     try:
         return open_recorder(mcap=log, csv=csv, metadata=metadata)
     except RecordingError as e:
+        fail(str(e))
+
+
+def open_serve_logs(folder: Path | None, live_port: int | None, metadata: dict):
+    """(Recorder, MCAP path or None) for `serve --log DIR` (a new file in DIR, made if missing) and/or
+    `--foxglove` (a live server on 127.0.0.1:live_port); (None, None) when neither is asked. One line, exit 2,
+    for a folder that cannot be made, a busy port or a package missing."""
+    if folder is None and live_port is None:
+        return None, None
+    path = None
+    if folder is not None:
+        import time
+
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            fail(f"--log {folder}: cannot make the folder: {e.strerror or e}")
+        stem = time.strftime("serve-%Y%m%d-%H%M%S")
+        path, n = folder / (stem + ".mcap"), 1
+        while path.exists():  # two starts in one second
+            path, n = folder / ("%s-%d.mcap" % (stem, n)), n + 1
+    from flipwalker.recording import RecordingError, open_recorder
+
+    try:
+        return open_recorder(mcap=path, live_port=live_port, metadata=metadata), path
+    except RecordingError as e:
+        if path is not None:
+            path.unlink(missing_ok=True)  # opened before the port turned out busy: no empty file left behind
         fail(str(e))

@@ -31,8 +31,16 @@ def register(app: typer.Typer) -> None:
                                    "restarts (default: $XDG_STATE_HOME/flipwalker/state.json)"),
         allow_host: list[str] = typer.Option([], "--allow-host", help="a host name to serve besides loopback and IP "
                                              "addresses (repeat for more), e.g. the machine's name on the LAN"),
+        log: Path = typer.Option(None, "--log", help="record every gait tick (the robot's: every telemetry "
+                                 "record) into a new MCAP file in this folder, for Foxglove"),
+        foxglove: bool = typer.Option(False, "--foxglove", help="serve the same topics live over the Foxglove "
+                                      "WebSocket protocol on 127.0.0.1 (it has no token: loopback only)"),
+        foxglove_port: int = typer.Option(None, "--foxglove-port", min=0, max=65535,
+                                          help="port of --foxglove (default 8765; 0 picks a free one; implies "
+                                          "--foxglove)"),
     ) -> None:
         """Serve the control panel and the robot's HTTP API over the simulated robot, in real time."""
+        from flipwalker.cli.logs import open_serve_logs
         from flipwalker.server.app import create_app, listening_socket, new_token
 
         token = token or new_token()
@@ -42,17 +50,31 @@ def register(app: typer.Typer) -> None:
             state.parent.mkdir(parents=True, exist_ok=True)
         except OSError as error:
             fail("cannot keep the state in %s: %s" % (state, error.strerror or error))
-        try:
-            backend = _backend(robot, robot_token, design, terrain, seed, speed, fps, state)
-        except ImportError as error:
-            fail("the twin needs the [sim] extra (%s); try: python3 scripts/run.py" % error)
-        except (ValueError, RuntimeError, OSError) as error:
-            fail(str(error))
+        if foxglove and foxglove_port is None:
+            from flipwalker.recording.live import DEFAULT_PORT
+
+            foxglove_port = DEFAULT_PORT
         try:
             sock = listening_socket(host, port)
         except OSError as error:
             fail("cannot listen on %s:%d: %s" % (host, port, error.strerror or error))
-        _serve(create_app(backend, token, names=[h.lower() for h in allow_host]), sock, token, robot)
+        recorder, path = open_serve_logs(log, foxglove_port, {
+            "body": "robot at " + robot if robot else "twin", "model": design.name, "terrain": terrain, "seed": seed})
+        try:
+            backend = _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder)
+        except ImportError as error:
+            _close(recorder)
+            fail("the twin needs the [sim] extra (%s); try: python3 scripts/run.py" % error)
+        except (ValueError, RuntimeError, OSError) as error:
+            _close(recorder)
+            fail(str(error))
+        notes = []
+        if path is not None:
+            notes.append("recording to %s (readable once the server stops)" % path)
+        if foxglove_port is not None:
+            live = next(s for s in recorder.sinks if hasattr(s, "url"))
+            notes.append("Foxglove WebSocket: %s" % live.url)
+        _serve(create_app(backend, token, names=[h.lower() for h in allow_host]), sock, token, robot, notes)
 
 
 def default_state():
@@ -61,21 +83,27 @@ def default_state():
     return Path(root) / "flipwalker" / "state.json"
 
 
-def _backend(robot, robot_token, design, terrain, seed, speed, fps, state):
-    """A RobotBackend for --robot, else a TwinBackend over a started TwinRunner."""
+def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder=None):
+    """A RobotBackend for --robot, else a TwinBackend over a started TwinRunner; both log to `recorder`."""
     from flipwalker.server.backends import RobotBackend, TwinBackend
 
     if robot:
         if not robot.startswith(("http://", "https://")):
             raise ValueError("--robot must be an http:// or https:// URL, got %r" % robot)
-        return RobotBackend(robot, robot_token)
+        return RobotBackend(robot, robot_token, recorder=recorder)
     from flipwalker.server.runner import TwinRunner
 
-    runner = TwinRunner.build(design, terrain=terrain, seed=seed, speed=speed, fps=fps, state=state)
+    runner = TwinRunner.build(design, terrain=terrain, seed=seed, speed=speed, fps=fps, state=state,
+                              recorder=recorder)
     return TwinBackend(runner.start())
 
 
-def _serve(app, sock, token, robot):
+def _close(recorder):
+    if recorder is not None:
+        recorder.close()
+
+
+def _serve(app, sock, token, robot, notes=()):
     """Run uvicorn on the bound socket after printing where the panel is."""
     import uvicorn
 
@@ -88,6 +116,8 @@ def _serve(app, sock, token, robot):
     typer.echo("token: %s   (API docs: http://%s:%d/docs)" % (token, shown, port))
     if shown != host:
         typer.echo("listening on every interface: from a phone, use this machine's address instead of %s" % shown)
+    for note in notes:
+        typer.echo(note)
     sys.stdout.flush()
     class Server(uvicorn.Server):
         def handle_exit(self, sig, frame):  # Ctrl-C: end the open streams first, then shut down

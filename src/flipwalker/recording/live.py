@@ -1,7 +1,7 @@
 """The recording's topics served live over the Foxglove WebSocket protocol (foxglove-sdk), loopback by
 default: open Foxglove, "Open connection", "Foxglove WebSocket", ws://127.0.0.1:PORT.
 
-For the server (`flipwalker serve --foxglove`, to come):
+What `flipwalker serve --foxglove` does (server/runner.py; the robot's telemetry: recording/served.py):
 
     live = LiveServer(port)                       # or open_recorder(live_port=port, mcap=...)
     recorder = Recorder([live])

@@ -8,6 +8,8 @@ first message, so a robot's recording has none of them.
 
 from __future__ import annotations
 
+import math
+
 from flipwalker.recording.channels import SEGMENTS, WHEELS, Frame
 
 SHELL = (0.85, 0.55, 0.2, 1.0)  # the model's shell and leg colours (sim/model.py)
@@ -47,6 +49,14 @@ def _xyz(values, names=("x", "y", "z")):
     return dict(zip(names, values))
 
 
+def _finite(payload):
+    """A JSON topic's payload with every non-finite number as null (JSON has no NaN: a robot's recording
+    has NaN where its telemetry is silent)."""
+    if isinstance(payload, dict):
+        return {k: _finite(v) for k, v in payload.items()}
+    return payload if not isinstance(payload, float) or math.isfinite(payload) else None
+
+
 class Topics:
     """The channels of `context`; `log(frame)` writes one Frame to all of them at frame.stamp_ns."""
 
@@ -75,14 +85,14 @@ class Topics:
         stamp = m.Timestamp(t // 1_000_000_000, t % 1_000_000_000)
         for s in SEGMENTS:
             acc, gyro = frame.imu[s]
-            self._json["/imu/" + s].log({"acc": _xyz(acc), "gyro": _xyz(gyro)}, log_time=t)
-        self._json["/wheels"].log({"duty": _xyz(frame.duties, WHEELS),
-                                              "speed": _xyz(frame.wheel_speeds, WHEELS)}, log_time=t)
+            self._json["/imu/" + s].log(_finite({"acc": _xyz(acc), "gyro": _xyz(gyro)}), log_time=t)
+        self._json["/wheels"].log(_finite({"duty": _xyz(frame.duties, WHEELS),
+                                           "speed": _xyz(frame.wheel_speeds, WHEELS)}), log_time=t)
         volts, amps = frame.battery
         self._json["/battery"].log({"voltage": volts, "current": amps, "power": volts * amps},
                                    log_time=t)
         if frame.gait:
-            self._json["/gait"].log(frame.gait, log_time=t)
+            self._json["/gait"].log(_finite(frame.gait), log_time=t)
         for topic, angles in (("/legs", frame.legs), ("/legs/target", frame.targets)):
             joints = [m.JointState(name=s, position=angles[s]) for s in SEGMENTS]
             self._channel(topic).log(m.JointStates(timestamp=stamp, joints=joints), log_time=t)

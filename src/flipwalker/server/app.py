@@ -128,6 +128,7 @@ def create_app(backend, token, names=(), gate=None):
 
     @asynccontextmanager
     async def lifespan(app):
+        await backend.start()
         yield
         await backend.close()
 

@@ -2,7 +2,9 @@
 
 Both offer the same async surface, so `app.py` has one code path and `--robot URL` changes nothing else:
 command(obj) and outcome(id) answer (HTTP status, JSON body); status() the telemetry record; stream() the
-camera as (media type, async iterator of multipart bytes).
+camera as (media type, async iterator of multipart bytes); start() and close() at the app's start and end.
+A RobotBackend with a recorder (`serve --robot URL --log/--foxglove`) follows the robot's /api/events and
+logs each telemetry record (recording.served.RobotLog) and the commands it forwards with their outcomes.
 """
 
 import asyncio
@@ -30,6 +32,9 @@ class TwinBackend:
 
     def __init__(self, runner):
         self.runner = runner
+
+    async def start(self):
+        """Nothing: the runner was started when it was built (its recorder with it)."""
 
     async def command(self, obj, holder=None):
         """The controller's answer; 503 while the twin cannot run it (stop and estop are always taken)."""
@@ -82,11 +87,45 @@ class RobotBackend:
     """The same API forwarded to a real robot at `url` (its firmware serves protocol.ROUTES)."""
 
     twin = False
+    OUTCOME_POLL_S = 0.5  # how often a recording asks the robot for the outcomes it has not seen yet
 
-    def __init__(self, url, token=None, timeout=5.0):
+    def __init__(self, url, token=None, timeout=5.0, recorder=None):
         headers = {"Authorization": "Bearer " + token} if token else {}
         self.url = url.rstrip("/")
         self.client = httpx.AsyncClient(base_url=self.url, headers=headers, timeout=timeout)
+        self.recorder, self.recording_error = recorder, None
+        self._task = self._robot = self._commands = None
+        if recorder is not None:
+            from flipwalker.recording.served import CommandLog, RobotLog
+
+            self._robot, self._commands = RobotLog(recorder), CommandLog(recorder)
+
+    async def start(self):
+        """With a recorder: follow the robot's telemetry in the background (it reconnects when cut off)."""
+        if self.recorder is not None:
+            self._task = asyncio.create_task(self._record())
+
+    async def _record(self):
+        polled = 0.0
+        while True:
+            try:
+                async with self.client.stream("GET", "/api/events", timeout=httpx.Timeout(5.0, read=None)) as events:
+                    if events.status_code != 200:
+                        raise ValueError("the robot answered /api/events with HTTP %d" % events.status_code)
+                    async for line in events.aiter_lines():
+                        if not line.startswith("data:"):
+                            continue
+                        self._robot.telemetry(json.loads(line[5:]))
+                        now = asyncio.get_running_loop().time()
+                        if self._commands.pending and now - polled >= self.OUTCOME_POLL_S:
+                            polled = now
+                            for command_id in list(self._commands.pending):
+                                await self.outcome(command_id)
+            except asyncio.CancelledError:
+                raise
+            except (httpx.HTTPError, BackendError, ValueError, KeyError, TypeError) as error:
+                self.recording_error = "robot telemetry: %s" % (str(error) or type(error).__name__)
+            await asyncio.sleep(1.0)  # cut off: try again
 
     async def _request(self, method, path, **kwargs):
         try:
@@ -104,11 +143,20 @@ class RobotBackend:
 
     async def command(self, obj, holder=None):
         """Forwarded as it came (the robot sees this server as the lease's holder)."""
-        return await self._request("POST", "/api/command", content=json.dumps(obj),
-                                   headers={"Content-Type": "application/json"})
+        code, body = await self._request("POST", "/api/command", content=json.dumps(obj),
+                                         headers={"Content-Type": "application/json"})
+        if self._commands is not None and "status" in body:
+            self._commands.answered(obj, body)
+        return code, body
 
     async def outcome(self, command_id):
-        return await self._request("GET", "/api/command/%d" % command_id)
+        code, body = await self._request("GET", "/api/command/%d" % command_id)
+        if self._commands is not None:
+            if code == 404:
+                self._commands.pending.pop(command_id, None)
+            elif code == 200:
+                self._commands.seen(body)
+        return code, body
 
     async def status(self):
         code, body = await self._request("GET", "/api/status")
@@ -137,4 +185,12 @@ class RobotBackend:
         return response.headers.get("content-type", protocol.MJPEG_TYPE), passthrough()
 
     async def close(self):
+        if self._task is not None:
+            self._task.cancel()
+            try:
+                await self._task
+            except asyncio.CancelledError:
+                pass
+        if self.recorder is not None:
+            self.recorder.close()
         await self.client.aclose()

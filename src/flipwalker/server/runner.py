@@ -4,6 +4,12 @@ One thread steps the physics so that simulated time keeps up with the wall clock
 controller every 1/tick_hz s of simulated time; a second thread renders the onboard camera (its GL context
 lives in that thread) at most at `fps`, and only while a stream client is connected. Both hold `twin.lock`
 while they touch MjData, and so does every call from the HTTP side, so the controller is never re-entered.
+
+With a `recorder` (flipwalker.recording.Recorder: `serve --log/--foxglove`) the controller talks to the twin
+through its tap, every gait tick is logged after the physics stepped, and each answered command and its final
+outcome go on /commands (recording.served.CommandLog). The recorder renders its camera frames in the physics
+thread, which closes it when it ends; a recorder that fails is dropped (the error shows in /api/twin) and
+the twin runs on.
 """
 
 import io
@@ -51,9 +57,16 @@ def check_speed(speed):
 class TwinRunner:
     """Runs `controller` over `twin` in a background thread; the HTTP app's only way to the twin."""
 
-    def __init__(self, twin, controller, speed=1.0, tick_hz=protocol.GAIT_HZ, fps=20.0, size=(320, 240)):
+    def __init__(self, twin, controller, speed=1.0, tick_hz=protocol.GAIT_HZ, fps=20.0, size=(320, 240),
+                 recorder=None):
         check_speed(speed)
         self.twin, self.controller = twin, controller
+        self.recorder = recorder
+        self._commands = None
+        if recorder is not None:
+            from flipwalker.recording.served import CommandLog
+
+            self._commands = CommandLog(recorder)
         self.speed, self.fps, self.size = float(speed), float(fps), size
         self.steps_per_tick = twin.steps_in(1.0 / tick_hz)
         self._stop = threading.Event()
@@ -66,17 +79,19 @@ class TwinRunner:
         self.errors = 0
         self.last_error = None
         self.camera_error = None
+        self.recording_error = None
         self._threads = []
         self._stepped = time.perf_counter()  # wall time of the last physics step that went through
         self._failing = 0  # ticks failing in a row
 
     @classmethod
-    def build(cls, design, terrain="floor", seed=0, state=None, controller_options=None, **options):
+    def build(cls, design, terrain="floor", seed=0, state=None, controller_options=None, recorder=None, **options):
         """A runner over a fresh Twin of `design` on `terrain`, with the shared Sequencer and Controller.
 
         state: path of the file that keeps the e-stop and the command ids across restarts (None: memory
         only). The lease and the deadman run on the wall clock: the one who must show signs of life does.
-        controller_options: more Controller arguments (a test's short deadman, say)."""
+        controller_options: more Controller arguments (a test's short deadman, say). recorder: a Recorder
+        that logs the run (module docstring)."""
         check_speed(options.get("speed", 1.0))
         from flipwalker.gait.controller import Controller, FileStore
         from flipwalker.gait.sequencer import Sequencer
@@ -85,9 +100,12 @@ class TwinRunner:
 
         twin = Twin(design=design, terrain=terrain, seed=seed)
         store = FileStore(str(state)) if state else None
-        controller = Controller(twin, Sequencer(twin, gait_settings(design)), store=store,
+        body = twin if recorder is None else recorder.tap(twin)
+        controller = Controller(body, Sequencer(body, gait_settings(design)), store=store,
                                 clock=time.monotonic, **(controller_options or {}))
-        return cls(twin, controller, **options)
+        if recorder is not None:
+            recorder.follow(controller.sequencer)
+        return cls(twin, controller, recorder=recorder, **options)
 
     # -- life cycle ---------------------------------------------------------------------------------
     def start(self):
@@ -105,6 +123,8 @@ class TwinRunner:
             self._watch.notify_all()
         for thread in self._threads:
             thread.join(timeout=5.0)
+        if not self._threads:
+            self._stop_recording()  # never started: nothing rendered, so any thread may close it
 
     @property
     def alive(self):
@@ -128,6 +148,8 @@ class TwinRunner:
         """controller.answer under the twin lock: (HTTP status, record); never raises for bad input."""
         with self.twin.lock:
             status, record = self.controller.answer(obj, holder)
+            if self._commands is not None:
+                self._commands.answered(obj, record)
         return status, jsonable(record)
 
     def outcome(self, command_id):
@@ -154,6 +176,8 @@ class TwinRunner:
             "errors": self.errors,
             "last_error": self.last_error,
             "camera_error": self.camera_error,
+            "recording": self.recorder is not None,
+            "recording_error": self.recording_error,
         })
 
     def reset(self, seed=None):
@@ -167,7 +191,10 @@ class TwinRunner:
             # a fresh sequencer: its estimator remembers which segment led when last seen flat, which the
             # reset has made false whenever the robot was stopped half way through a cycle
             old = self.controller.sequencer
-            self.controller.sequencer = type(old)(self.twin, old.settings)
+            self.controller.sequencer = type(old)(self.controller.body, old.settings)  # the recorder's tap too
+            recorder = self.recorder
+            if recorder is not None:
+                recorder.follow(self.controller.sequencer)
 
     def real_time_factor(self):
         """Simulated seconds per wall second over the last ~8 s (at speed 2 a loop that keeps up reads 2)."""
@@ -204,27 +231,32 @@ class TwinRunner:
         dt = self.steps_per_tick * self.twin.timestep
         wall0 = time.perf_counter()
         behind = 0.0  # simulated time given up because the loop could not keep up
-        while not self._stop.is_set():
-            wall = time.perf_counter()
-            target = (wall - wall0) * self.speed - behind
-            if target - self.sim_time > MAX_LAG_S:
-                behind += target - self.sim_time - MAX_LAG_S
-            if self.sim_time + dt > target:
-                self._stop.wait((self.sim_time + dt - target) / self.speed)
-                continue
-            try:
-                self._tick(SimulationError)
-            except BaseException as error:  # the loop ends (SystemExit, MemoryError...): trouble() says why
-                self._record("physics loop ended: %s: %s" % (type(error).__name__, error))
-                raise
-            self.sim_time += dt
-            self._samples.append((time.perf_counter(), self.sim_time))
+        try:
+            while not self._stop.is_set():
+                wall = time.perf_counter()
+                target = (wall - wall0) * self.speed - behind
+                if target - self.sim_time > MAX_LAG_S:
+                    behind += target - self.sim_time - MAX_LAG_S
+                if self.sim_time + dt > target:
+                    self._stop.wait((self.sim_time + dt - target) / self.speed)
+                    continue
+                try:
+                    self._tick(SimulationError)
+                except BaseException as error:  # the loop ends (SystemExit, MemoryError...): trouble() says why
+                    self._record("physics loop ended: %s: %s" % (type(error).__name__, error))
+                    raise
+                self.sim_time += dt
+                self._samples.append((time.perf_counter(), self.sim_time))
+        finally:
+            self._stop_recording()  # in this thread: the recorder's camera context was made here
 
     def _tick(self, SimulationError):
         try:
             with self.twin.lock:
                 self.twin.step(self.steps_per_tick)
                 self.controller.tick()
+                if self.recorder is not None:
+                    self._log_tick()
             self._failing = 0
             self._stepped = time.perf_counter()
         except SimulationError as error:  # diverged: stop, start again from the initial pose
@@ -235,6 +267,23 @@ class TwinRunner:
             self._failing += 1
             self._record("%s: %s" % (type(error).__name__, error))
             self._stop.wait(0.05)
+
+    def _log_tick(self):
+        """This tick into the recording (under the lock); a recorder that fails is dropped, the twin runs on."""
+        try:
+            self._commands.poll(self.controller.outcome)
+            self.recorder(self.twin)
+        except Exception as error:
+            self.recording_error = "recording stopped: %s: %s" % (type(error).__name__, error)
+            self._stop_recording()
+
+    def _stop_recording(self):
+        recorder, self.recorder = self.recorder, None
+        if recorder is not None:
+            try:
+                recorder.close()
+            except Exception as error:
+                self.recording_error = self.recording_error or "recording not closed: %s" % (error,)
 
     def _record(self, text):
         self.errors += 1
