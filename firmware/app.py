@@ -222,6 +222,9 @@ async def _send_events(request, sse, limit):
 
 
 async def stream(request):
+    camera = request.args.get("camera", "onboard")
+    if camera != "onboard":  # the twin's server also has "chase", a view from outside the robot
+        return _error(404, "camera %s: the robot has only its onboard camera (chase is twin only)" % camera)
     if _robot["capture"] is not None:
         return _Frames(_robot["capture"]), 200, {"Content-Type": protocol.MJPEG_TYPE}
     if _robot["camera_url"]:

@@ -223,6 +223,14 @@ async def test_stream_redirects_to_the_camera_url_or_says_there_is_none():
     assert res.status_code == 404 and "camera" in res.json["error"]
 
 
+async def test_the_chase_camera_is_twin_only_and_the_panel_can_tell_it_is_on_a_robot():
+    robot = Robot(camera_url="http://192.168.4.2:81/stream")
+    res = await robot.client.get("/stream?camera=chase", headers=AUTH)
+    assert res.status_code == 404 and "twin only" in res.json["error"]  # not the onboard stream passed off as it
+    assert (await robot.client.get("/stream?camera=onboard", headers=AUTH)).status_code == 302
+    assert (await robot.client.get("/api/twin", headers=AUTH)).status_code == 404  # what panel.js asks
+
+
 async def test_the_panel_is_served_without_a_token_and_nothing_outside_it():
     robot = Robot()
     res = await robot.client.get("/")

@@ -208,6 +208,8 @@ def test_the_same_panel_drives_a_robot_through_serve_robot(panel, browser):
         page.click("button[data-cmd=leg][data-segment=b]")
         assert wait_for(lambda: abs(status(client)["legs"]["b"] + 40) < 5, 10), status(client)["legs"]
         page.wait_for_function("document.getElementById('camera').naturalWidth === 320", timeout=15000)
+        page.wait_for_selector("#view-chase:text('chase: twin only')", timeout=5000)  # a robot has no chase camera
+        assert page.locator("#view-chase").is_disabled()
         page.close()
     finally:
         process.terminate()
@@ -276,3 +278,59 @@ def test_a_flip_walk_stops_after_the_current_flip_when_the_panels_link_dies(pane
         assert status(client)["config"]["pose"] in ("flat", "stacked")
     finally:
         page.unroute("**/api/command")
+
+
+def first_jpeg(client, camera):
+    """The first frame of /stream?camera=..., as a PIL image."""
+    import io
+
+    from PIL import Image
+
+    data = b""
+    with client.stream("GET", "/stream", params={"camera": camera}) as response:
+        assert response.status_code == 200, response.status_code
+        for chunk in response.iter_bytes():
+            data += chunk
+            start = data.find(b"\xff\xd8")
+            end = data.find(b"\xff\xd9", start)
+            if start >= 0 and end > start:
+                return Image.open(io.BytesIO(data[start:end + 2])).convert("RGB")
+            assert len(data) < 10 ** 6
+    raise AssertionError("the %s stream ended before a frame" % camera)
+
+
+PLOT_PIXELS = """() => {   // (x, y) of every pixel of leg a's colour (#1a73e8) in the plot's canvas
+  const c = document.getElementById('plot'), d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+  const found = [];
+  for (let i = 0; i < d.length; i += 4)
+    if (Math.abs(d[i] - 26) < 30 && Math.abs(d[i + 1] - 115) < 30 && d[i + 2] > 200) found.push([(i / 4) % c.width, Math.floor(i / 4 / c.width)]);
+  return {found, width: c.width, height: c.height};
+}"""
+
+
+def test_the_chase_camera_and_the_live_plot_of_power_and_legs(panel):
+    import numpy as np
+
+    page, client = panel
+    page.wait_for_function("!document.getElementById('view-chase').disabled", timeout=5000)  # over the twin
+    page.click("#view-chase")
+    page.wait_for_function("document.getElementById('camera').src.includes('camera=chase')"
+                           " && document.getElementById('camera').naturalWidth === 320", timeout=15000)
+    assert "on" in page.get_attribute("#view-chase", "class")
+    page.fill("#angle", "90")
+    page.click("button[data-cmd=leg][data-segment=a]")
+    assert wait_for(lambda: abs(status(client)["legs"]["a"] - 90) < 5, 10), status(client)["legs"]
+    time.sleep(0.5)  # a few telemetry records (10 Hz) with the leg there
+    assert int(page.get_attribute("#plot", "data-samples")) > 10
+    plot = page.evaluate(PLOT_PIXELS)
+    right = [y for x, y in plot["found"] if x > plot["width"] - 12]  # the newest samples: leg a at +90 degrees
+    half = plot["height"] / 2
+    expected = 1.5 * half - 90 / 135 * (half / 2 - 6)
+    assert right and abs(sum(right) / len(right) - expected) < 4, (right, expected)
+    page.screenshot(path=str(ARTIFACTS / "panel-chase.png"), full_page=True)
+    chase, onboard = first_jpeg(client, "chase"), first_jpeg(client, "onboard")
+    assert chase.size == onboard.size == (320, 240)
+    assert np.abs(np.asarray(chase, float) - np.asarray(onboard, float)).mean() > 20  # another view
+    assert client.get("/stream", params={"camera": "above"}).status_code == 422
+    page.click("#view-onboard")
+    page.wait_for_function("!document.getElementById('camera').src.includes('camera=')", timeout=5000)

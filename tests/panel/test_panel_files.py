@@ -28,6 +28,8 @@ def test_panel_uses_only_the_protocol_routes():
     source = text("panel.js")
     used = set(re.findall(r'"(api/[a-z]+/?|stream)', source))
     routes = {path.lstrip("/").split("{")[0] for _, path, _ in protocol.ROUTES}
-    assert used and used <= routes, used - routes
+    # and the twin's own /api/twin, asked only to know whether to offer the chase camera: the robot answers
+    # it 404 (tests/firmware/test_fw_routes.py), and the panel then says "chase: twin only" (test_panel_browser)
+    assert used and used <= routes | {"api/twin"}, used - routes
     for name in protocol.COMMANDS:  # a button (or key) for every command
         assert name in text("index.html") + source, name

@@ -202,6 +202,7 @@ function show(t) {
     return [dt, dd];
   }));
   draw(t);
+  record(t);
 }
 
 // Side view, mm. Each segment's pitch comes from its accelerometer (about (0,0,+g) flat, (0,0,-g) upside
@@ -281,6 +282,48 @@ function draw(t) {
   $("pose").textContent = (c.pose || "unknown") + " | a " + th.a.toFixed(0) + "°, b " + th.b.toFixed(0) + "°";
 }
 
+// -- live plot: battery power and leg angles over the last 30 s, on the body's own clock (uptime) ----------
+const PLOT_S = 30;
+const LEG_MAX = 135;   // degrees either side of folded: the servo's range
+const samples = [];    // [uptime s, battery W, leg a deg, leg b deg]
+function record(t) {
+  if (typeof t.uptime !== "number") return;
+  if (samples.length && t.uptime < samples[samples.length - 1][0]) samples.length = 0;   // the body restarted
+  samples.push([t.uptime, Number(t.battery.p) || 0, Number(t.legs.a) || 0, Number(t.legs.b) || 0]);
+  while (samples[0][0] < t.uptime - PLOT_S) samples.shift();
+  plot();
+}
+function plot() {
+  const canvas = $("plot"), g = canvas.getContext("2d"), w = canvas.width, h = canvas.height, half = h / 2, pad = 6;
+  const now = samples.length ? samples[samples.length - 1][0] : 0;
+  const top = 1.15 * Math.max(1, ...samples.map((s) => s[1]));   // W at the top of the upper band
+  const y = [null, (v) => half - pad - (v / top) * (half - 2 * pad),   // upper band: power, 0 at its foot
+    (v) => 1.5 * half - (v / LEG_MAX) * (half / 2 - pad)];            // lower band: legs, 0 in its middle
+  g.clearRect(0, 0, w, h);
+  g.strokeStyle = "#2f3640";
+  g.lineWidth = 1;
+  g.beginPath();
+  g.moveTo(0, half); g.lineTo(w, half);
+  g.moveTo(0, y[2](0)); g.lineTo(w, y[2](0));
+  for (let s = 5; s < PLOT_S; s += 5) { const x = w - (s / PLOT_S) * w; g.moveTo(x, 0); g.lineTo(x, h); }
+  g.stroke();
+  g.lineWidth = 2;
+  [[1, "#34a853", y[1]], [2, "#1a73e8", y[2]], [3, "#e37400", y[2]]].forEach(([k, colour, at]) => {
+    g.strokeStyle = colour;
+    g.beginPath();
+    samples.forEach((s, i) => { const x = w - ((now - s[0]) / PLOT_S) * w; if (i) g.lineTo(x, at(s[k])); else g.moveTo(x, at(s[k])); });
+    g.stroke();
+  });
+  g.fillStyle = "#9aa0a6";
+  g.font = "12px system-ui, sans-serif";
+  g.fillText(top.toFixed(1) + " W", 4, 14);
+  g.fillText("0 W", 4, half - 4);
+  g.fillText("+" + LEG_MAX + "°", 4, half + 14);
+  g.fillText("-" + LEG_MAX + "°", 4, h - 4);
+  for (let s = 10; s < PLOT_S; s += 10) g.fillText("-" + s + " s", w - (s / PLOT_S) * w + 3, 14);
+  canvas.dataset.samples = samples.length;
+}
+
 // -- live links: telemetry (SSE, polling as fallback) and camera -----------------------------------
 let events = null, poller = null;
 function link(ok) {
@@ -306,9 +349,31 @@ function connect() {
     if (!heard) { events.close(); poll(); }   // no SSE on this body (or a bad token): poll instead
   };
   api("api/status").then((r) => { if (r.ok) show(r.data); }).catch(() => link(false));
+  // the chase camera is a view from outside the robot: only the twin's server has it (/api/twin says so)
+  api("api/twin").then((r) => offerChase(r.ok)).catch(() => offerChase(false));
   const camera = $("camera");
-  camera.onerror = () => { $("camnote").textContent = "camera: no stream, retrying"; setTimeout(() => { camera.src = "stream" + q + "&t=" + Date.now(); }, 3000); };
-  camera.onload = () => { $("camnote").textContent = "camera"; };
-  camera.src = "stream" + q;
+  camera.onerror = () => { $("camnote").textContent = "camera: no stream, retrying"; setTimeout(() => { camera.src = streamURL() + "&t=" + Date.now(); }, 3000); };
+  camera.onload = () => { $("camnote").textContent = viewing + " camera"; };
+  camera.src = streamURL();
 }
+
+// -- which camera: the robot's own, or (over the twin) the chase camera behind and above it ----------------
+let viewing = "onboard";
+function streamURL() {
+  return "stream?token=" + encodeURIComponent(token) + (viewing === "onboard" ? "" : "&camera=" + viewing);
+}
+function offerChase(twin) {
+  const chase = $("view-chase");
+  chase.disabled = !twin;
+  chase.textContent = twin ? "chase" : "chase: twin only";
+  if (!twin && viewing !== "onboard") showCamera("onboard");
+}
+function showCamera(name) {
+  viewing = name;
+  document.querySelectorAll("button[data-camera]").forEach((b) => b.classList.toggle("on", b.dataset.camera === name));
+  $("camera").alt = name + " camera";
+  $("camera").src = streamURL();
+}
+document.querySelectorAll("button[data-camera]").forEach((button) =>
+  button.addEventListener("click", () => showCamera(button.dataset.camera)));
 connect();

@@ -15,6 +15,7 @@ import threading
 import time
 from contextlib import aclosing, asynccontextmanager
 from importlib import resources
+from typing import Literal
 
 from fastapi import FastAPI, Query, Request
 from fastapi.exceptions import RequestValidationError
@@ -23,7 +24,7 @@ from starlette.exceptions import HTTPException
 
 from flipwalker import protocol
 from flipwalker.server.backends import BackendError
-from flipwalker.server.runner import SEED_MAX
+from flipwalker.server.runner import CAMERAS, SEED_MAX
 
 PANEL_FILES = {"index.html": "text/html; charset=utf-8", "panel.js": "text/javascript; charset=utf-8",
                "panel.css": "text/css; charset=utf-8"}
@@ -214,10 +215,11 @@ def create_app(backend, token, names=(), gate=None):
         return StreamingResponse(until(closing, records()), media_type="text/event-stream",
                                  headers={"Cache-Control": "no-cache"})
 
-    @app.get("/stream", summary="onboard camera, MJPEG (multipart/x-mixed-replace)",
-             response_class=StreamingResponse, responses={401: ERROR, 503: ERROR})
-    async def stream():
-        media_type, parts = await backend.stream()
+    @app.get("/stream", summary="a camera as MJPEG (multipart/x-mixed-replace): the onboard one, or over the "
+             "twin the chase camera", response_class=StreamingResponse, responses={401: ERROR, 404: ERROR, 503: ERROR})
+    async def stream(camera: Literal[CAMERAS] = Query("onboard", description="onboard, or chase (twin only: a "
+                                                      "third-person view that follows segment a)")):
+        media_type, parts = await backend.stream(camera)
         return StreamingResponse(until(closing, parts), media_type=media_type,
                                  headers={"Cache-Control": "no-cache"})
 

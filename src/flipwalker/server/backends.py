@@ -58,18 +58,18 @@ class TwinBackend:
         except ValueError as error:
             raise BackendError(400, str(error))
 
-    async def stream(self):
-        if self.runner.camera_error and self.runner.frame()[1] is None:
+    async def stream(self, camera="onboard"):
+        if self.runner.camera_error and self.runner.frame(camera)[1] is None:
             raise BackendError(503, "camera unavailable: " + self.runner.camera_error)
-        return protocol.MJPEG_TYPE, self._frames()
+        return protocol.MJPEG_TYPE, self._frames(camera)
 
-    async def _frames(self):
+    async def _frames(self, camera):
         runner = self.runner
-        runner.watch()
+        runner.watch(camera)
         try:
             last = 0
             while True:
-                sequence, jpeg = runner.frame()
+                sequence, jpeg = runner.frame(camera)
                 if jpeg is not None and sequence != last:
                     last = sequence
                     yield protocol.mjpeg_part(jpeg)
@@ -77,7 +77,7 @@ class TwinBackend:
                     yield b""  # nothing new yet: a tick for the app (see app.until)
                 await asyncio.sleep(0.5 / runner.fps)
         finally:
-            runner.unwatch()
+            runner.unwatch(camera)
 
     async def close(self):
         await to_thread.run_sync(self.runner.close)
@@ -164,7 +164,9 @@ class RobotBackend:
             raise BackendError(502, "robot answered /api/status with HTTP %d: %s" % (code, body))
         return body
 
-    async def stream(self):
+    async def stream(self, camera="onboard"):
+        if camera != "onboard":
+            raise BackendError(404, "camera %r: a robot has only its onboard camera (chase is twin only)" % camera)
         try:
             request = self.client.build_request("GET", "/stream", timeout=None)
             response = await self.client.send(request, stream=True, follow_redirects=True)

@@ -1,8 +1,9 @@
-"""The twin's control loop: physics in real time, the gait at protocol.GAIT_HZ, the camera only while someone watches.
+"""The twin's control loop: physics in real time, the gait at protocol.GAIT_HZ, the cameras only while someone watches.
 
 One thread steps the physics so that simulated time keeps up with the wall clock times `speed` and ticks the
-controller every 1/tick_hz s of simulated time; a second thread renders the onboard camera (its GL context
-lives in that thread) at most at `fps`, and only while a stream client is connected. Both hold `twin.lock`
+controller every 1/tick_hz s of simulated time; a second thread renders the cameras (their GL contexts live in
+that thread) at most at `fps`, each only while a stream client watches it: the onboard camera, and the chase
+camera (sim.views.ChaseCamera, a third-person view that follows segment a, at the onboard camera's size). Both hold `twin.lock`
 while they touch MjData, and so does every call from the HTTP side, so the controller is never re-entered.
 
 With a `recorder` (flipwalker.recording.Recorder: `serve --log/--foxglove`) the controller talks to the twin
@@ -24,6 +25,7 @@ MAX_LAG_S = 0.25  # simulated time the loop may fall behind before it stops tryi
 STALL_S = 2.0  # wall seconds without a physics step after which the twin counts as unhealthy
 FAILING_TICKS = 10  # ticks failing in a row after which the twin counts as unhealthy
 SEED_MAX = 2 ** 32 - 1
+CAMERAS = ("onboard", "chase")  # what /stream?camera= may name over the twin (the robot has only "onboard")
 
 
 def jsonable(value):
@@ -70,9 +72,9 @@ class TwinRunner:
         self.speed, self.fps, self.size = float(speed), float(fps), size
         self.steps_per_tick = twin.steps_in(1.0 / tick_hz)
         self._stop = threading.Event()
-        self._watchers = 0
+        self._watchers = {camera: 0 for camera in CAMERAS}
         self._watch = threading.Condition()
-        self._frame = (0, None)  # (sequence number, JPEG bytes)
+        self._frames = {camera: (0, None) for camera in CAMERAS}  # (sequence number, JPEG bytes)
         self._frame_times = deque(maxlen=64)
         self._samples = deque(maxlen=400)  # (wall, sim) pairs for the real-time factor
         self.sim_time = 0.0
@@ -169,7 +171,7 @@ class TwinRunner:
             "speed": self.speed,
             "real_time_factor": self.real_time_factor(),
             "camera_fps": self.camera_fps(),
-            "watchers": self._watchers,
+            "watchers": sum(self._watchers.values()),
             "segments": {s: {"pos": list(p[0]), "quat": list(p[1])} for s, p in poses.items()},
             "healthy": self.alive and self.trouble() is None and self.real_time_factor() > 0.9 * self.speed,
             "trouble": self.trouble(),
@@ -210,19 +212,19 @@ class TwinRunner:
         return (len(times) - 1) / (times[-1] - times[0])
 
     # -- camera frames for /stream --------------------------------------------------------------------
-    def watch(self):
-        """Register a stream client: the camera renders while at least one watches."""
+    def watch(self, camera="onboard"):
+        """Register a stream client of `camera` (CAMERAS): it renders while at least one watches."""
         with self._watch:
-            self._watchers += 1
+            self._watchers[camera] += 1
             self._watch.notify_all()
 
-    def unwatch(self):
+    def unwatch(self, camera="onboard"):
         with self._watch:
-            self._watchers = max(0, self._watchers - 1)
+            self._watchers[camera] = max(0, self._watchers[camera] - 1)
 
-    def frame(self):
-        """(sequence number, JPEG bytes or None) of the newest camera frame."""
-        return self._frame
+    def frame(self, camera="onboard"):
+        """(sequence number, JPEG bytes or None) of `camera`'s newest frame."""
+        return self._frames[camera]
 
     # -- threads ------------------------------------------------------------------------------------
     def _physics(self):
@@ -292,22 +294,33 @@ class TwinRunner:
     def _camera(self):
         width, height = self.size
         period = 1.0 / self.fps
-        sequence = 0
+        chase = None
         try:
             while not self._stop.is_set():
                 with self._watch:
-                    while self._watchers == 0 and not self._stop.is_set():
+                    while not any(self._watchers.values()) and not self._stop.is_set():
                         self._watch.wait()
+                    watched = [camera for camera in CAMERAS if self._watchers[camera]]
                 started = time.perf_counter()
                 try:
-                    jpeg = encode_jpeg(self.twin.camera_frame(width, height))
+                    for camera in watched:
+                        if camera == "chase":
+                            if chase is None:
+                                from flipwalker.sim.views import ChaseCamera
+
+                                chase = ChaseCamera(self.twin, width, height, lean=True)
+                            picture = chase.frame()
+                        else:
+                            picture = self.twin.camera_frame(width, height)
+                        sequence = self._frames[camera][0] + 1
+                        self._frames[camera] = (sequence, encode_jpeg(picture))
                 except Exception as error:  # no GL here: the stream says so instead of hanging
                     self.camera_error = "%s: %s" % (type(error).__name__, error)
                     self._stop.wait(1.0)
                     continue
-                sequence += 1
-                self._frame = (sequence, jpeg)
                 self._frame_times.append(time.perf_counter())
                 self._stop.wait(max(0.0, period - (time.perf_counter() - started)))
         finally:
+            if chase is not None:
+                chase.close()
             self.twin.close_cameras()

@@ -11,18 +11,24 @@ import mujoco
 CAMERA = "onboard"
 
 
+def lean_renderer(model, width, height):
+    """A mujoco.Renderer without shadows, reflections or multisampling (about 10x faster on software GL)."""
+    quality = model.vis.quality
+    samples, quality.offsamples = quality.offsamples, 0  # read when the GL context is made
+    try:
+        renderer = mujoco.Renderer(model, height, width)
+    finally:
+        quality.offsamples = samples
+    for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION):
+        renderer.scene.flags[flag] = 0
+    return renderer
+
+
 class OnboardCamera:
     """Frames of the twin's onboard camera, as uint8 (height, width, 3) arrays."""
 
     def __init__(self, twin, width=320, height=240):
-        quality = twin.model.vis.quality
-        samples, quality.offsamples = quality.offsamples, 0  # read when the GL context is made
-        try:
-            self.renderer = mujoco.Renderer(twin.model, height, width)
-        finally:
-            quality.offsamples = samples
-        for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION):
-            self.renderer.scene.flags[flag] = 0
+        self.renderer = lean_renderer(twin.model, width, height)
         self.twin = twin
 
     def frame(self):

@@ -17,12 +17,18 @@ def has_display() -> bool:
 
 
 class ChaseCamera:
-    """Frames from a camera that follows segment a from behind and above, at the model's full visual
-    quality, uint8 (height, width, 3); at most 640 x 480 (the scene's offscreen buffer). Its GL context
+    """Frames from a camera that follows segment a from behind and above, uint8 (height, width, 3); at most
+    640 x 480 (the scene's offscreen buffer). At the model's full visual quality, or `lean` (no shadows,
+    reflections or multisampling, as the onboard camera: the panel's live chase stream). Its GL context
     belongs to the thread that made it."""
 
-    def __init__(self, twin, width=640, height=480):
-        self.renderer = mujoco.Renderer(twin.model, height, width)
+    def __init__(self, twin, width=640, height=480, lean=False):
+        if lean:
+            from flipwalker.sim.camera import lean_renderer
+
+            self.renderer = lean_renderer(twin.model, width, height)
+        else:
+            self.renderer = mujoco.Renderer(twin.model, height, width)
         self.camera = mujoco.MjvCamera()
         self.camera.distance, self.camera.azimuth, self.camera.elevation = (
             CHASE["distance"], CHASE["azimuth"], CHASE["elevation"])
