@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import signal
 import subprocess
 import sys
 import venv
@@ -44,5 +45,28 @@ def ensure(extras: str) -> Path:
 
 
 def run(python: Path, args: list[str]) -> int:
-    """Run `python args...` from the repository root and return its exit code."""
-    return subprocess.run([str(python), *args], cwd=ROOT).returncode
+    """Run `python args...` from the repository root and return its exit code.
+
+    SIGTERM and SIGHUP sent to this process are passed on to the child (`kill PID` of scripts/run.py stops
+    the server it started, instead of leaving it on its port); Ctrl-C reaches the child from the terminal
+    itself, so this process waits for it to finish. If this process ends any other way, the child is
+    terminated."""
+    child = subprocess.Popen([str(python), *args], cwd=ROOT)
+    forwarded = [getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name)]
+    previous = {sig: signal.signal(sig, lambda sig, _frame: child.send_signal(sig)) for sig in forwarded}
+    try:
+        while True:
+            try:
+                code = child.wait()
+                return 128 - code if code < 0 else code  # killed by signal N: the shell's 128 + N
+            except KeyboardInterrupt:  # the terminal sent SIGINT to the child too: let it shut down
+                continue
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        if child.poll() is None:
+            child.terminate()
+            try:
+                child.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                child.kill()

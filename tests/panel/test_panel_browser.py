@@ -334,3 +334,25 @@ def test_the_chase_camera_and_the_live_plot_of_power_and_legs(panel):
     assert client.get("/stream", params={"camera": "above"}).status_code == 422
     page.click("#view-onboard")
     page.wait_for_function("!document.getElementById('camera').src.includes('camera=')", timeout=5000)
+
+
+def test_the_api_docs_render_with_nothing_but_the_server(served, browser):
+    """/docs (Swagger UI) and its assets come from the server itself: with every other host cut off (no
+    internet, as on the robot's access point) it still lists the API's routes."""
+    url, _ = served
+    page = browser.new_page()
+    outside = []
+
+    def only_the_server(route):
+        if route.request.url.startswith(url):
+            route.continue_()
+        else:
+            outside.append(route.request.url)
+            route.abort()
+
+    page.route("**/*", only_the_server)
+    page.goto(url + "docs")
+    page.wait_for_selector(".opblock-summary-path[data-path='/api/command']", timeout=15000)
+    assert page.locator(".opblock").count() >= len(protocol.ROUTES) - 1  # every API route (the panel is hidden)
+    assert outside == []
+    page.close()

@@ -17,9 +17,10 @@ from contextlib import aclosing, asynccontextmanager
 from importlib import resources
 from typing import Literal
 
-from fastapi import FastAPI, Query, Request
+from fastapi import Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response, StreamingResponse
+from fastapi_offline import FastAPIOffline
 from starlette.exceptions import HTTPException
 
 from flipwalker import protocol
@@ -133,7 +134,9 @@ def create_app(backend, token, names=(), gate=None):
         yield
         await backend.close()
 
-    app = FastAPI(title="FlipWalker API", version=protocol.API_VERSION, lifespan=lifespan,
+    # /docs and /redoc with Swagger UI and ReDoc from the fastapi-offline package, not a CDN: a laptop on the
+    # robot's access point (or any machine without internet) gets the same pages
+    app = FastAPIOffline(title="FlipWalker API", version=protocol.API_VERSION, lifespan=lifespan,
                   description="The robot's HTTP API (protocol.py), served over the MuJoCo twin or "
                   "forwarded to the real robot. /api/* and /stream need the token: header "
                   "`Authorization: Bearer <token>` or query `?token=<token>`.")
