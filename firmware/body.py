@@ -4,6 +4,7 @@ and controller that drive the MuJoCo twin drive the ESP32.
 
 import clock
 from flipwalker.gait.body import Body, check_duty, check_leg_angle, check_segment
+from flipwalker.gait.open_loop import wheel_speed
 
 
 class RobotBody(Body):
@@ -38,7 +39,7 @@ class RobotBody(Body):
 
     def wheel_speeds(self):
         """Open-loop estimate from the duties: the gearmotors have no encoders."""
-        return self.left.duty * self.wheel_rad_s, self.right.duty * self.wheel_rad_s
+        return wheel_speed(self.left.duty, self.wheel_rad_s), wheel_speed(self.right.duty, self.wheel_rad_s)
 
     def imu(self, segment):
         check_segment(segment)

@@ -1,13 +1,15 @@
 """DS3225 servo on a 50 Hz PWM pin: the angle maps linearly onto the pulse width over the servo's 270 degrees.
 
 The servo has no position feedback, so `angle()` is an estimate that slews at the rated speed toward the
-last command; the gait then waits about as long as the real leg takes. Angles in radians.
+last command (flipwalker.gait.open_loop.ServoEstimate, which the twin reports too); the gait then waits about
+as long as the real leg takes. Angles in radians.
 """
 
 import math
 
 import clock
 from flipwalker.gait.body import check_leg_angle
+from flipwalker.gait.open_loop import ServoEstimate
 from machine import PWM, Pin
 
 
@@ -24,9 +26,7 @@ class Servo:
         self.limit = math.radians(limit_deg)
         self.trim = math.radians(trim_deg)
         self.sign = -1 if invert else 1
-        self.speed = math.radians(speed_dps)
-        self._target = None  # no pulse until the first command: the servo stays limp
-        self._from = 0.0
+        self.estimate = ServoEstimate(math.radians(speed_dps))  # no pulse until the first command: limp
         self._since = clock.ticks_ms()
         self.pwm = PWM(Pin(pin, Pin.OUT), freq=freq, duty_u16=0)
 
@@ -39,28 +39,27 @@ class Servo:
     def set(self, angle):
         """Command `angle` rad. The pulse is checked before the PWM is touched."""
         us = self.pulse_us(angle)
-        self._from = self.angle()
+        self.estimate.command(angle, self._elapsed())
         self._since = clock.ticks_ms()
-        self._target = float(angle)
         self._pulse(us)
 
     def _pulse(self, us):
         self.pwm.duty_u16(int(us * self.freq * 65536 / 1000000 + 0.5))
 
+    def _elapsed(self):
+        return clock.ticks_diff(clock.ticks_ms(), self._since) / 1000  # ticks wrap; their differences do not
+
     def angle(self):
         """Estimated present angle, rad: slews from the previous estimate toward the target."""
-        if self._target is None:
-            return 0.0
-        moved = self.speed * clock.ticks_diff(clock.ticks_ms(), self._since) / 1000
-        gap = self._target - self._from
-        return self._target if abs(gap) <= moved else self._from + math.copysign(moved, gap)
+        return self.estimate.angle(self._elapsed())
 
     def hold(self):
         """Keep the leg where it is now: the pulse of the estimated present angle (limp if never commanded)."""
-        if self._target is None:
+        if self.estimate.target is None:
             return
         angle = max(-self.limit, min(self.limit, self.angle()))
-        self._from, self._target, self._since = angle, angle, clock.ticks_ms()
+        self.estimate.hold(angle)
+        self._since = clock.ticks_ms()
         self._pulse(self.pulse_us(angle))
 
     def relax(self):

@@ -320,13 +320,13 @@ def test_the_chase_camera_and_the_live_plot_of_power_and_legs(panel):
     page.fill("#angle", "90")
     page.click("button[data-cmd=leg][data-segment=a]")
     assert wait_for(lambda: abs(status(client)["legs"]["a"] - 90) < 5, 10), status(client)["legs"]
-    time.sleep(0.5)  # a few telemetry records (10 Hz) with the leg there
+    time.sleep(1.0)  # telemetry (10 Hz) with the leg there for more than the plot's last 12 px (0.56 s)
     assert int(page.get_attribute("#plot", "data-samples")) > 10
     plot = page.evaluate(PLOT_PIXELS)
     right = [y for x, y in plot["found"] if x > plot["width"] - 12]  # the newest samples: leg a at +90 degrees
     half = plot["height"] / 2
     expected = 1.5 * half - 90 / 135 * (half / 2 - 6)
-    assert right and abs(sum(right) / len(right) - expected) < 4, (right, expected)
+    assert right and abs(sorted(right)[len(right) // 2] - expected) < 3, (right, expected)  # median: the line's
     page.screenshot(path=str(ARTIFACTS / "panel-chase.png"), full_page=True)
     chase, onboard = first_jpeg(client, "chase"), first_jpeg(client, "onboard")
     assert chase.size == onboard.size == (320, 240)

@@ -111,7 +111,7 @@ def test_the_last_messages_are_the_twin_at_the_end(recorded):
     legs = transforms["a", "a_legs"]  # the servo axis sits on the segment's mid-plane, turned about y
     assert (legs.translation.y, legs.translation.z, legs.rotation.x, legs.rotation.z) == pytest.approx((0, 0, 0, 0),
                                                                                                       abs=1e-6)
-    assert 2 * math.atan2(-legs.rotation.y, legs.rotation.w) == pytest.approx(twin.leg_angle("a"), abs=1e-6)
+    assert 2 * math.atan2(-legs.rotation.y, legs.rotation.w) == pytest.approx(twin.true_leg_angle("a"), abs=1e-6)
     for topic, angle in (("/legs", twin.leg_angle), ("/legs/target", lambda s: float(twin.data.actuator("servo_" + s).ctrl[0]))):
         joints = {j.name: j.position for j in decoded[topic][-1].joints}
         assert joints == {"a": pytest.approx(angle("a"), abs=1e-12), "b": pytest.approx(angle("b"), abs=1e-12)}

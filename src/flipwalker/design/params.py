@@ -58,6 +58,7 @@ class Design:
     battery_voltage: float = 3.7  # one 18650 cell, nominal, V
     battery_capacity: float = 3.0 * 3600.0  # one 18650 cell, 3000 mA h, in coulombs
     idle_power: float = paper.IDLE_POWER.si  # ESP32 + camera + boost converter, measured by the paper, W
+    wheel_encoders: bool = False  # the TT gearmotors as built have none: wheel speed is then the duty's estimate
     trial: Trial | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
@@ -102,6 +103,8 @@ def _validate(d: Design) -> None:
         value = getattr(d, f.name)
         if isinstance(value, float) and not math.isfinite(value):
             raise DesignError(f.name, value, "a finite number")
+    if not isinstance(d.wheel_encoders, bool):
+        raise DesignError("wheel_encoders", d.wheel_encoders, "True or False")
     for name in _POSITIVE_LENGTHS + _POSITIVE_OTHERS:
         value = getattr(d, name)
         if not isinstance(value, (int, float)) or isinstance(value, bool) or value <= 0:

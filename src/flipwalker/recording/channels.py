@@ -63,7 +63,7 @@ class Frame:
     time: float  # body time
     stamp_ns: int  # when, for Foxglove: the recording's start plus the body time
     imu: dict  # segment -> ((ax, ay, az), (gx, gy, gz)) as the gait sensed them, segment frame
-    legs: dict  # segment -> measured leg angle
+    legs: dict  # segment -> leg angle as the body reports it (the robot and the twin: the open-loop estimate)
     targets: dict  # segment -> commanded leg angle
     duties: tuple  # (left, right) wheel duty in [-1, 1]
     wheel_speeds: tuple  # (left, right)

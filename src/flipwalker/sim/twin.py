@@ -1,7 +1,12 @@
 """Twin: the MuJoCo FlipWalker as a gait.body.Body, plus the control surface the server and CLI need.
 
 Sensors: per-segment IMU (MuJoCo accelerometer and gyro with a seeded bias per reset and white noise),
-servo angles, wheel speeds, and the cell's voltage and current through the power model. Actuators: the
+the cell's voltage and current through the power model, and the legs and wheels as the robot senses them
+(`sensing="robot"`, the default): the DS3225 reports no angle and the TT motors have no encoders, so a leg's
+angle is the firmware's open-loop estimate from the commanded targets (gait.open_loop.ServoEstimate at the
+Design's servo_no_load_speed) and a wheel's speed is its duty times the motor's no-load speed, unless the
+Design says encoders are fitted (`wheel_encoders`). `sensing="measured"` reads both from the physics instead
+(research: what a robot with feedback would know). Actuators: the
 two DS3225 servos (position loop, stall torque, no-load speed through the motor's back-EMF damping, +-135
 degrees) and the two TT wheel motors (torque-speed line, duty in [-1, 1]). Nothing is clipped: commands
 out of range raise ValueError and move nothing.
@@ -17,10 +22,11 @@ import numpy as np
 
 from flipwalker.design.params import MODEL_L
 from flipwalker.gait.body import Body, check_duty, check_leg_angle, check_segment
+from flipwalker.gait.open_loop import ServoEstimate, wheel_speed
 from flipwalker.sim.camera import OnboardCamera
 from flipwalker.sim.joint import CableJoint
 from flipwalker.sim.model import compile_model, geometry
-from flipwalker.sim.power import PowerModel
+from flipwalker.sim.power import PowerModel, tt_motor
 
 ACC_NOISE, GYRO_NOISE = 0.05, 0.005  # white noise per reading (MPU-6050 class), m/s^2 and rad/s
 NOISE_SCALE = np.array([ACC_NOISE] * 3 + [GYRO_NOISE] * 3)
@@ -32,6 +38,7 @@ SWITCH_DT = 0.02  # s between looks at the cable joint (it acts only while b res
 # lies still under commands a look has already judged
 INA_V_LSB, INA_I_LSB = 0.00125, 0.0005  # INA226 bus-voltage LSB; current LSB with a 0.1 ohm shunt
 MAX_SPEED = 200.0  # rad/s or m/s: beyond this the simulation has diverged
+SENSING = ("robot", "measured")  # legs and wheels as the robot senses them, or as the physics has them
 
 
 class SimulationError(RuntimeError):
@@ -41,8 +48,16 @@ class SimulationError(RuntimeError):
 class Twin(Body):
     """A FlipWalker in MuJoCo. Units SI; see gait.body.Body for the conventions."""
 
-    def __init__(self, design=MODEL_L, terrain="floor", seed=0):
+    def __init__(self, design=MODEL_L, terrain="floor", seed=0, sensing="robot"):
+        if sensing not in SENSING:
+            raise ValueError("sensing must be 'robot' or 'measured', got %r" % (sensing,))
         self.design = design
+        self.sensing = sensing
+        self._estimated = sensing == "robot"  # legs: the open-loop estimate
+        self._encoders = sensing == "measured" or design.wheel_encoders
+        self._estimate = {s: ServoEstimate(design.servo_no_load_speed) for s in "ab"}
+        self._commanded = {s: 0.0 for s in "ab"}  # body time of each servo's last command
+        self._wheel_no_load = tt_motor()[1]  # rad/s at duty 1
         self.terrain = terrain
         self.leg_limit = design.theta_max
         self.model = compile_model(design, terrain, seed)
@@ -112,6 +127,8 @@ class Twin(Body):
         self._noise, self._noise_at = (), 0
         self.power.reset()
         self.max_joint_error = 0.0
+        for estimate in self._estimate.values():
+            estimate.reset()  # legs folded, no target commanded (ctrl is zero)
         mujoco.mj_forward(self.model, self.data)
 
     def step(self, n=1):
@@ -227,8 +244,19 @@ class Twin(Body):
         check_segment(segment)
         check_leg_angle(angle, self.leg_limit)
         self.data.ctrl[self._servo[segment]] = float(angle)
+        now = float(self.data.time)
+        self._estimate[segment].command(angle, now - self._commanded[segment])
+        self._commanded[segment] = now
 
     def leg_angle(self, segment):
+        """The firmware's open-loop estimate (sensing "robot"), or the servo joint's angle ("measured")."""
+        check_segment(segment)
+        if self._estimated:
+            return self._estimate[segment].angle(float(self.data.time) - self._commanded[segment])
+        return float(self.data.qpos[self._servo_q[segment]])
+
+    def true_leg_angle(self, segment):
+        """The servo joint's angle in the physics, rad, whatever the sensing (what no robot sensor reads)."""
         check_segment(segment)
         return float(self.data.qpos[self._servo_q[segment]])
 
@@ -239,7 +267,11 @@ class Twin(Body):
         self.data.ctrl[self._wheel[1]] = float(right)
 
     def wheel_speeds(self):
-        return tuple(float(self.data.qvel[i]) for i in self._wheel_v)
+        """Encoder speeds where the Design fits encoders (or sensing "measured"), else the firmware's estimate
+        from the duties, rad/s."""
+        if self._encoders:
+            return tuple(float(self.data.qvel[i]) for i in self._wheel_v)
+        return tuple(wheel_speed(float(self.data.ctrl[i]), self._wheel_no_load) for i in self._wheel)
 
     def imu(self, segment):
         check_segment(segment)
