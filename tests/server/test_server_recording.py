@@ -46,7 +46,8 @@ def test_serve_log_and_foxglove_record_the_served_twin(tmp_path):
             got = {topic: [] for topic in wanted.values()}
             decoder = DecoderFactory().decoder_for("protobuf", Schema(advertised["/commands"]))
             deadline = time.monotonic() + 10
-            while time.monotonic() < deadline and not any("leg: done" in text for text in got["/commands"]):
+            while time.monotonic() < deadline and not (any("leg: done" in text for text in got["/commands"])
+                                                       and len(got["/legs"]) > 10):
                 try:
                     frame = data(ws.recv(timeout=0.5))
                 except TimeoutError:
@@ -55,7 +56,7 @@ def test_serve_log_and_foxglove_record_the_served_twin(tmp_path):
                     got[wanted[frame[0]]].append(frame[2] if frame[0] == 1 else decoder(frame[2]).message)
             assert "#%d leg segment=a angle=30: running" % answer["id"] in got["/commands"], got["/commands"]
             assert "#%d leg: done" % answer["id"] in got["/commands"], got["/commands"]
-            assert len(got["/legs"]) > 10  # one a tick (20 ms) while subscribed
+            assert len(got["/legs"]) > 10  # one a tick (20 ms) for as long as it is subscribed
             assert answer["lease"] not in json.dumps(got["/commands"])  # the lease is never written down
             assert client.get("/api/twin").json()["recording"] is True
         process.send_signal(signal.SIGINT)

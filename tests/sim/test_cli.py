@@ -10,11 +10,25 @@ from flipwalker.cli import app
 runner = CliRunner()
 
 
-def test_export_writes_a_scene_the_viewer_can_open(tmp_path):
+def test_export_writes_a_scene_the_viewer_can_open_as_menagerie_would_ship_it(tmp_path):
     result = runner.invoke(app, ["model", "export", "--model", "S", "--out", str(tmp_path / "m")])
     assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in (tmp_path / "m").iterdir()) == ["README.md", "flipwalker.xml", "scene.xml"]
     model = mujoco.MjModel.from_xml_path(str(tmp_path / "m" / "scene.xml"))
     assert model.nu == 4
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)  # what the viewer's "Load key" does
+    start = data.qpos.copy()
+    mujoco.mj_step(model, data, 200)  # 1 s at rest: home is a pose the robot lies still in
+    assert abs(data.qpos[:3] - start[:3]).max() < 2e-3 and sum(w.number for w in data.warning) == 0
+    robot = [g for g in range(model.ngeom) if model.geom_bodyid[g] != 0]  # the terrain's geoms hang off world
+    visual = [g for g in robot if model.geom_group[g] == 2]
+    collision = [g for g in robot if model.geom_group[g] == 3]
+    assert len(visual) == len(collision) == len(robot) / 2  # every shape twice
+    assert all(model.geom_contype[g] == model.geom_conaffinity[g] == 0 for g in visual)
+    assert all(model.geom_contype[g] or model.geom_conaffinity[g] for g in collision)
+    readme = (tmp_path / "m" / "README.md").read_text()
+    assert "flipwalker run flat --view" in readme and "rear pair" in readme and "`home`" in readme
 
 
 def test_run_flat_prints_the_figures_as_json():

@@ -66,6 +66,7 @@ WHEEL_DROP = 0.003  # m, how far the wheels reach below segment a's bottom face
 SERVO_KP = 40.0  # N m / rad, DS3225 position loop gain (reaches stall torque at 3 degrees of error)
 SERVO_ARMATURE = 0.002  # kg m^2, rotor inertia reflected through the gearbox (estimate)
 MOTOR_ARMATURE = 0.0005  # kg m^2, TT motor rotor through 1:48
+SHELL_RGBA, LEG_RGBA, TYRE_RGBA = "0.85 0.55 0.2 1", "0.15 0.15 0.15 1", "0.1 0.1 0.1 1"
 
 
 @dataclass(frozen=True)
@@ -110,6 +111,13 @@ def _box_inertia(m: float, a: float, b: float, c: float) -> str:
     return _f(m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12)
 
 
+def _geom(name: str, cls: str, bits: int, shape: str, mass: str = "") -> str:
+    """One shape twice, menagerie style: the collision geom (class `cls`, group 3, colliding by `bits`) and its
+    visual twin (class `cls`_visual, group 2: seen, never in contact, massless)."""
+    return (f'<geom name="{name}" class="{cls}" {_contact(bits)} {shape}{mass}/>'
+            f'<geom class="{cls}_visual" {shape}/>')
+
+
 def _segment(name: str, design: Design, g: Geometry, mass: float, plate: int, core: int, ends: int,
              legs: int) -> str:
     """Geoms, servo, legs and IMU of one segment (inside its <body>)."""
@@ -119,21 +127,20 @@ def _segment(name: str, design: Design, g: Geometry, mass: float, plate: int, co
     legs_xml = []
     for side, y in (("l", g.leg_y), ("r", -g.leg_y)):
         legs_xml.append(
-            f'<geom name="{name}_leg_{side}" class="leg" {_contact(legs)} type="capsule" '
-            f'fromto="{_f(0, y, 0, -(L - tip), y, 0)}" size="{_f(g.leg_radius)}"/>\n'
-            f'          <geom name="{name}_tip_{side}" class="leg" {_contact(legs)} type="sphere" '
-            f'pos="{_f(-(L - tip), y, 0)}" size="{_f(tip)}"/>')
+            _geom(f"{name}_leg_{side}", "leg", legs,
+                  f'type="capsule" fromto="{_f(0, y, 0, -(L - tip), y, 0)}" size="{_f(g.leg_radius)}"') + "\n          "
+            + _geom(f"{name}_tip_{side}", "leg", legs, f'type="sphere" pos="{_f(-(L - tip), y, 0)}" size="{_f(tip)}"'))
     leg_inertia = _box_inertia(LEG_PAIR_MASS, L, 2 * g.leg_y, 0.006)
     return f"""
         <inertial pos="0 0 0" mass="{_f(mass)}" diaginertia="{_box_inertia(mass, g.length, g.width, g.thickness)}"/>
-        <geom name="{name}_core" class="shell" {_contact(core)} type="box" pos="{_f(0, 0, -g.plate / 2)}"
-              size="{_f(g.e, g.core_half_width, core_h)}"/>
-        <geom name="{name}_plate" class="shell" {_contact(plate)} type="box" pos="{_f(0, 0, g.end_radius - g.plate / 2)}"
-              size="{_f(g.e, g.width / 2, g.plate / 2)}"/>
-        <geom name="{name}_front" class="shell" {_contact(ends)} type="capsule" pos="{_f(g.e, 0, 0)}"
-              zaxis="0 1 0" size="{_f(g.end_radius, end_half)}"/>
-        <geom name="{name}_rear" class="shell" {_contact(ends)} type="capsule" pos="{_f(-g.e, 0, 0)}"
-              zaxis="0 1 0" size="{_f(g.end_radius, end_half)}"/>
+        {_geom(name + "_core", "shell", core,
+               f'type="box" pos="{_f(0, 0, -g.plate / 2)}" size="{_f(g.e, g.core_half_width, core_h)}"')}
+        {_geom(name + "_plate", "shell", plate,
+               f'type="box" pos="{_f(0, 0, g.end_radius - g.plate / 2)}" size="{_f(g.e, g.width / 2, g.plate / 2)}"')}
+        {_geom(name + "_front", "shell", ends,
+               f'type="capsule" pos="{_f(g.e, 0, 0)}" zaxis="0 1 0" size="{_f(g.end_radius, end_half)}"')}
+        {_geom(name + "_rear", "shell", ends,
+               f'type="capsule" pos="{_f(-g.e, 0, 0)}" zaxis="0 1 0" size="{_f(g.end_radius, end_half)}"')}
         <site name="imu_{name}" pos="0 0 0" size="0.004"/>
         <body name="{name}_legs" pos="{_f(g.servo_x, 0, 0)}">
           <inertial pos="{_f(-L / 2, 0, 0)}" mass="{_f(LEG_PAIR_MASS)}" diaginertia="{leg_inertia}"/>
@@ -157,13 +164,16 @@ def robot_xml(design: Design) -> str:
     stop = limit + math.radians(5.0)
     rw = design.wheel_radius
     tt_tau, tt_w0, _ = tt_motor()
+    # the home keyframe's qpos in the model's joint order: a's free joint (level, its centre rho + WHEEL_DROP
+    # above the ground), then a's servo, the two wheels, the cable hinge, b's hinge and b's servo, all at 0
+    home = _f(0, 0, rho + WHEEL_DROP, 1, *[0] * 9)
     wheels = []
     for side, y in (("left", design.wheel_track / 2), ("right", -design.wheel_track / 2)):
         wheels.append(f"""
         <body name="wheel_{side}" pos="{_f(g.wheel_x, y, g.wheel_z)}">
           <joint name="wheel_{side}" class="wheel"/>
-          <geom name="wheel_{side}" class="tyre" {_contact(WHEELS)} type="cylinder" zaxis="0 1 0"
-                size="{_f(rw, WHEEL_WIDTH / 2)}" mass="{_f(WHEEL_MASS)}"/>
+          {_geom("wheel_" + side, "tyre", WHEELS, f'type="cylinder" zaxis="0 1 0" size="{_f(rw, WHEEL_WIDTH / 2)}"',
+                 f' mass="{_f(WHEEL_MASS)}"')}
         </body>""")
     return f"""<mujoco model="flipwalker_{design.name}">
   <!-- FlipWalker {design.name}: generated by flipwalker.sim.model from its Design. Units SI. -->
@@ -175,14 +185,23 @@ def robot_xml(design: Design) -> str:
   <default>
     <default class="flipwalker">
       <geom solref="{_f(CONTACT_SOLREF, 1)}" solimp="0.95 0.99 0.001" condim="3"/>
-      <default class="shell">
-        <geom friction="0.35 0.005 0.0001" rgba="0.85 0.55 0.2 1"/>
+      <default class="collision">
+        <geom group="3"/>
+        <default class="shell">
+          <geom friction="0.35 0.005 0.0001" rgba="{SHELL_RGBA}"/>
+        </default>
+        <default class="leg">
+          <geom friction="0.6 0.005 0.0001" rgba="{LEG_RGBA}" mass="0"/>
+        </default>
+        <default class="tyre">
+          <geom friction="0.9 0.01 0.001" rgba="{TYRE_RGBA}"/>
+        </default>
       </default>
-      <default class="leg">
-        <geom friction="0.6 0.005 0.0001" rgba="0.15 0.15 0.15 1" mass="0"/>
-      </default>
-      <default class="tyre">
-        <geom friction="0.9 0.01 0.001" rgba="0.1 0.1 0.1 1"/>
+      <default class="visual">
+        <geom group="2" contype="0" conaffinity="0" density="0"/>
+        <default class="shell_visual"><geom rgba="{SHELL_RGBA}"/></default>
+        <default class="leg_visual"><geom rgba="{LEG_RGBA}"/></default>
+        <default class="tyre_visual"><geom rgba="{TYRE_RGBA}"/></default>
       </default>
       <default class="servo">
         <joint type="hinge" axis="0 -1 0" range="{_f(-stop, stop)}" damping="{_f(tau / omega)}"
@@ -225,6 +244,10 @@ def robot_xml(design: Design) -> str:
     <general name="wheel_right" joint="wheel_right" ctrlrange="-1 1" biastype="affine" gainprm="{_f(tt_tau)}"
              biasprm="{_f(0, 0, -tt_tau / tt_w0)}"/>
   </actuator>
+  <keyframe>
+    <!-- lying flat on its wheels and rounded ends, legs folded, motors off: the pose the twin starts from -->
+    <key name="home" qpos="{home}" ctrl="0 0 0 0"/>
+  </keyframe>
   <sensor>
     <accelerometer name="acc_a" site="imu_a"/>
     <gyro name="gyro_a" site="imu_a"/>
@@ -258,6 +281,48 @@ def scene_xml(design: Design, terrain: str = "floor", robot_file: str = "flipwal
     {terrain_xml(terrain, seed)}
   </worldbody>
 </mujoco>
+"""
+
+
+def export_readme(design: Design, terrain: str = "floor") -> str:
+    """README.md of an exported model folder: what is in it and what the viewer alone cannot do."""
+    g = geometry(design)
+    return f"""# FlipWalker {design.name} (MuJoCo model)
+
+Generated by `flipwalker model export` (flipwalker.sim.model) from the Design of FlipWalker {design.name}
+(Li, Ralston, Hagen, Tan and Robertson, IROS 2025): two {design.segment_length * 1000:.0f} mm segments joined by a
+Jacob's-ladder cable joint, a DS3225 servo with two legs on each, two TT-motor wheels on segment a. Units SI.
+
+| file | what |
+|---|---|
+| `flipwalker.xml` | the robot alone: defaults, bodies, the cable joint, actuators, sensors, the `home` keyframe |
+| `scene.xml` | a scene that includes it: light, sky and the `{terrain}` terrain |
+
+Open it with `python -m mujoco.viewer --mjcf scene.xml`, then load the keyframe `home` (lying flat on its wheels
+and rounded ends, legs folded, motors off).
+
+Conventions (as in MuJoCo Menagerie): every shape is there twice, a `collision` geom (group 3, hidden by default,
+carrying the friction and the contact bits) and a `visual` one (group 2: seen, never in contact, massless);
+masses and inertias are explicit. Actuators: `servo_a`, `servo_b` (position servos, +-{math.degrees(design.theta_max):.0f} deg, stall
+torque {design.servo_stall_torque:g} N m), `wheel_left`, `wheel_right` (duty in [-1, 1] on the motor's torque-speed line).
+Sensors: an accelerometer and a gyro per segment (`acc_a`, `gyro_a`, `acc_b`, `gyro_b`).
+
+## The cable joint, and what the viewer alone does not do
+
+A Jacob's ladder pivots about one pair of segment ends and switches to the other pair when the segments
+pass the stacked pose. MJCF has no such joint. The model has a light link of |AB| = {design.interface_distance * 1000:.0f} mm
+hinged at one of segment a's interface centres (`cable_hinge`), segment b hinged at its tip (`b_hinge`), and
+a joint equality (`cable_roll`) that makes b turn with the link: the two rounded ends (radius
+{g.end_radius * 1000:.0f} mm) roll on each other about the **rear** pair (a's rear, b's front), b lying behind a.
+
+The switch to the other pair is not in the file: MJCF cannot express it. In the twin, flipwalker.sim.joint
+(`CableJoint.settle`) looks at the joint every 20 ms, and every step while b rests stacked, compares the
+accelerations away from the stack about either pair under the forces acting then, and moves the hinge to the
+other pair when that one would open faster, as the cables do. So in `python -m mujoco.viewer` alone the
+robot pivots about the rear pair for ever: the segments fold onto each other and back about it, but never
+roll over to the front pair, and b never lands in front of a. To see the
+real joint (and the gait that walks on it) run `flipwalker run flat --view`, which opens the same viewer
+over the twin with the switch running.
 """
 
 
