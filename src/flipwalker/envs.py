@@ -11,6 +11,8 @@ needs nothing the ESP32 lacks:
     0-2   segment a accelerometer, m/s^2      3-5   segment a gyro, rad/s
     6-8   segment b accelerometer, m/s^2      9-11  segment b gyro, rad/s
     12-13 leg angles a, b, rad                14-15 wheel speeds left, right, rad/s
+          (as the robot senses them, the Twin's default: the servos' open-loop estimate, and the duties'
+          estimate without wheel encoders; see sim/twin.py)
     16    joint bend, rad in [-pi, pi]: b's pitch less a's, each from its accelerometer (gravity
           direction, gait.estimator.tilt) as the robot would estimate it; 0 flat, +-pi stacked.
 IMU readings carry the twin's seeded bias and noise and saturate at the MPU-6050's widest full scale
