@@ -10,11 +10,25 @@ from flipwalker.cli import app
 runner = CliRunner()
 
 
-def test_export_writes_a_scene_the_viewer_can_open(tmp_path):
+def test_export_writes_a_scene_the_viewer_can_open_as_menagerie_would_ship_it(tmp_path):
     result = runner.invoke(app, ["model", "export", "--model", "S", "--out", str(tmp_path / "m")])
     assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in (tmp_path / "m").iterdir()) == ["README.md", "flipwalker.xml", "scene.xml"]
     model = mujoco.MjModel.from_xml_path(str(tmp_path / "m" / "scene.xml"))
     assert model.nu == 4
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)  # what the viewer's "Load key" does
+    start = data.qpos.copy()
+    mujoco.mj_step(model, data, 200)  # 1 s at rest: home is a pose the robot lies still in
+    assert abs(data.qpos[:3] - start[:3]).max() < 2e-3 and sum(w.number for w in data.warning) == 0
+    robot = [g for g in range(model.ngeom) if model.geom_bodyid[g] != 0]  # the terrain's geoms hang off world
+    visual = [g for g in robot if model.geom_group[g] == 2]
+    collision = [g for g in robot if model.geom_group[g] == 3]
+    assert len(visual) == len(collision) == len(robot) / 2  # every shape twice
+    assert all(model.geom_contype[g] == model.geom_conaffinity[g] == 0 for g in visual)
+    assert all(model.geom_contype[g] or model.geom_conaffinity[g] for g in collision)
+    readme = (tmp_path / "m" / "README.md").read_text()
+    assert "flipwalker run flat --view" in readme and "rear pair" in readme and "`home`" in readme
 
 
 def test_run_flat_prints_the_figures_as_json():
@@ -80,7 +94,7 @@ def test_every_run_takes_the_design_options_and_carries_the_segment_length():
     assert climb.exit_code == 0, climb.output
     assert json.loads(climb.output)["segment_length_m"] == 0.24
     step = runner.invoke(app, ["run", "step", "--model", "S", "--terrain", "grass", "--height", "30", "--json"])
-    assert step.exit_code == 0, step.output
+    assert step.exit_code in (0, 1), step.output  # 1: it did not climb (on grass Model S falls back)
     assert json.loads(step.output)["segment_length_m"] == 0.22
 
 

@@ -11,22 +11,21 @@ from flipwalker.design.params import MODEL_L
 from flipwalker.sim.terrain import Gap
 
 
-def test_the_papers_sequence_crosses_the_180_mm_gap_with_a_bridge_and_a_reposition():
-    r = experiments.run_gap(MODEL_L)
-    assert r.crossed and r.outcome == protocol.DONE and r.width_m == pytest.approx(0.18)
-    names = [p[0] for p in r.phases]
-    assert names[0] == "flip to a bridge" and any(n.startswith("reposition") for n in names)
-    bridge = r.phases[1]
-    assert bridge[3].startswith("failed: flip failed: segment b fell back")  # its legs find no floor: reposition
-    assert all(b[1] >= a[2] - 1e-9 for a, b in zip(r.phases, r.phases[1:]))  # one phase after another
-    assert r.sim_seconds < 30
+def test_a_140_mm_gap_is_crossed_over_the_top_and_the_papers_180_mm_is_not_yet():
+    # the script crosses 140 mm without touching the bottom; at 180 mm the bridge's cycle leaves segment a
+    # propped on its edge with b hanging into the gap (docs/paper-errata.md: the gap is not reproduced)
+    narrow = experiments.run_gap(MODEL_L, width=0.14)
+    assert narrow.crossed and narrow.outcome == protocol.DONE and narrow.phases[0][0] == "flip to a bridge"
+    assert all(b[1] >= a[2] - 1e-9 for a, b in zip(narrow.phases, narrow.phases[1:]))  # one phase after another
+    paper = experiments.run_gap(MODEL_L)
+    assert paper.width_m == pytest.approx(0.18) and not paper.crossed and paper.outcome.startswith("failed")
+    shallow = experiments.run_gap(MODEL_L, depth=0.1)  # a bottom within reach is leaned on: not a crossing
+    assert not shallow.crossed and "touched the bottom of the gap" in shallow.outcome
 
 
-def test_driving_alone_falls_into_the_gap_and_a_gap_wider_than_the_script_is_not_crossed():
+def test_driving_alone_falls_into_the_gap():
     drive = experiments.run_gap(MODEL_L, mode="drive")
-    assert not drive.crossed and drive.outcome.startswith("failed: the wheels")
-    wide = experiments.run_gap(MODEL_L, width=0.26)
-    assert not wide.crossed and wide.outcome.startswith("failed")
+    assert not drive.crossed and drive.outcome.startswith("failed")
 
 
 @pytest.mark.parametrize("width", [0.0, -0.1, Gap.MAX_WIDTH + 0.01, math.nan])
@@ -37,8 +36,8 @@ def test_a_gap_out_of_range_is_a_clear_error(width):
 
 def test_run_gap_prints_the_timeline_and_exits_1_when_it_does_not_cross():
     runner = CliRunner()
-    crossed = runner.invoke(app, ["run", "gap", "--width", "180"])
-    assert crossed.exit_code == 0 and "crossed in" in crossed.output and "reposition" in crossed.output
+    crossed = runner.invoke(app, ["run", "gap", "--width", "140"])
+    assert crossed.exit_code == 0 and "crossed in" in crossed.output and "flip to a bridge" in crossed.output
     fell = runner.invoke(app, ["run", "gap", "--mode", "drive", "--json"])
     assert fell.exit_code == 1 and '"crossed": false' in fell.output
     bad = runner.invoke(app, ["run", "gap", "--width", "900"])

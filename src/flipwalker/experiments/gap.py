@@ -11,7 +11,10 @@ robot's front at the near edge, segment b trailing):
 4. it drives on again (a, now trailing, must push off the far platform, not the gap) and flip-walks on.
 
 The drive times are the script's fixed choices (an operator's), the same for every width: `gap_widths`
-reports which widths that script crosses. A sensed maneuver in the gait is not built yet.
+reports which widths that script crosses. Touching the gap's bottom is a failure. Measured (Model L,
+0.3 m deep): 100 and 140 mm crossed; at the paper's 180 mm the bridge's own cycle leaves segment a propped
+on its edge with b hanging into the gap, and nothing in the script gets it out (in a 0.1 m deep gap the
+same script gets across only by leaning on the bottom). A sensed maneuver in the gait is not built yet.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ class GapResult(Record):
     model: str
     segment_length_m: float
     width_m: float
+    depth_m: float
     mode: str  # "flip" (the scripted sequence) or "drive" (the wheels alone)
     crossed: bool  # both segments came to rest on the far platform
     flips_ok: int
@@ -50,14 +54,24 @@ def _across(run: Run, gap) -> bool:
                run.twin.segment_pose(s)[0][2] > 0.0 for s in "ab")
 
 
+
 def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0, mode: str = "flip",
-            max_flips: int = 10) -> GapResult:
-    """Cross a gap `width` m wide (the paper's 180 mm by default) from its near edge, by the scripted
-    sequence (mode "flip") or by driving straight at full duty (mode "drive")."""
+            max_flips: int = 10, depth: float | None = None) -> GapResult:
+    """Cross a gap `width` m wide (the paper's 180 mm by default) and `depth` m deep (Gap's by default) from
+    its near edge, by the scripted sequence (mode "flip") or by driving straight at full duty (mode
+    "drive"). Touching the gap's bottom is a failure: the robot did not cross over it."""
     from flipwalker.sim.terrain import Gap
 
-    gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2)  # at a's front end
-    run = Run(design, terrain=gap, seed=seed)
+    gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2,  # at a's front end
+              depth=Gap.depth if depth is None else depth)
+    touched = []
+
+    def watch(twin):
+        bottom = twin.model.geom("floor").id
+        if not touched and any(bottom in (c.geom1, c.geom2) for c in twin.data.contact[:twin.data.ncon]):
+            touched.append(twin.now())
+
+    run = Run(design, terrain=gap, seed=seed, frame_hook=watch)
     twin, t0, phases = run.twin, run.twin.now(), []
 
     def phase(name, *commands):
@@ -73,26 +87,29 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
         return {"cmd": "drive", "left": duty, "right": duty, "duration": seconds}
 
     if mode == "drive":
-        phase("drive across", drive(2.0))
+        outcome = phase("drive across", drive(2.0))
         outcome = "done" if _across(run, gap) else "failed: the wheels did not carry the robot across"
     else:
-        phase("flip to a bridge", *[STEP] * 4)
-        if phase("push off the bridge", STEP) != protocol.DONE:
+        outcome = phase("flip to a bridge", *[STEP] * 4)
+        if outcome == protocol.DONE and phase("push off the bridge", STEP) != protocol.DONE:
             phase("reposition: back until b's legs reach the near side", drive(REPOSITION_BACK_S, -1.0))
-            phase("flip onto the other segment", STEP)
-        phase("reposition: on, stacked", drive(REPOSITION_ON_S))
-        phase("flip ahead onto the far side", STEP)
-        phase("reposition: on", drive(REPOSITION_ON_S))
+            outcome = phase("flip onto the other segment", STEP)
+        if outcome == protocol.DONE:
+            phase("reposition: on, stacked", drive(REPOSITION_ON_S))
+            outcome = phase("flip ahead onto the far side", STEP)
+        if outcome == protocol.DONE:
+            phase("reposition: on", drive(REPOSITION_ON_S))
         flips = 0
-        while not _across(run, gap) and flips < max_flips:
+        while outcome == protocol.DONE and not _across(run, gap) and flips < max_flips:
             flips += 1
-            if phase("flip-walk on", STEP) != protocol.DONE:
-                break
-        last = phases[-1][3]
-        outcome = "done" if _across(run, gap) else (last if last != protocol.DONE else
-                                                    "failed: not across after %d flips" % max_flips)
+            outcome = phase("flip-walk on", STEP)
+        if outcome == protocol.DONE and not _across(run, gap):
+            outcome = "failed: not across after %d more flips" % max_flips
+    if touched:
+        outcome = "failed: touched the bottom of the gap at %.1f s" % (touched[0] - t0)
     seq = run.sequencer
-    return GapResult(design.name, design.segment_length, gap.width, mode, _across(run, gap), seq.flips_ok,
+    return GapResult(design.name, design.segment_length, gap.width, gap.depth, mode, outcome == protocol.DONE,
+                     seq.flips_ok,
                      seq.flips_failed, outcome, twin.now() - t0, phases)
 
 

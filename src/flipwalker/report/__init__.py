@@ -291,15 +291,16 @@ def section_iv_a(gaps: dict) -> list[dict]:
     return [_row(s, "gap width crossed by flipping (twin: the paper's sequence, scripted; 0: not crossed)", "mm",
                  paper.GAP.value, 1e3 * flip.width_m if flip.crossed else 0.0, "twin",
                  f"{'crossed' if flip.crossed else 'not crossed: ' + flip.outcome} in {flip.sim_seconds:.1f} s "
-                 f"(paper: about 19 s): {timeline}; the drive times are the script's (an operator's), not sensed"),
+                 f"(paper: about 19 s): {timeline}; the drive times are the script's (an operator's), not sensed; "
+                 f"touching the gap's bottom ({1e3 * flip.depth_m:g} mm deep) counts as not crossed"),
             _row(s, "gap width crossed by driving alone (twin; 0: not crossed)", "mm", paper.GAP.value,
                  1e3 * drive.width_m if drive.crossed else 0.0, "twin",
                  f"{'crossed' if drive.crossed else 'not crossed'}: {drive.outcome} (the paper: wider than the "
                  f"{paper.WHEEL_DISTANCE.value:g} mm between the wheels)"),
             _row(s, "widest of the scanned widths the same script crosses (twin; 0: none)", "mm", paper.GAP.value,
                  1e3 * max(gaps["scan"]["crossed"]) if gaps["scan"]["crossed"] else 0.0, "twin",
-                 f"crossed {crossed} of {tried} mm; narrower gaps need other drive times (no search: success "
-                 f"is not monotonic in the width)")]
+                 f"crossed {crossed} of {tried} mm (no search for the widest: success need not be monotonic "
+                 f"in the width)")]
 
 
 def not_reproduced() -> list[dict]:
@@ -313,7 +314,7 @@ def not_reproduced() -> list[dict]:
              "missing: the flexible contact plate and a granular, sinking ground model"),
         _row(s, "gap crossing by a sensed maneuver in the gait (Fig. 5)", "mm", paper.GAP.value, None, missing,
              "missing: the gait does not sense the edge nor the fall-back that call for a reposition; the "
-             "twin crosses by the paper's sequence scripted (Section IV-A above)"),
+             "paper's sequence, scripted, crosses narrower gaps but not 180 mm yet (Section IV-A above)"),
         _row(s, "two robots climb an elevated stage", "mm", paper.STAGE.value, None, missing,
              "missing: the twin models one robot; no second body, no coordination"),
         _row(s, "two robots climb the slotted wood frame", "mm", paper.FRAME.value, None, missing,

@@ -15,16 +15,18 @@ import threading
 import time
 from contextlib import aclosing, asynccontextmanager
 from importlib import resources
+from typing import Literal
 
-from fastapi import FastAPI, Query, Request
+from fastapi import Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response, StreamingResponse
+from fastapi_offline import FastAPIOffline
 from starlette.exceptions import HTTPException
 
 from flipwalker import protocol
 from flipwalker.gate import Gate, content_type_refused
 from flipwalker.server.backends import BackendError
-from flipwalker.server.runner import SEED_MAX
+from flipwalker.server.runner import CAMERAS, SEED_MAX
 
 PANEL_FILES = {"index.html": "text/html; charset=utf-8", "panel.js": "text/javascript; charset=utf-8",
                "panel.css": "text/css; charset=utf-8"}
@@ -129,10 +131,13 @@ def create_app(backend, token, names=(), gate=None):
 
     @asynccontextmanager
     async def lifespan(app):
+        await backend.start()
         yield
         await backend.close()
 
-    app = FastAPI(title="FlipWalker API", version=protocol.API_VERSION, lifespan=lifespan,
+    # /docs and /redoc with Swagger UI and ReDoc from the fastapi-offline package, not a CDN: a laptop on the
+    # robot's access point (or any machine without internet) gets the same pages
+    app = FastAPIOffline(title="FlipWalker API", version=protocol.API_VERSION, lifespan=lifespan,
                   description="The robot's HTTP API (protocol.py), served over the MuJoCo twin or "
                   "forwarded to the real robot. /api/* and /stream need the token: header "
                   "`Authorization: Bearer <token>` or query `?token=<token>`.")
@@ -214,10 +219,11 @@ def create_app(backend, token, names=(), gate=None):
         return StreamingResponse(until(closing, records()), media_type="text/event-stream",
                                  headers={"Cache-Control": "no-cache"})
 
-    @app.get("/stream", summary="onboard camera, MJPEG (multipart/x-mixed-replace)",
-             response_class=StreamingResponse, responses={401: ERROR, 503: ERROR})
-    async def stream():
-        media_type, parts = await backend.stream()
+    @app.get("/stream", summary="a camera as MJPEG (multipart/x-mixed-replace): the onboard one, or over the "
+             "twin the chase camera", response_class=StreamingResponse, responses={401: ERROR, 404: ERROR, 503: ERROR})
+    async def stream(camera: Literal[CAMERAS] = Query("onboard", description="onboard, or chase (twin only: a "
+                                                      "third-person view that follows segment a)")):
+        media_type, parts = await backend.stream(camera)
         return StreamingResponse(until(closing, parts), media_type=media_type,
                                  headers={"Cache-Control": "no-cache"})
 

@@ -1,9 +1,16 @@
-"""The twin's control loop: physics in real time, the gait at protocol.GAIT_HZ, the camera only while someone watches.
+"""The twin's control loop: physics in real time, the gait at protocol.GAIT_HZ, the cameras only while someone watches.
 
 One thread steps the physics so that simulated time keeps up with the wall clock times `speed` and ticks the
-controller every 1/tick_hz s of simulated time; a second thread renders the onboard camera (its GL context
-lives in that thread) at most at `fps`, and only while a stream client is connected. Both hold `twin.lock`
+controller every 1/tick_hz s of simulated time; a second thread renders the cameras (their GL contexts live in
+that thread) at most at `fps`, each only while a stream client watches it: the onboard camera, and the chase
+camera (sim.views.ChaseCamera, a third-person view that follows segment a, at the onboard camera's size). Both hold `twin.lock`
 while they touch MjData, and so does every call from the HTTP side, so the controller is never re-entered.
+
+With a `recorder` (flipwalker.recording.Recorder: `serve --log/--foxglove`) the controller talks to the twin
+through its tap, every gait tick is logged after the physics stepped, and each answered command and its final
+outcome go on /commands (recording.served.CommandLog). The recorder renders its camera frames in the physics
+thread, which closes it when it ends; a recorder that fails is dropped (the error shows in /api/twin) and
+the twin runs on.
 """
 
 import io
@@ -18,6 +25,7 @@ MAX_LAG_S = 0.25  # simulated time the loop may fall behind before it stops tryi
 STALL_S = 2.0  # wall seconds without a physics step after which the twin counts as unhealthy
 FAILING_TICKS = 10  # ticks failing in a row after which the twin counts as unhealthy
 SEED_MAX = 2 ** 32 - 1
+CAMERAS = ("onboard", "chase")  # what /stream?camera= may name over the twin (the robot has only "onboard")
 
 
 def jsonable(value):
@@ -51,32 +59,41 @@ def check_speed(speed):
 class TwinRunner:
     """Runs `controller` over `twin` in a background thread; the HTTP app's only way to the twin."""
 
-    def __init__(self, twin, controller, speed=1.0, tick_hz=protocol.GAIT_HZ, fps=20.0, size=(320, 240)):
+    def __init__(self, twin, controller, speed=1.0, tick_hz=protocol.GAIT_HZ, fps=20.0, size=(320, 240),
+                 recorder=None):
         check_speed(speed)
         self.twin, self.controller = twin, controller
+        self.recorder = recorder
+        self._commands = None
+        if recorder is not None:
+            from flipwalker.recording.served import CommandLog
+
+            self._commands = CommandLog(recorder)
         self.speed, self.fps, self.size = float(speed), float(fps), size
         self.steps_per_tick = twin.steps_in(1.0 / tick_hz)
         self._stop = threading.Event()
-        self._watchers = 0
+        self._watchers = {camera: 0 for camera in CAMERAS}
         self._watch = threading.Condition()
-        self._frame = (0, None)  # (sequence number, JPEG bytes)
+        self._frames = {camera: (0, None) for camera in CAMERAS}  # (sequence number, JPEG bytes)
         self._frame_times = deque(maxlen=64)
         self._samples = deque(maxlen=400)  # (wall, sim) pairs for the real-time factor
         self.sim_time = 0.0
         self.errors = 0
         self.last_error = None
         self.camera_error = None
+        self.recording_error = None
         self._threads = []
         self._stepped = time.perf_counter()  # wall time of the last physics step that went through
         self._failing = 0  # ticks failing in a row
 
     @classmethod
-    def build(cls, design, terrain="floor", seed=0, state=None, controller_options=None, **options):
+    def build(cls, design, terrain="floor", seed=0, state=None, controller_options=None, recorder=None, **options):
         """A runner over a fresh Twin of `design` on `terrain`, with the shared Sequencer and Controller.
 
         state: path of the file that keeps the e-stop and the command ids across restarts (None: memory
         only). The lease and the deadman run on the wall clock: the one who must show signs of life does.
-        controller_options: more Controller arguments (a test's short deadman, say)."""
+        controller_options: more Controller arguments (a test's short deadman, say). recorder: a Recorder
+        that logs the run (module docstring)."""
         check_speed(options.get("speed", 1.0))
         from flipwalker.gait.controller import Controller
         from flipwalker.gait.store import FileStore
@@ -86,9 +103,12 @@ class TwinRunner:
 
         twin = Twin(design=design, terrain=terrain, seed=seed)
         store = FileStore(str(state)) if state else None
-        controller = Controller(twin, Sequencer(twin, gait_settings(design)), store=store,
+        body = twin if recorder is None else recorder.tap(twin)
+        controller = Controller(body, Sequencer(body, gait_settings(design)), store=store,
                                 clock=time.monotonic, **(controller_options or {}))
-        return cls(twin, controller, **options)
+        if recorder is not None:
+            recorder.follow(controller.sequencer)
+        return cls(twin, controller, recorder=recorder, **options)
 
     # -- life cycle ---------------------------------------------------------------------------------
     def start(self):
@@ -106,6 +126,8 @@ class TwinRunner:
             self._watch.notify_all()
         for thread in self._threads:
             thread.join(timeout=5.0)
+        if not self._threads:
+            self._stop_recording()  # never started: nothing rendered, so any thread may close it
 
     @property
     def alive(self):
@@ -129,6 +151,8 @@ class TwinRunner:
         """controller.answer under the twin lock: (HTTP status, record); never raises for bad input."""
         with self.twin.lock:
             status, record = self.controller.answer(obj, holder)
+            if self._commands is not None:
+                self._commands.answered(obj, record)
         return status, jsonable(record)
 
     def outcome(self, command_id):
@@ -148,13 +172,15 @@ class TwinRunner:
             "speed": self.speed,
             "real_time_factor": self.real_time_factor(),
             "camera_fps": self.camera_fps(),
-            "watchers": self._watchers,
+            "watchers": sum(self._watchers.values()),
             "segments": {s: {"pos": list(p[0]), "quat": list(p[1])} for s, p in poses.items()},
             "healthy": self.alive and self.trouble() is None and self.real_time_factor() > 0.9 * self.speed,
             "trouble": self.trouble(),
             "errors": self.errors,
             "last_error": self.last_error,
             "camera_error": self.camera_error,
+            "recording": self.recorder is not None,
+            "recording_error": self.recording_error,
         })
 
     def reset(self, seed=None):
@@ -168,7 +194,10 @@ class TwinRunner:
             # a fresh sequencer: its estimator remembers which segment led when last seen flat, which the
             # reset has made false whenever the robot was stopped half way through a cycle
             old = self.controller.sequencer
-            self.controller.sequencer = type(old)(self.twin, old.settings)
+            self.controller.sequencer = type(old)(self.controller.body, old.settings)  # the recorder's tap too
+            recorder = self.recorder
+            if recorder is not None:
+                recorder.follow(self.controller.sequencer)
 
     def real_time_factor(self):
         """Simulated seconds per wall second over the last ~8 s (at speed 2 a loop that keeps up reads 2)."""
@@ -184,19 +213,19 @@ class TwinRunner:
         return (len(times) - 1) / (times[-1] - times[0])
 
     # -- camera frames for /stream --------------------------------------------------------------------
-    def watch(self):
-        """Register a stream client: the camera renders while at least one watches."""
+    def watch(self, camera="onboard"):
+        """Register a stream client of `camera` (CAMERAS): it renders while at least one watches."""
         with self._watch:
-            self._watchers += 1
+            self._watchers[camera] += 1
             self._watch.notify_all()
 
-    def unwatch(self):
+    def unwatch(self, camera="onboard"):
         with self._watch:
-            self._watchers = max(0, self._watchers - 1)
+            self._watchers[camera] = max(0, self._watchers[camera] - 1)
 
-    def frame(self):
-        """(sequence number, JPEG bytes or None) of the newest camera frame."""
-        return self._frame
+    def frame(self, camera="onboard"):
+        """(sequence number, JPEG bytes or None) of `camera`'s newest frame."""
+        return self._frames[camera]
 
     # -- threads ------------------------------------------------------------------------------------
     def _physics(self):
@@ -205,27 +234,32 @@ class TwinRunner:
         dt = self.steps_per_tick * self.twin.timestep
         wall0 = time.perf_counter()
         behind = 0.0  # simulated time given up because the loop could not keep up
-        while not self._stop.is_set():
-            wall = time.perf_counter()
-            target = (wall - wall0) * self.speed - behind
-            if target - self.sim_time > MAX_LAG_S:
-                behind += target - self.sim_time - MAX_LAG_S
-            if self.sim_time + dt > target:
-                self._stop.wait((self.sim_time + dt - target) / self.speed)
-                continue
-            try:
-                self._tick(SimulationError)
-            except BaseException as error:  # the loop ends (SystemExit, MemoryError...): trouble() says why
-                self._record("physics loop ended: %s: %s" % (type(error).__name__, error))
-                raise
-            self.sim_time += dt
-            self._samples.append((time.perf_counter(), self.sim_time))
+        try:
+            while not self._stop.is_set():
+                wall = time.perf_counter()
+                target = (wall - wall0) * self.speed - behind
+                if target - self.sim_time > MAX_LAG_S:
+                    behind += target - self.sim_time - MAX_LAG_S
+                if self.sim_time + dt > target:
+                    self._stop.wait((self.sim_time + dt - target) / self.speed)
+                    continue
+                try:
+                    self._tick(SimulationError)
+                except BaseException as error:  # the loop ends (SystemExit, MemoryError...): trouble() says why
+                    self._record("physics loop ended: %s: %s" % (type(error).__name__, error))
+                    raise
+                self.sim_time += dt
+                self._samples.append((time.perf_counter(), self.sim_time))
+        finally:
+            self._stop_recording()  # in this thread: the recorder's camera context was made here
 
     def _tick(self, SimulationError):
         try:
             with self.twin.lock:
                 self.twin.step(self.steps_per_tick)
                 self.controller.tick()
+                if self.recorder is not None:
+                    self._log_tick()
             self._failing = 0
             self._stepped = time.perf_counter()
         except SimulationError as error:  # diverged: stop, start again from the initial pose
@@ -237,6 +271,23 @@ class TwinRunner:
             self._record("%s: %s" % (type(error).__name__, error))
             self._stop.wait(0.05)
 
+    def _log_tick(self):
+        """This tick into the recording (under the lock); a recorder that fails is dropped, the twin runs on."""
+        try:
+            self._commands.poll(self.controller.outcome)
+            self.recorder(self.twin)
+        except Exception as error:
+            self.recording_error = "recording stopped: %s: %s" % (type(error).__name__, error)
+            self._stop_recording()
+
+    def _stop_recording(self):
+        recorder, self.recorder = self.recorder, None
+        if recorder is not None:
+            try:
+                recorder.close()
+            except Exception as error:
+                self.recording_error = self.recording_error or "recording not closed: %s" % (error,)
+
     def _record(self, text):
         self.errors += 1
         self.last_error = text
@@ -244,22 +295,33 @@ class TwinRunner:
     def _camera(self):
         width, height = self.size
         period = 1.0 / self.fps
-        sequence = 0
+        chase = None
         try:
             while not self._stop.is_set():
                 with self._watch:
-                    while self._watchers == 0 and not self._stop.is_set():
+                    while not any(self._watchers.values()) and not self._stop.is_set():
                         self._watch.wait()
+                    watched = [camera for camera in CAMERAS if self._watchers[camera]]
                 started = time.perf_counter()
                 try:
-                    jpeg = encode_jpeg(self.twin.camera_frame(width, height))
+                    for camera in watched:
+                        if camera == "chase":
+                            if chase is None:
+                                from flipwalker.sim.views import ChaseCamera
+
+                                chase = ChaseCamera(self.twin, width, height, lean=True)
+                            picture = chase.frame()
+                        else:
+                            picture = self.twin.camera_frame(width, height)
+                        sequence = self._frames[camera][0] + 1
+                        self._frames[camera] = (sequence, encode_jpeg(picture))
                 except Exception as error:  # no GL here: the stream says so instead of hanging
                     self.camera_error = "%s: %s" % (type(error).__name__, error)
                     self._stop.wait(1.0)
                     continue
-                sequence += 1
-                self._frame = (sequence, jpeg)
                 self._frame_times.append(time.perf_counter())
                 self._stop.wait(max(0.0, period - (time.perf_counter() - started)))
         finally:
+            if chase is not None:
+                chase.close()
             self.twin.close_cameras()

@@ -95,11 +95,12 @@ class Ledge:
 @dataclass(frozen=True)
 class Gap:
     """Two platforms `depth` m above the floor with a gap `width` m wide between them, its near edge at x =
-    `edge` m (paper Fig. 5: 180 mm, wider than the distance between the robot's wheels)."""
+    `edge` m (paper Fig. 5: 180 mm, wider than the distance between the robot's wheels). 0.3 m deep: far
+    more than any step the robot climbs, so a robot that falls in cannot walk out the other side."""
 
     width: float = paper.GAP.si
     edge: float = START_FRONT
-    depth: float = 0.1
+    depth: float = 0.3
 
     MAX_WIDTH = 0.5  # m: two segments end to end
 
