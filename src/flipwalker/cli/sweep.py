@@ -1,127 +1,278 @@
-"""`flipwalker sweep climb`: the twin's climbing height over a (d, L) grid beside eq. (3) (flipwalker.sweeps).
+"""`flipwalker sweep EXPERIMENT --param NAME=SPEC ...`: any experiment over any design field or experiment
+option, seeded, on local processes or Dask, resumable, to Parquet (flipwalker.sweeps).
 
-Millimetres at this edge; SI inside. A range is START:STOP:STEP (STOP included), a list A,B,C, or one value.
+A NAME is an option of `flipwalker design` (cli/designs.FIELDS: leg, offset, servo_torque ..., in their
+mm, g, deg), the Design field it sets (leg_length, servo_offset ...) or an option of the experiment. A SPEC
+is a list A,B,C, a range START:STOP:STEP (STOP included) or one value (which fixes it). SI inside.
 """
-
-from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated, List, Optional
 
 import typer
 
-from flipwalker import paper, protocol
-from flipwalker.cli.run import mm
-from flipwalker.cli.errors import Command, Group, fail, preset
+from flipwalker.cli.designs import FIELDS, OPTION_OF_FIELD
+from flipwalker.cli.errors import Command, Group, err, fail, preset
+from flipwalker.sweeps.catalog import EXPERIMENTS, Measure
+from flipwalker.sweeps.figures import Axis
+from flipwalker.sweeps.points import MAX_POINTS
 
-MAX_POINTS = 400
 
-
-def values_mm(option: str, text: str) -> list[float]:
-    """The metres a range or list in mm names; one red line for anything else."""
+def values(name: str, spec: str, kind=float) -> list:
+    """The values a SPEC names, in its edge unit; one red line for anything else."""
+    if kind is str:
+        return spec.split(",")
     try:
-        if ":" in text:
-            start, stop, step = (float(p) for p in text.split(":"))
-            if not step > 0 or stop < start:
+        if ":" in spec:
+            start, stop, step = (float(p) for p in spec.split(":"))
+            if not step > 0 or stop < start or (stop - start) / step >= MAX_POINTS:
                 raise ValueError
-            n = int(math.floor((stop - start) / step + 1e-9)) + 1
-            mm = [start + i * step for i in range(n)]
+            out = [start + i * step for i in range(int(math.floor((stop - start) / step + 1e-9)) + 1)]
         else:
-            mm = [float(p) for p in text.split(",")]
+            out = [float(p) for p in spec.split(",")]
     except ValueError:
-        fail(f"--{option} {text!r}: give START:STOP:STEP (STEP > 0, STOP >= START), A,B,C or one value, in mm")
-    if not all(math.isfinite(v) and v > 0 for v in mm) or len(mm) > MAX_POINTS:
-        fail(f"--{option} {text!r}: every value must be a positive length in mm, at most {MAX_POINTS} of them")
-    return [v / 1000.0 for v in mm]
+        fail(f"--param {name}={spec}: give START:STOP:STEP (STEP > 0, STOP >= START, at most {MAX_POINTS} "
+             "values), A,B,C or one value")
+    if not all(math.isfinite(v) for v in out):
+        fail(f"--param {name}={spec}: every value must be a finite number")
+    if kind is int and any(v != int(v) for v in out):
+        fail(f"--param {name}={spec}: {name} takes whole numbers")
+    return [kind(v) for v in out]
 
 
-def _figure(path: Path, rows: list, base_name: str) -> None:
-    """Twin h and eq. (3)'s h against L, one colour per d."""
-    import matplotlib
+def resolve(experiment: str, name: str):
+    """(the sweep's param name, its figure axis, SI factor, kind, option or None) for a NAME as typed."""
+    key = name.strip().replace("-", "_")
+    option = EXPERIMENTS[experiment].option_of.get(key)
+    if option is not None:
+        return key, Axis(option.column, key, option.unit, 1.0 / option.factor), option.factor, option.kind, option
+    edge = key if key in FIELDS else OPTION_OF_FIELD.get(key)
+    if edge is None:
+        fail(f"--param {name}: not a design option ({', '.join(FIELDS)}), a Design field, nor an option of "
+             f"{experiment} ({', '.join(EXPERIMENTS[experiment].option_of)})")
+    field, factor, unit, _ = FIELDS[edge]
+    return field, Axis(field, edge.replace("_", " "), unit, 1.0 / factor), factor, float, None
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    offsets = sorted({r["servo_offset_m"] for r in rows})
-    for i, d in enumerate(offsets):
-        mine = [r for r in rows if r["servo_offset_m"] == d and r["error"] is None]
-        legs = [1e3 * r["leg_length_m"] for r in mine]
-        color = plt.cm.viridis(i / max(1, len(offsets) - 1))
-        ax.plot(legs, [1e3 * r["model_h_m"] for r in mine], "--", color=color, label=f"eq. (3), d = {1e3 * d:g} mm")
-        twin = [(leg, 1e3 * r["twin_h_m"]) for leg, r in zip(legs, mine) if r["twin_h_m"] is not None]
-        ax.plot([p[0] for p in twin], [p[1] for p in twin], "o-", color=color, label=f"twin, d = {1e3 * d:g} mm")
-    ax.set_xlabel("leg length L (mm)")
-    ax.set_ylabel("climbing height h (mm)")
-    ax.set_title(f"FlipWalker {base_name}: the twin's climbing flip against eq. (3)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+def parse_params(experiment: str, given: list) -> tuple:
+    """({param: [SI values]}, {param: Axis}) from the --param NAME=SPEC texts."""
+    params, axes = {}, {}
+    for text in given:
+        name, eq, spec = text.partition("=")
+        if not eq or not name.strip() or not spec.strip():
+            fail(f"--param {text!r}: give NAME=SPEC, e.g. leg=130:200:10 or terrain=floor,rocks")
+        param, axis, factor, kind, option = resolve(experiment, name)
+        if param in params:
+            fail(f"--param {name}: given twice (list every value in one SPEC: {name}=A,B,C)")
+        edge = values(name, spec.strip(), kind)
+        si = edge if kind is str else [kind(v * factor) if kind is int else v * factor for v in edge]
+        for typed, v in zip(edge, si):
+            why = option.check(v) if option is not None else None
+            if why is not None:
+                fail(f"--param {name}={typed}: {why}")
+        params[param], axes[param] = si, axis
+    return params, axes
+
+
+def _check_plot(plot: Optional[Path], swept: list) -> None:
+    """A figure that cannot be written fails before the sweep runs, not after."""
+    if plot is None:
+        return
+    if plot.suffix.lower() != ".png":
+        fail(f"--plot {str(plot)!r}: the figure is written as PNG, so the name must end in .png")
+    folder = plot.parent
+    if not folder.is_dir():
+        fail(f"--plot {str(plot)!r}: no folder {str(folder)!r}")
+    if not os.access(folder, os.W_OK) or (plot.exists() and not os.access(plot, os.W_OK)):
+        fail(f"--plot {str(plot)!r}: cannot write there")
+    if not 1 <= len(swept) <= 2:
+        fail(f"--plot draws over one or two swept params (those given several values); this sweep sweeps "
+             f"{len(swept)}")
+
+
+def _measure(experiment: str, column: Optional[str]) -> Measure:
+    e = EXPERIMENTS[experiment]
+    if column is None or column == e.measure.column:
+        return e.measure
+    numeric = [c for c, t in e.outputs if t != "string"]
+    if column not in numeric:
+        fail(f"--measure {column!r}: one of {', '.join(numeric)}")
+    return Measure(column, column, "")
+
+
+WHY = 36  # characters of a failure's reason in the summary (the row holds all of it)
+
+
+def _cell(value, factor=1.0, digits=4) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "—"
+    return f"{value * factor:.{digits}g}"
+
+
+def _summary(title: str, rows: list, swept: list, axes: dict, measure: Measure) -> None:
+    """One table row per swept combination: runs, outcomes, the measured quantity over the seeds."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from flipwalker.sweeps.figures import finite, groups
+
+    table = Table(title=title)
+    for p in swept:
+        table.add_column(f"{axes[p].label} ({axes[p].unit})" if axes[p].unit else axes[p].label, justify="right",
+                         no_wrap=True)
+    unit = f" ({measure.unit})" if measure.unit else ""
+    for col in ("runs", "done", f"{measure.label}{unit}", "min-max"):
+        table.add_column(col, justify="right", no_wrap=True)
+    if measure.prediction is not None:
+        table.add_column(f"design model{unit}", justify="right", no_wrap=True)
+    table.add_column("invalid / first failure", min_width=12)
+    for key, at in groups(rows, [axes[p].column for p in swept]).items():
+        got = finite(r[measure.column] for r in at if r["status"] == "ok")
+        first = next((r["reason"] or r["outcome"] for r in at if r["status"] != "ok" or r["outcome"] != "done"), "")
+        cells = [v if isinstance(v, str) else _cell(v, axes[p].factor) for p, v in zip(swept, key)]
+        cells += [str(len(at)), str(sum(r["outcome"] == "done" for r in at)),
+                  _cell(sum(got) / len(got) if got else None, measure.factor),
+                  f"{_cell(min(got), measure.factor, 3)}-{_cell(max(got), measure.factor, 3)}" if got else "—"]
+        if measure.prediction is not None:
+            cells.append(_cell(at[0][measure.prediction], measure.factor))
+        table.add_row(*cells, first if len(first) <= WHY else first[:WHY - 1] + "…")
+    Console().print(table)
+
+
+def _json_safe(row: dict) -> dict:
+    return {k: None if isinstance(v, float) and not math.isfinite(v) else v for k, v in row.items()}
+
+
+def sweep_command(experiment: str):
+    """The `flipwalker sweep EXPERIMENT` command."""
+    e = EXPERIMENTS[experiment]
+
+    def command(
+        param: Annotated[Optional[List[str]], typer.Option(
+            help="NAME=SPEC: a design option (leg, offset, servo_torque, mass ... in mm, g, deg as `flipwalker "
+                 "design`) or an option of this experiment; SPEC A,B,C or START:STOP:STEP; repeat for more")] = None,
+        model: Annotated[str, typer.Option(help="S or L (Table 1): the design the params vary")] = "L",
+        seeds: Annotated[int, typer.Option(min=1, max=10000, help="seeded runs of every design point")] = 1,
+        seed: Annotated[int, typer.Option(min=0, max=2**31, help="the first seed (then seed+1, ...)")] = 0,
+        out: Annotated[Optional[Path], typer.Option(
+            help="keep the rows in this folder of Parquet files (e.g. results.parquet; pyarrow and pandas read "
+                 "it as one table); rerunning into it runs only the missing points")] = None,
+        workers: Annotated[Optional[int], typer.Option(min=1, max=256,
+                                                       help="local worker processes (default: the CPUs)")] = None,
+        scheduler: Annotated[Optional[str], typer.Option(
+            help="run on Dask: 'local' (a LocalCluster for this sweep) or a scheduler's address, tcp://HOST:8786")]
+        = None,
+        plot: Annotated[Optional[Path], typer.Option(help="draw the measured quantity over the swept params "
+                                                          "(one or two) to this PNG")] = None,
+        measure: Annotated[Optional[str], typer.Option(
+            help=f"the output the summary and figure show (default {e.measure.column})")] = None,
+        as_json: Annotated[bool, typer.Option("--json", help="print one JSON object: every row")] = False,
+    ) -> None:
+        import tempfile
+
+        from flipwalker import sweeps
+
+        base = preset(model)
+        params, axes = parse_params(experiment, param or [])
+        what = _measure(experiment, measure)
+        try:
+            spec = sweeps.Sweep(experiment, base, params, tuple(range(seed, seed + seeds)))
+        except ValueError as error:
+            fail(str(error))
+        _check_plot(plot, spec.swept())
+        if scheduler is not None and scheduler != "local" and workers is not None:
+            fail(f"--workers sets local processes; the cluster at {scheduler} has its own workers")
+        with tempfile.TemporaryDirectory(prefix="flipwalker-sweep-") as scratch:
+            folder = out if out is not None else Path(scratch) / "rows"
+            result = _run(spec, folder, workers, scheduler, as_json, out)
+        swept = spec.swept()
+        rows = result.rows
+        if as_json:
+            typer.echo(json.dumps({"experiment": experiment, "model": base.name, "out": None if out is None else
+                                   str(out), "ran": result.ran, "kept": result.kept, "lost": len(result.lost),
+                                   "rows": [_json_safe(r) for r in rows]}))
+        else:
+            _summary(f"{experiment}, FlipWalker {base.name}: {len(rows)} runs", rows, swept, axes, what)
+            counts = ", ".join(f"{sum(r['status'] == s for r in rows)} {s}" for s in sweeps.catalog.STATUSES)
+            kept = "" if out is None else f", {result.kept} already in {out}"
+            typer.echo(f"{result.ran} ran now{kept}: {counts}")
+        if plot is not None and rows:
+            from flipwalker.sweeps.figures import draw
+
+            try:
+                draw(plot, rows, what, axes[swept[0]], axes[swept[1]] if len(swept) > 1 else None,
+                     f"FlipWalker {base.name}, {experiment}: {what.label}")
+            except OSError as error:
+                fail(f"--plot {str(plot)!r}: cannot write: {error.strerror or error}")
+            if not as_json:
+                typer.echo(f"wrote {plot}")
+        if result.lost:
+            err.print(f"[bold red]error:[/bold red] {len(result.lost)} points lost their worker "
+                      f"{sweeps.engines.MAX_DEATHS} times each: run the same command again to retry them")
+            raise typer.Exit(1)
+        if rows and all(r["status"] == "invalid" for r in rows):
+            fail(f"every one of the {len(rows)} points is an invalid design, so nothing ran "
+                 f"(first: {rows[0]['reason']})")
+
+    command.__doc__ = (f"Sweep `{experiment}`: {e.help}, over the product of the --param values times "
+                       f"--seeds, one Parquet row per run. Options of {experiment}: " +
+                       "; ".join(f"{o.name} ({o.unit + ', ' if o.unit else ''}default "
+                                 f"{_default(o)}): {o.help}" for o in e.options) + ".")
+    return command
+
+
+def _default(option) -> str:
+    if option.kind is str:
+        return f"{option.default}, of {' '.join(option.choices)}"
+    return "none" if option.default is None else f"{option.default / option.factor:g}"
+
+
+def _run(spec, folder: Path, workers, scheduler, quiet: bool, out):
+    """sweeps.run under a progress bar with rate and ETA; one red line for a folder or scheduler it cannot
+    use, and for Ctrl-C (the finished rows stay in `out`)."""
+    from rich.console import Console
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, ProgressColumn, TextColumn,
+                               TimeElapsedColumn, TimeRemainingColumn)
+    from rich.text import Text
+
+    from flipwalker import sweeps
+
+    class Rate(ProgressColumn):
+        def render(self, task):
+            return Text("—" if task.speed is None else f"{task.speed:.2f} runs/s")
+
+    started = []
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), Rate(), TextColumn("ETA"),
+                  TimeRemainingColumn(), TimeElapsedColumn(), console=Console(stderr=True), disable=quiet,
+                  transient=True) as bar:
+        task = bar.add_task(f"{spec.experiment} points", total=spec.size)
+
+        def progress(done, total):
+            if not started:  # the rows already there: the rate and ETA count this run's points only
+                bar.reset(task, total=total, completed=done)
+                started.append(done)
+            bar.update(task, completed=done, total=total)
+
+        try:
+            return sweeps.run(spec, folder, workers, scheduler, progress=progress)
+        except (sweeps.StoreError, sweeps.EngineError) as error:
+            fail(str(error))
+        except KeyboardInterrupt:
+            bar.stop()
+            kept = f"the finished rows are in {out}: run the same command again to run the rest" if out is not None \
+                else "nothing kept (give --out to keep the finished rows)"
+            err.print(f"[bold red]interrupted:[/bold red] {kept}")
+            raise typer.Exit(130) from None
 
 
 def register(app: typer.Typer) -> None:
     """Add `sweep` to the root app."""
     sweep_app = typer.Typer(cls=Group, no_args_is_help=True,
-                            help="Sweeps of the twin over a design space, spread over worker processes.")
+                            help="Sweeps of the twin: any experiment over any design field or option, seeded, on "
+                                 "local processes or Dask, one Parquet row per run.")
     app.add_typer(sweep_app, name="sweep")
-
-    @sweep_app.command("climb", cls=Command)
-    def climb(
-        model: Annotated[str, typer.Option(help="S or L (Table 1): the design the grid varies")] = "L",
-        offset: Annotated[str, typer.Option(help="servo offsets d, in mm (range or list)")] = f"{paper.TABLE_1['L']['d'].value:g}",
-        leg: Annotated[str, typer.Option(help="leg lengths L, in mm (range or list)")] = "130:200:10",
-        workers: Annotated[Optional[int], typer.Option(min=1, max=256,
-                                                       help="worker processes (default: the CPUs)")] = None,
-        seed: Annotated[int, typer.Option(help="seed of sensor noise and biases")] = 0,
-        plot: Annotated[Optional[Path], typer.Option(help="also write the curves to this PNG")] = None,
-        as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
-    ) -> None:
-        """Measure the twin's climbing height (as `run climb` does, 2 mm resolution) at every (d, L) of a
-        grid around Model S or L, beside eq. (3)'s h: Fig. 3(b)'s surface, checked by physics."""
-        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
-        from flipwalker.sim import SimulationError
-        from flipwalker.sweeps import climb_sweep
-
-        base = preset(model)
-        offsets, legs = values_mm("offset", offset), values_mm("leg", leg)
-        if len(offsets) * len(legs) > MAX_POINTS:
-            fail(f"{len(offsets)} x {len(legs)} points: at most {MAX_POINTS} in one sweep")
-        if plot is not None and plot.suffix.lower() != ".png":
-            fail(f"--plot {str(plot)!r}: the figure is written as PNG, so the name must end in .png")
-        with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
-                      TimeElapsedColumn(), disable=as_json, transient=True) as bar:
-            task = bar.add_task("design points", total=len(offsets) * len(legs))
-            try:
-                rows = climb_sweep(base, offsets, legs, seed, workers,
-                                   progress=lambda done, total: bar.update(task, completed=done))
-            except SimulationError as e:
-                fail(str(e))
-        if plot is not None:
-            try:
-                _figure(plot, rows, base.name)
-            except OSError as e:
-                fail(f"--plot {str(plot)!r}: cannot write: {e.strerror or e}")
-        if as_json:
-            typer.echo(json.dumps({"model": base.name, "seed": seed, "points": rows}))
-            return
-        from rich.console import Console
-        from rich.table import Table
-
-        table = Table(title=f"Climbing height h over (d, L), FlipWalker {base.name} (mm)")
-        for col in ("d", "L", "eq. (3)", "twin", "twin - eq. (3)", "why the next ledge fails"):
-            table.add_column(col, justify="right")
-        for r in rows:
-            if r["error"] is not None:
-                table.add_row(mm(r["servo_offset_m"]), mm(r["leg_length_m"]), "—", "—", "—", r["error"])
-                continue
-            diff = "—" if r["twin_h_m"] is None else f"{1e3 * (r['twin_h_m'] - r['model_h_m']):+.1f}"
-            table.add_row(mm(r["servo_offset_m"]), mm(r["leg_length_m"]), mm(r["model_h_m"]), mm(r["twin_h_m"]),
-                          diff, protocol.failure_reason(r["failure"] or "no failure"))
-        Console().print(table)
-        if plot is not None:
-            typer.echo(f"wrote {plot}")
+    for name in EXPERIMENTS:
+        sweep_app.command(name, cls=Command)(sweep_command(name))

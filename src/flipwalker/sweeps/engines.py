@@ -1,0 +1,157 @@
+"""Where a sweep's points run: in this process, in local worker processes, or on Dask.
+
+Every engine calls `on_row(row)` in this process as each point finishes, in whatever order they finish,
+and returns the points it lost (their worker died `MAX_DEATHS` times while running them). A worker that
+dies mid-sweep loses nothing else: the points it was running go to another worker, once each.
+
+- `local`: `workers` processes (concurrent.futures), spawned fresh so no MuJoCo or GL state is forked;
+  at most one point per worker in flight, so a dead worker's points are known and rerun.
+- `dask`: a Dask distributed cluster, `scheduler` "local" (a LocalCluster of `workers` processes, TCP on
+  127.0.0.1, for this sweep only) or the address of a running scheduler (tcp://HOST:8786). Dask reruns a
+  dead worker's tasks itself (distributed.scheduler.allowed-failures, 3 by default).
+
+Workers ignore SIGINT: Ctrl-C stops the sweep once, in this process, not with a traceback per worker.
+"""
+
+from __future__ import annotations
+
+import collections
+import logging
+import os
+import signal
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+
+from flipwalker.sweeps.catalog import run_point
+
+MAX_DEATHS = 3  # a point whose worker died this often is lost (as Dask's allowed-failures)
+CONNECT_S = 5.0  # how long to wait for a Dask scheduler to answer
+
+
+class EngineError(RuntimeError):
+    """An engine could not start, or could not reach its scheduler (the message is one line)."""
+
+
+def cores() -> int:
+    """The CPUs this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def in_process(points, on_row) -> list:
+    for point in points:
+        on_row(run_point(point))
+    return []
+
+
+def local(points, on_row, workers: int | None = None) -> list:
+    """Run points in `workers` spawned processes (default: the CPUs; 1 runs them in this process)."""
+    import multiprocessing
+
+    workers = workers or cores()
+    if workers <= 1:
+        return in_process(points, on_row)
+    todo, deaths, lost = collections.deque(points), collections.Counter(), []
+    spawn = multiprocessing.get_context("spawn")  # a fresh interpreter: no MuJoCo or GL state forked
+    while todo:  # one pass per pool: a pool ends when its work is done or a worker of it died
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=spawn,
+                                   initializer=_leave_ctrl_c_to_the_parent)
+        running = {}
+        try:
+            while todo or running:
+                while todo and len(running) < workers:
+                    point = todo.popleft()
+                    running[pool.submit(run_point, point)] = point
+                finished, _ = wait(running, return_when=FIRST_COMPLETED)
+                broken = False
+                for future in finished:
+                    if isinstance(future.exception(), BrokenProcessPool):
+                        broken = True
+                        continue
+                    on_row(future.result())
+                    del running[future]
+                if broken:  # a worker died: each point still in flight may have been its one
+                    for point in running.values():
+                        deaths[point.key] += 1
+                        (lost.append if deaths[point.key] >= MAX_DEATHS else todo.appendleft)(point)
+                    break
+        except BaseException:  # Ctrl-C or a failed point: stop now, not after the running points
+            _stop(pool)
+            raise
+        pool.shutdown(wait=True, cancel_futures=True)
+    return lost
+
+
+def _stop(pool) -> None:
+    """End a pool's workers at once (they ignore SIGINT, and a point may run for minutes)."""
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        if process.is_alive():
+            process.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _leave_ctrl_c_to_the_parent():
+    """Workers ignore SIGINT: Ctrl-C stops the sweep once, in the parent, not with a traceback per worker."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def dask_setup(worker=None):
+    """A Dask worker preload (LocalCluster's): leave Ctrl-C to the process that started the cluster."""
+    try:
+        _leave_ctrl_c_to_the_parent()
+    except ValueError:  # not the main thread: nothing to do
+        pass
+
+
+def connect(scheduler: str, workers: int | None = None):
+    """(client, cluster or None): a LocalCluster for "local", else a client of the scheduler at that address;
+    EngineError in one line if it cannot be had within CONNECT_S (a cluster: its start)."""
+    from distributed import Client, LocalCluster
+
+    if scheduler == "local":
+        try:
+            cluster = LocalCluster(n_workers=workers or cores(), threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", protocol="tcp", dashboard_address=None,
+                                   silence_logs=logging.ERROR, preload=[__name__])
+        except Exception as e:  # noqa: BLE001 -- a cluster that cannot start is one line, whatever the cause
+            raise EngineError(f"cannot start a local Dask cluster: {type(e).__name__}: {e}") from e
+        return Client(cluster), cluster
+    if "://" not in scheduler:
+        scheduler = "tcp://" + scheduler
+    try:
+        return Client(scheduler, timeout=CONNECT_S), None
+    except ValueError as e:
+        raise EngineError(f"{scheduler!r} is not a Dask scheduler's address, tcp://HOST:PORT ({e})") from None
+    except (OSError, TimeoutError) as e:
+        raise EngineError(f"cannot reach the Dask scheduler at {scheduler} within {CONNECT_S:g} s "
+                          f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else 'no answer'})") from None
+
+
+def dask(points, on_row, scheduler: str = "local", workers: int | None = None, client=None) -> list:
+    """Run points on a Dask cluster (see connect), or on `client`'s if one is given (it stays open)."""
+    from distributed import as_completed
+    from distributed.scheduler import KilledWorker
+
+    own = client is None
+    cluster = None
+    if own:
+        client, cluster = connect(scheduler, workers)
+    futures, lost = [], []
+    try:
+        by_key = {f"flipwalker-sweep-{p.key}": p for p in points}
+        futures = client.map(run_point, list(by_key.values()), key=list(by_key), pure=False)
+        for future in as_completed(futures):
+            if future.status == "error" and isinstance(future.exception(), KilledWorker):
+                lost.append(by_key[future.key])
+            else:
+                on_row(future.result())
+            future.release()
+    except BaseException:
+        if futures:
+            client.cancel(futures)
+        raise
+    finally:
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    return lost

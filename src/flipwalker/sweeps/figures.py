@@ -1,0 +1,91 @@
+"""A sweep's figure: the measured quantity over one or two swept params (mean over the seeds, their range
+as bars), beside the design model's prediction where there is one (eq. (3) for the climbing height); and
+the sweep figures the reproduction report shows, each with the command that made it."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A swept param on a figure: its row column, its label (with the edge unit), SI to edge factor."""
+
+    column: str
+    label: str
+    unit: str
+    factor: float = 1.0
+
+
+def groups(rows: list, columns: list) -> dict:
+    """{tuple of the columns' values: [rows]} in first-seen order."""
+    out = {}
+    for r in rows:
+        out.setdefault(tuple(r[c] for c in columns), []).append(r)
+    return out
+
+
+def finite(values) -> list:
+    return [v for v in values if v is not None and math.isfinite(v)]
+
+
+def draw(path, rows: list, measure, x: Axis, series: Axis | None = None, title: str = "") -> None:
+    """Write the figure as PNG: measure (catalog.Measure) against x, one line per value of `series`."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ran = [r for r in rows if r["status"] == "ok"]
+    lines = groups(ran, [series.column]) if series is not None else {(None,): ran}
+    for i, ((value,), mine) in enumerate(lines.items()):
+        color = plt.cm.viridis(i / max(1, len(lines) - 1)) if len(lines) > 1 else "C0"
+        name = "" if series is None else f", {series.label} = {value * series.factor:g} {series.unit}".rstrip()
+        xs, ys, lo, hi, model = [], [], [], [], []
+        for (xv,), at in sorted(groups(mine, [x.column]).items()):
+            got = finite(r[measure.column] for r in at)
+            if measure.prediction is not None:
+                model.append((xv * x.factor, at[0][measure.prediction] * measure.factor))
+            if got:
+                mean = sum(got) / len(got)
+                xs.append(xv * x.factor)
+                ys.append(mean * measure.factor)
+                lo.append((mean - min(got)) * measure.factor)
+                hi.append((max(got) - mean) * measure.factor)
+        if model:
+            ax.plot(*zip(*model), "--", color=color, label=f"design model{name}")
+        if xs:
+            ax.errorbar(xs, ys, yerr=[lo, hi], fmt="o-", color=color, capsize=2, label=f"twin{name}")
+    invalid = sum(r["status"] == "invalid" for r in rows)
+    ax.set_xlabel(f"{x.label} ({x.unit})" if x.unit else x.label)
+    ax.set_ylabel(f"{measure.label} ({measure.unit})" if measure.unit else measure.label)
+    seeds = len({r["seed"] for r in rows})
+    note = f"; {invalid} invalid designs not drawn" if invalid else ""
+    ax.set_title(f"{title}\n(mean of {seeds} seed{'s' if seeds > 1 else ''}, bars: their range{note})", fontsize=9)
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+REPORT = (  # (figure under docs/, what it shows, the command that made it, run from the repository root)
+    ("sweep-climb.png", "the twin's climbing height over (d, L), Model L, beside eq. (3)",
+     "flipwalker sweep climb --model L --param offset=20:35:5 --param leg=130:200:10 "
+     "--out sweeps/climb-L.parquet --plot docs/sweep-climb.png"),
+    ("sweep-walk.png", "flip-walking speed over (L, servo torque), Model L on the floor, 2 cycles, seeds 0-2",
+     "flipwalker sweep walk --model L --param leg=130:200:10 --param servo_torque=0.6,1,1.5,2.06 --seeds 3 "
+     "--out sweeps/walk-L.parquet --plot docs/sweep-walk.png"),
+)
+
+
+def report_lines() -> list:
+    """The reproduction report's lines for the sweep figures: each figure, what it shows, its command."""
+    lines = ["**Sweeps of the twin** (figures made by `flipwalker sweep`, not rerun by this report: run the command "
+             "under each to remake it; the rows go to the `--out` folder, as Parquet).", ""]
+    for figure, what, command in REPORT:
+        lines += [f"![{what}]({figure})", "", f"{what[0].upper()}{what[1:]}: `{command}`", ""]
+    return lines
