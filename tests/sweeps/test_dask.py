@@ -6,7 +6,7 @@ import socket
 
 import pyarrow.parquet as pq
 import pytest
-from conftest import Interrupt, KillOne, comparable, tiny
+from sweep_kit import Interrupt, KillOne, comparable, tiny
 
 from flipwalker import sweeps
 

@@ -3,7 +3,7 @@ what is missing; a worker killed mid-sweep loses no point."""
 
 import pyarrow.parquet as pq
 import pytest
-from conftest import Interrupt, KillOne, comparable, pool_workers, tiny
+from sweep_kit import Interrupt, KillOne, comparable, pool_workers, tiny
 
 from flipwalker import sweeps
 from flipwalker.sweeps import catalog

@@ -139,11 +139,17 @@ def dask(points, on_row, scheduler: str = "local", workers: int | None = None, c
     try:
         by_key = {f"flipwalker-sweep-{p.key}": p for p in points}
         futures = client.map(run_point, list(by_key.values()), key=list(by_key), pure=False)
-        for future in as_completed(futures):
-            if future.status == "error" and isinstance(future.exception(), KilledWorker):
+        # the client's own loop: as_completed would take the default client's, and a result lost with its
+        # worker (and so computed again) would then be awaited on the wrong loop
+        for future, result in as_completed(futures, loop=client.loop, with_results=True, raise_errors=False):
+            if future.status == "finished":
+                on_row(result)
+            elif future.status != "error":  # cancelled by someone else on a shared cluster
+                raise EngineError(f"the Dask cluster dropped point {by_key[future.key].key} ({future.status})")
+            elif isinstance(result[1], KilledWorker):
                 lost.append(by_key[future.key])
             else:
-                on_row(future.result())
+                raise result[1].with_traceback(result[2])
             future.release()
     except BaseException:
         if futures:
