@@ -352,4 +352,12 @@ def markdown(data: dict) -> str:
             lines.append(f"| {r['quantity']} | {r['unit']} | {_fmt(r['paper'])} | {_fmt(r['ours'])} | "
                          f"{_diff(r)} | {r['kind']} | {r['status']} |")
         lines.append("")
-    return "\n".join(lines)
+    return "\n".join(lines + sweep_figures())
+
+
+def sweep_figures() -> list[str]:
+    """The sweep figures under the tables: each with the `flipwalker sweep` command that made it (not rerun
+    here; flipwalker.sweeps.figures.REPORT)."""
+    from flipwalker.sweeps.figures import report_lines
+
+    return report_lines()

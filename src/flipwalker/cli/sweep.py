@@ -124,7 +124,8 @@ def _summary(title: str, rows: list, swept: list, axes: dict, measure: Measure) 
         table.add_column(f"{axes[p].label} ({axes[p].unit})" if axes[p].unit else axes[p].label, justify="right",
                          no_wrap=True)
     unit = f" ({measure.unit})" if measure.unit else ""
-    for col in ("runs", "done", f"{measure.label}{unit}", "min-max"):
+    spread = len({r["seed"] for r in rows}) > 1
+    for col in ("runs", "done", f"{measure.label}{unit}") + (("min-max",) if spread else ()):
         table.add_column(col, justify="right", no_wrap=True)
     if measure.prediction is not None:
         table.add_column(f"design model{unit}", justify="right", no_wrap=True)
@@ -134,8 +135,9 @@ def _summary(title: str, rows: list, swept: list, axes: dict, measure: Measure) 
         first = next((r["reason"] or r["outcome"] for r in at if r["status"] != "ok" or r["outcome"] != "done"), "")
         cells = [v if isinstance(v, str) else _cell(v, axes[p].factor) for p, v in zip(swept, key)]
         cells += [str(len(at)), str(sum(r["outcome"] == "done" for r in at)),
-                  _cell(sum(got) / len(got) if got else None, measure.factor),
-                  f"{_cell(min(got), measure.factor, 3)}-{_cell(max(got), measure.factor, 3)}" if got else "—"]
+                  _cell(sum(got) / len(got) if got else None, measure.factor)]
+        if spread:
+            cells.append(f"{_cell(min(got), measure.factor, 3)}-{_cell(max(got), measure.factor, 3)}" if got else "—")
         if measure.prediction is not None:
             cells.append(_cell(at[0][measure.prediction], measure.factor))
         table.add_row(*cells, first if len(first) <= WHY else first[:WHY - 1] + "…")

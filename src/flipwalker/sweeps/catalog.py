@@ -65,6 +65,7 @@ class Measure:
     unit: str
     factor: float = 1.0
     prediction: str | None = None  # the column of the design model's prediction of it, if there is one
+    predicted_by: str = "design model"  # what makes that prediction
 
 
 @dataclass(frozen=True)
@@ -101,7 +102,7 @@ _COT = (("cot", "float64"), ("speed_bl_per_s", "float64"), ("energy_j", "float64
 _TERRAIN = Option("terrain", "terrain", str, "floor", help="the ground", choices=TERRAINS)
 _SURFACE = Option("terrain", "terrain", str, "floor", help="the flat ground's surface", choices=SURFACES)
 _DISTANCE = Option("distance", "target_distance_m", float, 2.5, "mm", MM, "the distance to cover", low=0.0, high=50.0)
-_SPEED = Measure("speed_bl_per_s", "speed", "BL/s")
+_WALK, _DRIVE = (Measure("speed_bl_per_s", f"{what} speed", "BL/s") for what in ("flip-walking", "driving"))
 _HEIGHT = dict(unit="mm", factor=1e3)
 
 EXPERIMENTS = {e.name: e for e in (
@@ -110,10 +111,10 @@ EXPERIMENTS = {e.name: e for e in (
         _TERRAIN,
         Option("distance", "target_distance_m", float, None, "mm", MM,
                "walk until this distance instead of the cycles", low=0.0, high=50.0)),
-        _RUN, _SPEED, "flip-walk the ground (flipwalker run flat)"),
+        _RUN, _WALK, "flip-walk the ground (flipwalker run flat)"),
     Experiment("drive", "run_drive", (
         _DISTANCE, _TERRAIN, Option("duty", "duty", float, 1.0, help="wheel duty", low=0.0, high=1.0)),
-        tuple(o for o in _RUN if o[0] not in _FLIP_ONLY), _SPEED, "drive straight on the wheels (run flat --mode drive)"),
+        tuple(o for o in _RUN if o[0] not in _FLIP_ONLY), _DRIVE, "drive straight on the wheels (run flat --mode drive)"),
     Experiment("cot", "cost_of_transport", (_DISTANCE,),
                tuple((f"{mode}_{c}", t) for mode in ("flip", "drive") for c, t in _COT),
                Measure("flip_cot", "cost of transport, flipping", ""), "cost of transport flipping and driving"),
@@ -123,7 +124,7 @@ EXPERIMENTS = {e.name: e for e in (
         Option("resolution", "resolution_m", float, 0.002, "mm", MM, "bisection of the search", low=0.0, high=0.2)),
         (("climb_height_m", "float64"), ("failed_height_m", "float64"), ("failure", "string"), ("runs", "int64"),
          ("model_h_m", "float64")),
-        Measure("climb_height_m", "climbing height h", prediction="model_h_m", **_HEIGHT),
+        Measure("climb_height_m", "climbing height h", prediction="model_h_m", predicted_by="eq. (3)", **_HEIGHT),
         "the highest ledge the climbing flip gets up (run climb), beside eq. (3)"),
     Experiment("step", "highest_step", (
         _SURFACE,
