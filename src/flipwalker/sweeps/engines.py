@@ -5,7 +5,8 @@ and returns the points it lost (their worker died `MAX_DEATHS` times while runni
 dies mid-sweep loses nothing else: the points it was running go to another worker, once each.
 
 - `local`: `workers` processes (concurrent.futures), spawned fresh so no MuJoCo or GL state is forked;
-  at most one point per worker in flight, so a dead worker's points are known and rerun.
+  at most two points per worker in flight (one running, one waiting: no worker waits on this process
+  writing a row), so a dead worker's points are known and rerun.
 - `dask`: a Dask distributed cluster, `scheduler` "local" (a LocalCluster of `workers` processes, TCP on
   127.0.0.1, for this sweep only) or the address of a running scheduler (tcp://HOST:8786). Dask reruns a
   dead worker's tasks itself (distributed.scheduler.allowed-failures, 3 by default).
@@ -26,6 +27,8 @@ from flipwalker.sweeps.catalog import run_point
 
 MAX_DEATHS = 3  # a point whose worker died this often is lost (as Dask's allowed-failures)
 CONNECT_S = 5.0  # how long to wait for a Dask scheduler to answer
+LOCAL_WORKERS = {"distributed.worker.profile.enabled": False}  # a LocalCluster's workers: no statistical
+# profiler sampling the running point's stack every 10 ms (it holds the GIL: runs take about 20 % longer)
 
 
 class EngineError(RuntimeError):
@@ -56,19 +59,27 @@ def local(points, on_row, workers: int | None = None) -> list:
         pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=spawn,
                                    initializer=_leave_ctrl_c_to_the_parent)
         running = {}
+
+        def feed():
+            while todo and len(running) < 2 * workers:  # one running and one waiting per worker
+                point = todo.popleft()
+                running[pool.submit(run_point, point)] = point
+
         try:
             while todo or running:
-                while todo and len(running) < workers:
-                    point = todo.popleft()
-                    running[pool.submit(run_point, point)] = point
+                feed()
                 finished, _ = wait(running, return_when=FIRST_COMPLETED)
-                broken = False
+                rows, broken = [], False
                 for future in finished:
                     if isinstance(future.exception(), BrokenProcessPool):
                         broken = True
                         continue
-                    on_row(future.result())
+                    rows.append(future.result())
                     del running[future]
+                if not broken:
+                    feed()  # before the rows are written: no worker waits on this process
+                for row in rows:
+                    on_row(row)
                 if broken:  # a worker died: each point still in flight may have been its one
                     for point in running.values():
                         deaths[point.key] += 1
@@ -108,10 +119,13 @@ def connect(scheduler: str, workers: int | None = None):
     from distributed import Client, LocalCluster
 
     if scheduler == "local":
+        import dask
+
         try:
-            cluster = LocalCluster(n_workers=workers or cores(), threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", protocol="tcp", dashboard_address=None,
-                                   silence_logs=logging.ERROR, preload=[__name__])
+            with dask.config.set(LOCAL_WORKERS):
+                cluster = LocalCluster(n_workers=workers or cores(), threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", protocol="tcp", dashboard_address=None,
+                                       silence_logs=logging.ERROR, preload=[__name__])
         except Exception as e:  # noqa: BLE001 -- a cluster that cannot start is one line, whatever the cause
             raise EngineError(f"cannot start a local Dask cluster: {type(e).__name__}: {e}") from e
         return Client(cluster), cluster
