@@ -212,3 +212,8 @@ def run_point(point) -> dict:
     except SimulationError as e:
         return row(point, None, "diverged", reason=str(e), wall_s=time.perf_counter() - t0)
     return row(point, outputs, "ok", outcome=outcome, wall_s=time.perf_counter() - t0)
+
+
+def run_points(points) -> list:
+    """Run several points, one after the other (a Dask task): their rows."""
+    return [run_point(p) for p in points]

@@ -17,16 +17,20 @@ Workers ignore SIGINT: Ctrl-C stops the sweep once, in this process, not with a 
 from __future__ import annotations
 
 import collections
+import hashlib
 import logging
+import math
 import os
 import signal
+import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
-from flipwalker.sweeps.catalog import run_point
+from flipwalker.sweeps.catalog import run_point, run_points
 
 MAX_DEATHS = 3  # a point whose worker died this often is lost (as Dask's allowed-failures)
 CONNECT_S = 5.0  # how long to wait for a Dask scheduler to answer
+TASK_S, MAX_BATCH = 0.25, 16  # a Dask task runs points for about this long, at most this many
 LOCAL_WORKERS = {"distributed.worker.profile.enabled": False}  # a LocalCluster's workers: no statistical
 # profiler sampling the running point's stack every 10 ms (it holds the GIL: runs take about 20 % longer)
 
@@ -140,8 +144,26 @@ def connect(scheduler: str, workers: int | None = None):
                           f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else 'no answer'})") from None
 
 
+class Batches:
+    """The points still to run, handed out a few at a time: one point per task until some have come back,
+    then as many as take about TASK_S (a Dask task costs the scheduler a few ms of CPU: a sweep of
+    short runs would spend a tenth of a core on it)."""
+
+    def __init__(self, points):
+        self.todo, self.done, self.seconds = collections.deque(points), 0, 0.0
+
+    def finished(self, rows) -> None:
+        self.done += len(rows)
+        self.seconds += sum(r["wall_s"] for r in rows)
+
+    def take(self) -> list:
+        size = 1 if self.done < 2 or self.seconds <= 0 else math.ceil(TASK_S / (self.seconds / self.done))
+        return [self.todo.popleft() for _ in range(min(len(self.todo), max(1, min(MAX_BATCH, size))))]
+
+
 def dask(points, on_row, scheduler: str = "local", workers: int | None = None, client=None) -> list:
-    """Run points on a Dask cluster (see connect), or on `client`'s if one is given (it stays open)."""
+    """Run points on a Dask cluster (see connect), or on `client`'s if one is given (it stays open): tasks
+    of a few points (Batches), two tasks per worker thread in flight."""
     from distributed import as_completed
     from distributed.scheduler import KilledWorker
 
@@ -149,25 +171,37 @@ def dask(points, on_row, scheduler: str = "local", workers: int | None = None, c
     cluster = None
     if own:
         client, cluster = connect(scheduler, workers)
-    futures, lost = [], []
+    batches, running, lost = Batches(points), {}, []
+    # the client's own loop: as_completed would take the default client's, and a result lost with its worker
+    # (and so computed again) would then be awaited on the wrong loop
+    flow = as_completed(loop=client.loop, with_results=True, raise_errors=False)
     try:
-        by_key = {f"flipwalker-sweep-{p.key}": p for p in points}
-        futures = client.map(run_point, list(by_key.values()), key=list(by_key), pure=False)
-        # the client's own loop: as_completed would take the default client's, and a result lost with its
-        # worker (and so computed again) would then be awaited on the wrong loop
-        for future, result in as_completed(futures, loop=client.loop, with_results=True, raise_errors=False):
+        threads, asked = 1, 0.0
+        while batches.todo or running:
+            if time.monotonic() - asked > 1.0:  # workers come and go
+                threads, asked = max(1, sum(client.nthreads().values())), time.monotonic()
+            while batches.todo and len(running) < 2 * threads:
+                batch = batches.take()
+                key = "flipwalker-sweep-" + hashlib.sha256(" ".join(p.key for p in batch).encode()).hexdigest()[:24]
+                future = client.submit(run_points, batch, key=key, pure=False)
+                running[future] = batch
+                flow.add(future)
+            future, result = next(flow)
+            batch = running.pop(future)
             if future.status == "finished":
-                on_row(result)
+                batches.finished(result)
+                for row in result:
+                    on_row(row)
             elif future.status != "error":  # cancelled by someone else on a shared cluster
-                raise EngineError(f"the Dask cluster dropped point {by_key[future.key].key} ({future.status})")
+                raise EngineError(f"the Dask cluster dropped {len(batch)} points ({future.status})")
             elif isinstance(result[1], KilledWorker):
-                lost.append(by_key[future.key])
+                lost += batch
             else:
                 raise result[1].with_traceback(result[2])
             future.release()
     except BaseException:
-        if futures:
-            client.cancel(futures)
+        if running:
+            client.cancel(list(running))
         raise
     finally:
         if own:
