@@ -8,8 +8,8 @@ first (which pays for the worker's start and its imports), over the time they to
 interleaved. The mean wall time of one run shows how much the workers slow each other down (two
 processes on two cores share caches, memory bandwidth and the machine's other jobs). Beside each figure:
 the cores the machine's other jobs kept busy meanwhile (/proc/stat's busy time less this benchmark's own
-CPU time, its workers' included), and the machine's own ceiling: how much faster two processes of a
-plain Python loop finish than one. Last, the machine's speed: a box resting on a plane
+CPU time, its workers' included), and the machine's own ceiling: how much more two processes running
+the same walks in a plain loop (no engine, no rows) get done than one, before and after. Last, the machine's speed: a box resting on a plane
 (benchmarks/twin.py). `--json` prints the figures as one object.
 """
 
@@ -56,26 +56,37 @@ class Others:
         self.cores = max(0.0, (_busy_s() - self.busy0) - (_own_s() - self.own0)) / wall if wall > 0 else 0.0
 
 
-def spin(n: int) -> float:
-    t, x = time.perf_counter(), 0
-    for i in range(n):
-        x += i * i
-    return time.perf_counter() - t
+def _bare(n: int, cycles: int, barrier, out) -> None:
+    """n of the benchmark's runs in a plain loop, no engine around them, once every process is warm."""
+    from flipwalker.experiments import run_flip
+
+    run_flip(MODEL_S, cycles=cycles, seed=n)  # imported and warm
+    barrier.wait()
+    t = time.perf_counter()
+    for seed in range(n):
+        run_flip(MODEL_S, cycles=cycles, seed=seed)
+    out.put(time.perf_counter() - t)
 
 
-def ceiling(n: int = 5_000_000) -> float:
-    """How much faster 2 processes of a plain Python loop get through 2 loops than 1 process through 1, x2."""
+def bare(processes: int, n: int, cycles: int) -> float:
+    """Seconds until `processes` processes have each run n runs side by side."""
     import multiprocessing
 
-    with multiprocessing.get_context("spawn").Pool(2) as pool:
-        pool.map(spin, [1000, 1000])  # started
-        t = time.perf_counter()
-        pool.map(spin, [n])
-        one = time.perf_counter() - t
-        t = time.perf_counter()
-        pool.map(spin, [n, n], chunksize=1)
-        two = time.perf_counter() - t
-    return 2 * one / two
+    ctx = multiprocessing.get_context("spawn")
+    barrier, out = ctx.Barrier(processes), ctx.Queue()
+    workers = [ctx.Process(target=_bare, args=(n, cycles, barrier, out)) for _ in range(processes)]
+    for w in workers:
+        w.start()
+    times = [out.get(timeout=600) for _ in workers]
+    for w in workers:
+        w.join()
+    return max(times)
+
+
+def ceiling(n: int, cycles: int) -> float:
+    """The machine's own scaling for this work: how much more 2 processes running n runs each get done than
+    1 process running n (no engine, no rows: what two workers could reach at best here and now)."""
+    return 2 * bare(1, n, cycles) / bare(2, n, cycles)
 
 
 def once(engine: str, workers: int, points: int, cycles: int) -> dict:
@@ -96,9 +107,9 @@ def once(engine: str, workers: int, points: int, cycles: int) -> dict:
             "run_wall_ms": 1e3 * sum(r["wall_s"] for r in result.rows) / points, "other_jobs_cores": others.cores}
 
 
-def measure(points=60, cycles=2, repeats=2, engines=("local", "dask"), spin_n=5_000_000) -> dict:
+def measure(points=60, cycles=2, repeats=2, engines=("local", "dask"), bare_runs=20) -> dict:
     configs = [(e, w) for e in engines for w in (1, 2)]
-    machine = ceiling(spin_n)
+    machine = ceiling(bare_runs, cycles)
     best = {}
     for _ in range(repeats):
         for engine, workers in configs:
@@ -110,7 +121,7 @@ def measure(points=60, cycles=2, repeats=2, engines=("local", "dask"), spin_n=5_
                for e in engines if best[f"{e}_1"]["steady_runs_per_s"] and best[f"{e}_2"]["steady_runs_per_s"]}
     return {"experiment": "walk", "model": "S", "cycles": cycles, "points": points, "repeats": repeats,
             "cores": sweeps.cores(), "load_average_1min": os.getloadavg()[0], "runs": best, "scaling": scaling,
-            "machine_ceiling": [machine, ceiling(spin_n)],
+            "machine_ceiling": [machine, ceiling(bare_runs, cycles)],
             "target_scaling": TARGET_SCALING, "box_step_us": 1e6 * reference_step()}
 
 
@@ -129,8 +140,8 @@ def report(r):
                      _f(v["run_wall_ms"], ".1f"), _f(v["other_jobs_cores"], ".2f")))
     for engine, ratio in r["scaling"].items():
         print("  scaling 2 / 1 workers, %s: %.2fx (target >= %.1fx)" % (engine, ratio, r["target_scaling"]))
-    print("  the machine's ceiling, before / after: 2 processes of a plain Python loop do %.2fx / %.2fx the work of 1"
-          % tuple(r["machine_ceiling"]))
+    print("  the machine's own ceiling, before / after: 2 processes running the same walks in a plain loop do "
+          "%.2fx / %.2fx the work of 1" % tuple(r["machine_ceiling"]))
     print("this machine: a box resting on a plane steps in %.2f us (CPU)" % r["box_step_us"])
 
 
@@ -139,11 +150,11 @@ if __name__ == "__main__":
     parser.add_argument("--points", type=int, default=60)
     parser.add_argument("--cycles", type=int, default=2)
     parser.add_argument("--repeats", type=int, default=2)
-    parser.add_argument("--spin", type=int, default=5_000_000, help="iterations of the ceiling's loop")
+    parser.add_argument("--bare-runs", type=int, default=20, help="runs per process of the machine's ceiling")
     parser.add_argument("--engines", default="local,dask", help="local, dask or both (comma-separated)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args()
-    result = measure(args.points, args.cycles, args.repeats, tuple(args.engines.split(",")), args.spin)
+    result = measure(args.points, args.cycles, args.repeats, tuple(args.engines.split(",")), args.bare_runs)
     if args.json:
         print(json.dumps(result))
     else:

@@ -17,7 +17,7 @@ RUNS = {
     "gait_speed.py": (["--settle", "0.25"], "fastest stable cycle"),
     "serve.py": (["--seconds", "1", "--requests", "10"], "round trip stop"),
     "env.py": (["--steps", "50", "--repeats", "1"], "ratio FlipWalker-v0 / Hopper-v5"),
-    "sweep.py": (["--points", "3", "--cycles", "1", "--repeats", "1", "--spin", "100000"], "scaling 2 / 1 workers, dask"),
+    "sweep.py": (["--points", "3", "--cycles", "1", "--repeats", "1", "--bare-runs", "1"], "scaling 2 / 1 workers, dask"),
 }
 
 

@@ -32,7 +32,7 @@ MAX_DEATHS = 3  # a point whose worker died this often is lost (as Dask's allowe
 CONNECT_S = 5.0  # how long to wait for a Dask scheduler to answer
 TASK_S, MAX_BATCH = 0.25, 16  # a Dask task runs points for about this long, at most this many
 LOCAL_WORKERS = {"distributed.worker.profile.enabled": False}  # a LocalCluster's workers: no statistical
-# profiler sampling the running point's stack every 10 ms (it holds the GIL: runs take about 20 % longer)
+# profiler taking the running point's stack every 10 ms (under the GIL, beside the run)
 
 
 class EngineError(RuntimeError):
