@@ -16,8 +16,7 @@ import typer
 
 from flipwalker.cli.designs import FIELDS, OPTION_OF_FIELD
 from flipwalker.cli.errors import Command, Group, err, fail, preset
-from flipwalker.sweeps.catalog import EXPERIMENTS, Measure
-from flipwalker.sweeps.figures import Axis
+from flipwalker.sweeps.catalog import EXPERIMENTS, Axis, Measure
 from flipwalker.sweeps.points import MAX_POINTS
 
 

@@ -57,13 +57,19 @@ class Option:
 
 
 @dataclass(frozen=True)
-class Measure:
-    """A quantity a summary and a figure show: its column, its name, its edge unit and factor (SI to edge)."""
+class Axis:
+    """A quantity a summary or a figure shows: its row column, its label, its edge unit, SI to edge factor."""
 
     column: str
     label: str
     unit: str
     factor: float = 1.0
+
+
+@dataclass(frozen=True)
+class Measure(Axis):
+    """A measured quantity, with the design model's prediction of it where there is one."""
+
     prediction: str | None = None  # the column of the design model's prediction of it, if there is one
     predicted_by: str = "design model"  # what makes that prediction
 

@@ -5,17 +5,8 @@ the sweep figures the reproduction report shows, each with the command that made
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
-
-@dataclass(frozen=True)
-class Axis:
-    """A swept param on a figure: its row column, its label (with the edge unit), SI to edge factor."""
-
-    column: str
-    label: str
-    unit: str
-    factor: float = 1.0
+from flipwalker.sweeps.catalog import Axis
 
 
 def groups(rows: list, columns: list) -> dict:
