@@ -277,3 +277,4 @@ def register(app: typer.Typer) -> None:
     app.add_typer(sweep_app, name="sweep")
     for name in EXPERIMENTS:
         sweep_app.command(name, cls=Command)(sweep_command(name))
+    sweep_app.command("flat", cls=Command, hidden=True)(sweep_command("walk"))  # as `flipwalker run flat`
