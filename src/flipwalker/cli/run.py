@@ -243,6 +243,13 @@ def _exit_if_failed(one, data) -> None:
         raise typer.Exit(1)
 
 
+def _say(line: str, data: dict, one=None) -> None:
+    """The result's line, eq. (3) and the trial beside it; exit 1 if this one run (`one`) did not climb."""
+    typer.echo(line)
+    typer.echo(_paper(data))
+    _exit_if_failed(one, data)
+
+
 def _paper(data: dict) -> str:
     return f"  eq. (3): {mm(data['model_h_m'])} mm; the paper's trial: {mm(data['trial_h_m'])} mm"
 
@@ -277,14 +284,11 @@ def climb(
         return
     if drop is not None:
         hang = "—" if data["hang_deg"] is None else f"{data['hang_deg']:.1f}"
-        typer.echo(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {mm(data['climb_height_m'])} mm, "
-                   f"hanging {hang} deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})")
-        typer.echo(_paper(data))
-        _exit_if_failed(drop, data)
+        _say(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {mm(data['climb_height_m'])} mm, hanging {hang} "
+             f"deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})", data, drop)
     else:
-        typer.echo(f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm "
-                   f"and fails at {mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs")
-        typer.echo(_paper(data))
+        _say(f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm and fails at "
+             f"{mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs", data)
 
 
 @run_app.command("step", cls=Command)
@@ -319,18 +323,15 @@ def step(
     if data is None:
         return
     if height is not None:
-        typer.echo(f"FlipWalker {design.name}, step {height:g} mm, {approach:g} mm ahead: "
-                   f"{'climbed' if data['climbed'] else 'did not climb'} in {data['flips_ok']} flips "
-                   f"({data['outcome']})")
-        typer.echo(_paper(data))
-        _exit_if_failed(height, data)
+        _say(f"FlipWalker {design.name}, step {height:g} mm, {approach:g} mm ahead: "
+             f"{'climbed' if data['climbed'] else 'did not climb'} in {data['flips_ok']} flips ({data['outcome']})",
+             data, height)
     else:
         tries = ", ".join(f"{1e3 * a:g} mm: {mm(h)}" for a, h in data["by_approach"].items())
         approach_mm = "—" if data["approach_m"] is None else f"{1e3 * data['approach_m']:g}"
-        typer.echo(f"FlipWalker {design.name}: walks onto a {mm(data['height_m'])} mm step from {approach_mm} mm "
-                   f"ahead and fails at {mm(data['failed_height_m'])} mm ({data['failure']}); highest by "
-                   f"approach: {tries}; {len(data['runs'])} runs")
-        typer.echo(_paper(data))
+        _say(f"FlipWalker {design.name}: walks onto a {mm(data['height_m'])} mm step from {approach_mm} mm ahead "
+             f"and fails at {mm(data['failed_height_m'])} mm ({data['failure']}); highest by approach: {tries}; "
+             f"{len(data['runs'])} runs", data)
 
 
 @run_app.command("gap", cls=Command)
