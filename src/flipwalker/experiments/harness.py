@@ -7,6 +7,8 @@ bit. Progress callbacks are `progress(done, total)` (total None where a run goes
 
 from __future__ import annotations
 
+import contextlib
+import threading
 import time
 from dataclasses import asdict, dataclass
 
@@ -14,6 +16,44 @@ from flipwalker import protocol
 from flipwalker.design import transport
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.gait import GAIT_DT
+
+
+_kept = threading.local()  # .twin: the last Run's Twin while reusing_twins() is on (in this thread)
+
+
+def keep_twins(on: bool = True):
+    """From now on (in this thread), a Run on the same design and world as the one before rewinds that
+    Run's Twin (Twin.reset(rewind=True), under 1 ms) instead of building one (about 20 ms for Model S): a
+    sweep worker's seeds of one design. The run is the same bit for bit as on a new Twin."""
+    _kept.on, _kept.twin = on, None
+
+
+@contextlib.contextmanager
+def reusing_twins():
+    """keep_twins() for the runs inside it."""
+    keep_twins(True)
+    try:
+        yield
+    finally:
+        keep_twins(False)
+
+
+def _twin(design, terrain, seed):
+    """A Twin for a Run: the kept one rewound where it shows the same world, else a new one."""
+    from flipwalker.sim import Twin
+    from flipwalker.sim.terrain import terrain_xml
+
+    if not getattr(_kept, "on", False):
+        return Twin(design=design, terrain=terrain, seed=seed)
+    world = (design, terrain_xml(terrain, seed))
+    twin = _kept.twin
+    if twin is not None and twin.world == world:
+        twin.terrain = terrain
+        twin.reset(seed, rewind=True)
+    else:
+        twin = _kept.twin = Twin(design=design, terrain=terrain, seed=seed)
+        twin.world = world
+    return twin
 
 
 class Record:
@@ -34,13 +74,13 @@ class Run:
     def __init__(self, design: Design = MODEL_L, terrain="floor", seed: int = 0, frame_hook=None,
                  gait: dict | None = None, recorder=None):
         from flipwalker.gait.sequencer import DEFAULTS, Sequencer
-        from flipwalker.sim import Twin, gait_settings
+        from flipwalker.sim import gait_settings
 
         unknown = sorted(set(gait or {}) - set(DEFAULTS))
         if unknown:
             raise ValueError("unknown gait setting %s; known: %s" % (", ".join(unknown), ", ".join(sorted(DEFAULTS))))
         self.design, self.seed = design, seed
-        self.twin = Twin(design=design, terrain=terrain, seed=seed)
+        self.twin = _twin(design, terrain, seed)
         body = self.twin if recorder is None else recorder.tap(self.twin)
         self.sequencer = Sequencer(body, {**gait_settings(design), **(gait or {})})
         self.hook, self.recorder = frame_hook, recorder

@@ -76,7 +76,7 @@ class Twin(Body):
         self._schedule()
         mujoco.mj_forward(self.model, self.data)
         self.advance(SETTLE_S)
-        self._initial = self._snapshot()
+        self._initial, self._start = self._snapshot(), float(self.data.time)
         self.reset(seed)
 
     def _ids(self):
@@ -109,15 +109,19 @@ class Twin(Body):
 
     # -- twin control --------------------------------------------------------------------------------
 
-    def reset(self, seed=None):
+    def reset(self, seed=None, rewind=False):
         """Back to the settled initial pose: legs folded, wheels off, charge and energy restored. The clock
-        runs on (Body.now is monotonic: the gait and the controller keep time stamps of it)."""
+        runs on (Body.now is monotonic: the gait and the controller keep time stamps of it), unless
+        `rewind`: then it goes back to where a new Twin's starts, and the twin runs bit for bit as a new
+        one would (for a new gait on it, as experiments.Run does when it reuses a twin)."""
         if seed is not None:
             self.seed = seed
         qpos, qvel, act, branch = self._initial
-        clock = float(self.data.time)
+        clock = self._start if rewind else float(self.data.time)
         mujoco.mj_resetData(self.model, self.data)  # zeroes ctrl too: leg targets folded, wheels off
         self.data.time = clock
+        if rewind:
+            self._commanded = {s: 0.0 for s in "ab"}
         self.joint.set_branch(branch)
         self.data.qpos[:], self.data.qvel[:], self.data.act[:] = qpos, qvel, act
         self.rng = np.random.default_rng(self.seed)

@@ -221,5 +221,9 @@ def run_point(point) -> dict:
 
 
 def run_points(points) -> list:
-    """Run several points, one after the other (a Dask task): their rows."""
-    return [run_point(p) for p in points]
+    """Run several points, one after the other (a Dask task): their rows, a Twin kept between points of
+    one design (seeds run innermost)."""
+    from flipwalker.experiments.harness import reusing_twins
+
+    with reusing_twins():
+        return [run_point(p) for p in points]

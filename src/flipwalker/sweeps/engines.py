@@ -45,8 +45,11 @@ def cores() -> int:
 
 
 def in_process(points, on_row) -> list:
-    for point in points:
-        on_row(run_point(point))
+    from flipwalker.experiments.harness import reusing_twins
+
+    with reusing_twins():
+        for point in points:
+            on_row(run_point(point))
     return []
 
 
@@ -61,7 +64,7 @@ def local(points, on_row, workers: int | None = None) -> list:
     spawn = multiprocessing.get_context("spawn")  # a fresh interpreter: no MuJoCo or GL state forked
     while todo:  # one pass per pool: a pool ends when its work is done or a worker of it died
         pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=spawn,
-                                   initializer=_leave_ctrl_c_to_the_parent)
+                                   initializer=_start_worker)
         running = {}
 
         def feed():
@@ -107,6 +110,14 @@ def _stop(pool) -> None:
 def _leave_ctrl_c_to_the_parent():
     """Workers ignore SIGINT: Ctrl-C stops the sweep once, in the parent, not with a traceback per worker."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _start_worker():
+    """A local worker process: Ctrl-C left to the parent, and a Twin kept between points of one design."""
+    from flipwalker.experiments.harness import keep_twins
+
+    _leave_ctrl_c_to_the_parent()
+    keep_twins()
 
 
 def dask_setup(worker=None):
