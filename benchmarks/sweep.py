@@ -57,9 +57,12 @@ class Others:
 
 
 def _bare(n: int, cycles: int, barrier, out) -> None:
-    """n of the benchmark's runs in a plain loop, no engine around them, once every process is warm."""
+    """n of the benchmark's runs in a plain loop, no engine around them, once every process is warm (and
+    its Twin kept, as a sweep worker keeps it)."""
     from flipwalker.experiments import run_flip
+    from flipwalker.experiments.harness import keep_twins
 
+    keep_twins()
     run_flip(MODEL_S, cycles=cycles, seed=n)  # imported and warm
     barrier.wait()
     t = time.perf_counter()

@@ -12,6 +12,8 @@ dies mid-sweep loses nothing else: the points it was running go to another worke
   dead worker's tasks itself (distributed.scheduler.allowed-failures, 3 by default).
 
 Workers ignore SIGINT: Ctrl-C stops the sweep once, in this process, not with a traceback per worker.
+Each engine keeps one Twin per design between its points (experiments.harness.keep_twins): seeds run
+innermost, and a kept Twin rewound runs as a new one would.
 """
 
 from __future__ import annotations
