@@ -37,3 +37,11 @@ def test_a_drive_after_a_walk_on_the_kept_twin_is_as_on_a_new_one():
         kept = run_drive(MODEL_S, distance=0.3, seed=5).as_dict()
     fresh.pop("wall_seconds"), kept.pop("wall_seconds")
     assert kept == fresh
+
+
+def test_asking_again_while_on_keeps_the_twin_as_a_dask_worker_thread_does_at_each_task():
+    with harness.reusing_twins():
+        first = _walks([(MODEL_S, "floor", 1)])[0][1]
+        harness.keep_twins()
+        assert _walks([(MODEL_S, "floor", 2)])[0][1] is first
+    assert _walks([(MODEL_S, "floor", 2)])[0][1] is not first  # off again after the block

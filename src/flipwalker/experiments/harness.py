@@ -24,8 +24,10 @@ _kept = threading.local()  # .twin: the last Run's Twin while reusing_twins() is
 def keep_twins(on: bool = True):
     """From now on (in this thread), a Run on the same design and world as the one before rewinds that
     Run's Twin (Twin.reset(rewind=True), under 1 ms) instead of building one (about 20 ms for Model S): a
-    sweep worker's seeds of one design. The run is the same bit for bit as on a new Twin."""
-    _kept.on, _kept.twin = on, None
+    sweep worker's seeds of one design. The run is the same bit for bit as on a new Twin. Asked again while
+    on, it keeps the twin it has (a Dask worker thread asks at each task)."""
+    kept = getattr(_kept, "twin", None) if on and getattr(_kept, "on", False) else None
+    _kept.on, _kept.twin = on, kept
 
 
 @contextlib.contextmanager

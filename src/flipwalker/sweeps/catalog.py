@@ -221,9 +221,9 @@ def run_point(point) -> dict:
 
 
 def run_points(points) -> list:
-    """Run several points, one after the other (a Dask task): their rows, a Twin kept between points of
-    one design (seeds run innermost)."""
-    from flipwalker.experiments.harness import reusing_twins
+    """Run several points, one after the other (a Dask task): their rows. The worker's thread keeps a Twin
+    between points of one design (seeds run innermost), across its tasks too."""
+    from flipwalker.experiments.harness import keep_twins
 
-    with reusing_twins():
-        return [run_point(p) for p in points]
+    keep_twins()
+    return [run_point(p) for p in points]
