@@ -246,12 +246,8 @@ def _exit_if_failed(one, data) -> None:
 def _say(line: str, data: dict, one=None) -> None:
     """The result's line, eq. (3) and the trial beside it; exit 1 if this one run (`one`) did not climb."""
     typer.echo(line)
-    typer.echo(_paper(data))
+    typer.echo(f"  eq. (3): {mm(data['model_h_m'])} mm; the paper's trial: {mm(data['trial_h_m'])} mm")
     _exit_if_failed(one, data)
-
-
-def _paper(data: dict) -> str:
-    return f"  eq. (3): {mm(data['model_h_m'])} mm; the paper's trial: {mm(data['trial_h_m'])} mm"
 
 
 @run_app.command("climb", cls=Command)

@@ -18,7 +18,7 @@ from flipwalker.design.params import MODEL_L, Design
 from flipwalker.gait import GAIT_DT
 
 
-_kept = threading.local()  # .twin: the last Run's Twin while reusing_twins() is on (in this thread)
+_kept = threading.local()  # .on, and the last Run's .twin and the .world it shows (in this thread)
 
 
 def keep_twins(on: bool = True):
@@ -26,8 +26,9 @@ def keep_twins(on: bool = True):
     Run's Twin (Twin.reset(rewind=True), under 1 ms) instead of building one (about 20 ms for Model S): a
     sweep worker's seeds of one design. The run is the same bit for bit as on a new Twin. Asked again while
     on, it keeps the twin it has (a Dask worker thread asks at each task)."""
-    kept = getattr(_kept, "twin", None) if on and getattr(_kept, "on", False) else None
-    _kept.on, _kept.twin = on, kept
+    if not (on and getattr(_kept, "on", False)):
+        _kept.world = _kept.twin = None
+    _kept.on = on
 
 
 @contextlib.contextmanager
@@ -48,14 +49,12 @@ def _twin(design, terrain, seed):
     if not getattr(_kept, "on", False):
         return Twin(design=design, terrain=terrain, seed=seed)
     world = (design, terrain_xml(terrain, seed))
-    twin = _kept.twin
-    if twin is not None and twin.world == world:
-        twin.terrain = terrain
-        twin.reset(seed, rewind=True)
-    else:
-        twin = _kept.twin = Twin(design=design, terrain=terrain, seed=seed)
-        twin.world = world
-    return twin
+    if world != _kept.world:
+        _kept.world, _kept.twin = world, Twin(design=design, terrain=terrain, seed=seed)
+        return _kept.twin
+    _kept.twin.terrain = terrain  # the same world, maybe from another Step or Ledge object
+    _kept.twin.reset(seed, rewind=True)
+    return _kept.twin
 
 
 class Record:
