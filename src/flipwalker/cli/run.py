@@ -33,6 +33,19 @@ def mm(value) -> str:
     return "—" if value is None else f"{1e3 * value:.1f}"
 
 
+def _check_mm(flag: str, value, high_m: float, zero_allowed: bool) -> None:
+    """A length option typed in mm (None: left out) within 0 (or above) up to high_m metres, or one red line."""
+    if value is None:
+        return
+    if not (value >= 0 if zero_allowed else value > 0) or value > 1e3 * high_m:  # NaN fails too
+        fail(f"--{flag} {value:g} mm: allowed {'0 to' if zero_allowed else 'above 0 up to'} {1e3 * high_m:g} mm")
+
+
+def _check_choice(flag: str, value: str, allowed) -> None:
+    if value not in allowed:
+        fail(f"--{flag} {value!r}: allowed {', '.join(allowed)}")
+
+
 def _table(title: str, data: dict, keys) -> None:
     from rich.console import Console
     from rich.table import Table
@@ -89,10 +102,8 @@ def flat(
 ) -> None:
     """Flip-walk (or drive) Model L or S, or any variant, on the epoxy floor (or --terrain) and print the
     measured figures."""
-    if terrain not in TERRAINS:
-        fail(f"--terrain {terrain!r}: allowed {', '.join(TERRAINS)}")
-    if mode not in MODES:
-        fail(f"--mode {mode!r}: allowed {', '.join(MODES)}")
+    _check_choice("terrain", terrain, TERRAINS)
+    _check_choice("mode", mode, MODES)
     if distance is not None and not 0 < distance <= 50000:
         fail(f"--distance {distance:g} mm: allowed 0 < distance <= 50000")
     if seeds > 1 and (video is not None or view or log is not None or csv is not None):
@@ -270,8 +281,7 @@ def climb(
     from flipwalker.sim.terrain import Ledge
 
     _check_ground(terrain)
-    if drop is not None and not 0 <= drop <= 1e3 * Ledge.MAX_DROP:
-        fail(f"--drop {drop:g} mm: allowed 0 to {1e3 * Ledge.MAX_DROP:g} mm")
+    _check_mm("drop", drop, Ledge.MAX_DROP, zero_allowed=True)
     data = _measure(design, as_json, "climbing flips from higher and higher ledges",
                     None if drop is None else lambda: experiments.run_climb(design, drop / 1000.0, seed, terrain),
                     lambda progress: experiments.measured_climbing_height(design, seed, progress=progress,
@@ -308,10 +318,8 @@ def step(
     from flipwalker.sim.terrain import Step
 
     _check_ground(terrain)
-    if height is not None and not 0 < height <= 1e3 * Step.MAX_HEIGHT:
-        fail(f"--height {height:g} mm: allowed above 0 up to {1e3 * Step.MAX_HEIGHT:g} mm")
-    if not 0 <= approach <= 500:
-        fail(f"--approach {approach:g} mm: allowed 0 to 500 mm")
+    _check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
+    _check_mm("approach", approach, 0.5, zero_allowed=True)
     data = _measure(design, as_json, "walks up higher and higher steps",
                     None if height is None else
                     lambda: experiments.run_step(design, height / 1000.0, approach / 1000.0, seed, ground=terrain),
@@ -349,10 +357,8 @@ def gap(
     from flipwalker.sim import SimulationError
     from flipwalker.sim.terrain import Gap
 
-    if mode not in MODES:
-        fail(f"--mode {mode!r}: allowed {', '.join(MODES)}")
-    if width is not None and not 0 < width <= 1e3 * Gap.MAX_WIDTH:
-        fail(f"--width {width:g} mm: allowed above 0 up to {1e3 * Gap.MAX_WIDTH:g} mm")
+    _check_choice("mode", mode, MODES)
+    _check_mm("width", width, Gap.MAX_WIDTH, zero_allowed=False)
     try:
         one = experiments.run_gap(design, None if width is None else width / 1000.0, seed, mode).as_dict()
         scan = None if width is not None or mode == "drive" else experiments.gap_widths(design, seed=seed)
