@@ -50,9 +50,8 @@ class GapResult(Record):
 def _across(run: Run, gap) -> bool:
     """Both segments lie on the far platform: their near ends beyond the gap, on its top."""
     half = run.design.segment_length / 2
-    return all(run.twin.segment_pose(s)[0][0] - half > gap.edge + gap.width - 0.01 and
-               run.twin.segment_pose(s)[0][2] > 0.0 for s in "ab")
-
+    centres = [run.twin.segment_pose(s)[0] for s in "ab"]
+    return all(c[0] - half > gap.edge + gap.width - 0.01 and c[2] > 0.0 for c in centres)
 
 
 def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0, mode: str = "flip",
@@ -64,15 +63,15 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
 
     gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2,  # at a's front end
               depth=Gap.depth if depth is None else depth)
-    touched = []
+    run = Run(design, terrain=gap, seed=seed)
+    twin, t0, phases, touched = run.twin, run.twin.now(), [], []
+    bottom = twin.model.geom("floor").id
 
     def watch(twin):
-        bottom = twin.model.geom("floor").id
         if not touched and any(bottom in (c.geom1, c.geom2) for c in twin.data.contact[:twin.data.ncon]):
             touched.append(twin.now())
 
-    run = Run(design, terrain=gap, seed=seed, frame_hook=watch)
-    twin, t0, phases = run.twin, run.twin.now(), []
+    run.hook = watch
 
     def phase(name, *commands):
         start, outcome = twin.now() - t0, protocol.DONE
@@ -87,8 +86,8 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
         return {"cmd": "drive", "left": duty, "right": duty, "duration": seconds}
 
     if mode == "drive":
-        outcome = phase("drive across", drive(2.0))
-        outcome = "done" if _across(run, gap) else "failed: the wheels did not carry the robot across"
+        phase("drive across", drive(2.0))
+        outcome = protocol.DONE if _across(run, gap) else "failed: the wheels did not carry the robot across"
     else:
         outcome = phase("flip to a bridge", *[STEP] * 4)
         if outcome == protocol.DONE and phase("push off the bridge", STEP) != protocol.DONE:
@@ -109,8 +108,7 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
         outcome = "failed: touched the bottom of the gap at %.1f s" % (touched[0] - t0)
     seq = run.sequencer
     return GapResult(design.name, design.segment_length, gap.width, gap.depth, mode, outcome == protocol.DONE,
-                     seq.flips_ok,
-                     seq.flips_failed, outcome, twin.now() - t0, phases)
+                     seq.flips_ok, seq.flips_failed, outcome, twin.now() - t0, phases)
 
 
 WIDTHS = (0.10, 0.14, 0.18, 0.22, 0.26)  # m, the scan of `gap_widths`
