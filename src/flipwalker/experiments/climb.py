@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
-from flipwalker.experiments.harness import Record, Run, counted, highest
+from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, Run, counted, highest
 
 
 @dataclass
@@ -86,7 +86,7 @@ def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, groun
             seen["best"], seen["h"] = angle, hinge_height()
 
     run.hook = watch
-    outcome = run.command({"cmd": "step", "direction": "forward"}, timeout=20.0)
+    outcome = run.command(STEP, timeout=STEP_TIMEOUT_S)
     upright = seen["upright"] if seen["upright"] is not None else seen["h"]
     return result(outcome == protocol.DONE, outcome, rest, upright, hang)
 

@@ -23,11 +23,10 @@ from dataclasses import dataclass, field
 
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
-from flipwalker.experiments.harness import Record, Run, counted
+from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, Run, counted
 
 REPOSITION_BACK_S = 0.5  # s at full duty backward, once the bridge's push has fallen back
 REPOSITION_ON_S = 0.3  # s at full duty forward, stacked and again once b lies ahead
-STEP = {"cmd": "step", "direction": "forward"}
 
 
 @dataclass
@@ -76,7 +75,7 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
     def phase(name, *commands):
         start, outcome = twin.now() - t0, protocol.DONE
         for obj in commands:
-            outcome = run.command(obj, timeout=20.0)
+            outcome = run.command(obj, timeout=STEP_TIMEOUT_S)
             if outcome != protocol.DONE:
                 break
         phases.append([name, round(start, 2), round(twin.now() - t0, 2), outcome])

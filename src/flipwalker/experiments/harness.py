@@ -18,6 +18,9 @@ from flipwalker.design.params import MODEL_L, Design
 from flipwalker.gait import GAIT_DT
 
 
+STEP = {"cmd": "step", "direction": "forward"}  # the command every experiment walks by
+STEP_TIMEOUT_S = 20.0  # body time a command may take before the experiment calls it failed
+
 _kept = threading.local()  # .on, and the last Run's .twin and the .world it shows (in this thread)
 
 

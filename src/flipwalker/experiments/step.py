@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
-from flipwalker.experiments.harness import Record, Run, counted, highest
+from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, Run, counted, highest
 
 APPROACHES = (0.0, 0.04, 0.08, 0.12)  # m between the robot's front and the step's face, searched
 
@@ -42,7 +42,7 @@ def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0
     above = height + 0.5 * geometry(design).end_radius  # a segment lying on the top has its centre t/2 up
     outcome, on_top = protocol.DONE, False
     for _ in range(max_flips):
-        outcome = run.command({"cmd": "step", "direction": "forward"}, timeout=20.0)
+        outcome = run.command(STEP, timeout=STEP_TIMEOUT_S)
         if outcome != protocol.DONE:
             break
         lying = run.sequencer.estimator.pose == "flat"

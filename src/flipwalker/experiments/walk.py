@@ -4,9 +4,7 @@ from __future__ import annotations
 
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
-from flipwalker.experiments.harness import Measured, Run, RunResult
-
-STEP = {"cmd": "step", "direction": "forward"}
+from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Measured, Run, RunResult
 
 
 def run_flip(design: Design = MODEL_L, cycles: int = 4, seed: int = 0, terrain: str = "floor",
@@ -17,7 +15,7 @@ def run_flip(design: Design = MODEL_L, cycles: int = 4, seed: int = 0, terrain: 
     start = Measured(run)
     outcome, flips, total = protocol.DONE, 0, 4 * cycles
     while (distance is None and flips < total) or (distance is not None and run.twin.centroid()[0] - start.x0 < distance):
-        outcome = run.command(STEP, timeout=20.0)
+        outcome = run.command(STEP, timeout=STEP_TIMEOUT_S)
         flips += 1
         if progress is not None:
             progress(flips, total if distance is None else None)
