@@ -156,7 +156,7 @@ def _flip_cause(design: Design, run) -> str:
 
 def _run_status(run, cause: str) -> str:
     where = f"mean over {run.distance_m:.2f} m in {run.sim_seconds:.1f} s simulated, seed {run.seed}"
-    return f"{cause} ({where})" if run.outcome == "done" else f"run failed: {run.outcome} ({where})"
+    return f"{cause} ({where})" if run.outcome == protocol.DONE else f"run failed: {run.outcome} ({where})"
 
 
 def section_iii_b(key: str, f: dict) -> list[dict]:
@@ -247,7 +247,7 @@ PASS_ADVANCE = 0.9  # ... with a median advance of at least this share of 2 segm
 def traversed(tries: list, cycles: int, segment_length: float) -> bool:
     """The pass criterion of a terrain: PASS_RUNS of the seeded walks walk every flip, and the median advance
     is at least PASS_ADVANCE of the kinematic 2 segment lengths a cycle (what the floor gives)."""
-    done = sum(r.outcome == "done" for r in tries)
+    done = sum(r.outcome == protocol.DONE for r in tries)
     advance = sorted(r.distance_m for r in tries)[len(tries) // 2]
     return done >= PASS_RUNS * len(tries) and advance >= PASS_ADVANCE * 2 * segment_length * cycles
 
@@ -259,9 +259,9 @@ def terrains(runs: dict, cycles: int, segment_length: float) -> list[dict]:
     s = "Terrains, plain flip-walk in the twin, Model L"
     rows = []
     for t, tries in runs.items():
-        done = [r for r in tries if r.outcome == "done"]
+        done = [r for r in tries if r.outcome == protocol.DONE]
         advance = sorted(r.distance_m for r in tries)[len(tries) // 2]
-        first = next((r for r in tries if r.outcome != "done"), None)
+        first = next((r for r in tries if r.outcome != protocol.DONE), None)
         failure = "" if first is None else f"; seed {first.seed}: {first.outcome}"
         verdict = "traversed" if traversed(tries, cycles, segment_length) else "not traversed"
         rows.append(_row(s, f"{t}: forward advance (median)", "m", TERRAIN_TRIALS[t], advance, "twin",

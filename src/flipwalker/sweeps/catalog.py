@@ -12,6 +12,7 @@ import time
 from dataclasses import dataclass, field, fields
 
 from flipwalker.design.params import Design
+from flipwalker.protocol import DONE
 
 MM = 1e-3
 ROW_FIELDS = ("key", "experiment", "model")  # first columns; then the design, the options, the seed, the
@@ -164,8 +165,8 @@ def _cot(design, o, seed):
     found = cost_of_transport(design, seed=seed, distance=o["target_distance_m"])
     out = {f"{mode}_{k}": v for mode, r in found.items()
            for k, v in {**r, "cot": r["twin_cot"]}.items()}
-    failed = [f"{mode}: {r['outcome']}" for mode, r in found.items() if r["outcome"] != "done"]
-    return out, "; ".join(failed) or "done"
+    failed = [f"{mode}: {r['outcome']}" for mode, r in found.items() if r["outcome"] != DONE]
+    return out, "; ".join(failed) or DONE
 
 
 def _climb(design, o, seed):
@@ -174,7 +175,7 @@ def _climb(design, o, seed):
 
     found = measured_climbing_height(design, seed, o["scan_m"], o["resolution_m"], ground=o["terrain"])
     out = {**found, "runs": len(found["runs"]), "model_h_m": climbing_height(design)}
-    return out, "done" if found["climb_height_m"] is not None else (found["failure"] or "failed: climbed nothing")
+    return out, _search_outcome(found, "climb_height_m")
 
 
 def _step(design, o, seed):
@@ -183,7 +184,12 @@ def _step(design, o, seed):
     approaches = APPROACHES if o["approach_m"] is None else (o["approach_m"],)
     found = highest_step(design, seed, approaches, o["scan_m"], o["resolution_m"], ground=o["terrain"])
     out = {**found, "runs": len(found["runs"]), "best_approach_m": found["approach_m"]}
-    return out, "done" if found["height_m"] is not None else (found["failure"] or "failed: climbed nothing")
+    return out, _search_outcome(found, "height_m")
+
+
+def _search_outcome(found: dict, height: str) -> str:
+    """A search for the highest: done where it found a height, else why the lowest try failed."""
+    return DONE if found[height] is not None else (found["failure"] or "failed: climbed nothing")
 
 
 RUNNERS = {"walk": _walk, "drive": _drive, "cot": _cot, "climb": _climb, "step": _step}

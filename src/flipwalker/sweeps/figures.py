@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+from flipwalker.protocol import DONE
 from flipwalker.sweeps.catalog import Axis
 
 
@@ -41,7 +42,7 @@ def draw(path, rows: list, measure, x: Axis, series: Axis | None = None, title: 
         xs, ys, lo, hi, model, short = [], [], [], [], [], []
         for (xv,), at in sorted(groups(mine, [x.column]).items()):
             got = finite(r[measure.column] for r in at)
-            if got and any(r["outcome"] != "done" for r in at):
+            if got and any(r["outcome"] != DONE for r in at):
                 short.append((xv * x.factor, sum(got) / len(got) * measure.factor))
             if measure.prediction is not None:
                 model.append((xv * x.factor, at[0][measure.prediction] * measure.factor))
