@@ -30,6 +30,7 @@ DEADMAN_S = 0.6  # every motion stops unless its lease holder shows a sign of li
 LEASE_IDLE_S = 10.0  # a lease ends after this long without a command from its holder
 LEASE_MAX_CHARS = 64  # a 'lease' argument longer than this is malformed
 MAX_DRIVE_S = 2.0  # longest duration one drive/turn command may ask for
+MAX_SEARCH_M = 5.0  # farthest a maneuver may drive looking for what it needs (a step's face), m
 LOW_BATTERY_V = 3.3  # below this cell voltage all motion stops (18650 cut-off with margin)
 BATTERY_RESUME_V = 3.5  # ...and motion is allowed again only once the cell reads this much (hysteresis)
 WRONG_TOKENS = 10  # this many wrong tokens from one address within WRONG_TOKEN_WINDOW_S ...
@@ -60,6 +61,7 @@ COMMANDS = {
               "duration": ("float", 0.0, MAX_DRIVE_S, 0.5)},
     "turn": {"speed": ("float", -1.0, 1.0, None),  # > 0 turns left (counter-clockwise seen from above)
              "duration": ("float", 0.0, MAX_DRIVE_S, 0.5)},
+    "climb_step": {"max_distance": ("float", 0.0, MAX_SEARCH_M, 2.0)},
     "stop": {},
     "estop": {},
     "clear": {},
@@ -69,8 +71,10 @@ COMMANDS = {
 LEASE = "lease"  # the argument every command may carry: the ID of the control lease it is sent under
 
 # Commands that move the robot by the gait (queued behind each other) and the ones that act at once.
-MOTION_COMMANDS = ("flip_forward", "flip_backward", "step", "leg")
+MANEUVER_COMMANDS = ("climb_step",)  # drive and flips sequenced from sensed events (gait/maneuvers.py)
+MOTION_COMMANDS = ("flip_forward", "flip_backward", "step", "leg") + MANEUVER_COMMANDS
 FLIP_COMMANDS = ("flip_forward", "flip_backward", "step")  # the deadman ends these after the current flip
+# (and a maneuver after its current part: a flip lands, wheels stop at once)
 DRIVE_COMMANDS = ("drive", "turn")  # replace each other; the deadman stops them
 IMMEDIATE_COMMANDS = ("stop", "estop", "clear", "keepalive", "release")
 LEASED_COMMANDS = MOTION_COMMANDS + DRIVE_COMMANDS + ("clear",)  # need the live lease (or take a free one)
@@ -83,6 +87,8 @@ COMMAND_HELP = {
     "drive": "wheel duties `left`, `right` in -1..1 for `duration` s (and only while the lease holder "
              "shows a sign of life every 0.6 s)",
     "turn": "turn on the spot at `speed` in -1..1 (> 0 left) for `duration` s",
+    "climb_step": "drive forward until the wheels stall against a step's face (at most `max_distance` m), "
+                  "back off to the start distance that climbs, and flip-walk up onto it",
     "stop": "stop all motion, cancel the queue (needs no lease)",
     "estop": "emergency stop: stop everything and refuse motion until `clear` (needs no lease; kept across "
              "restarts)",

@@ -16,7 +16,7 @@ from flipwalker.firmware_build import build
 from needs import unavailable
 
 TESTS = Path(__file__).resolve().parent.parent
-MODULES = ["test_fw_drivers", "test_fw_routes", "test_controller"]
+MODULES = ["test_fw_drivers", "test_fw_routes", "test_controller", "test_maneuvers"]
 SETUP = ("import fake_machine, fake_network; sys.modules['machine'] = fake_machine; "
          "sys.modules['network'] = fake_network")
 

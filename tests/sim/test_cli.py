@@ -77,7 +77,7 @@ def test_run_climb_from_one_ledge_prints_the_measured_h_as_json():
 
 
 def test_run_step_walks_onto_a_low_step_and_says_so_as_json():
-    result = runner.invoke(app, ["run", "step", "--height", "30", "--json"])
+    result = runner.invoke(app, ["run", "step", "--height", "30", "--plain", "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)
     assert data["climbed"] and data["height_m"] == 0.03 and data["approach_m"] == 0.08

@@ -1,4 +1,5 @@
-"""`flipwalker run flat | cot | climb | step`: the twin's measured, seeded experiments (flipwalker.experiments).
+"""`flipwalker run flat | cot`: the twin's measured, seeded experiments (flipwalker.experiments) over the
+ground; cli/obstacles.py adds climb, step and gap to the same group.
 
 Each command takes the design options of `flipwalker design` (cli/designs.py) and prints a table, or one
 JSON object with `--json`. Millimetres and degrees at this edge; SI inside. Errors are one line on stderr
@@ -16,13 +17,12 @@ import typer
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, Group, fail
 from flipwalker.cli.logs import open_logs
-from flipwalker.sim.terrain import SURFACES, TERRAINS
+from flipwalker.sim.terrain import TERRAINS
 
 MODES = ("flip", "drive")
 SEED = Annotated[int, typer.Option(min=0, help="seed of sensor noise and biases")]
 FLIP_ONLY = ("advance_per_cycle_m", "flips_ok", "flips_failed")  # rows that say nothing about a drive
 AS_JSON = Annotated[bool, typer.Option("--json", help="print one JSON object")]
-GROUND = Annotated[str, typer.Option("--terrain", help="the ground's surface: " + ", ".join(SURFACES))]
 
 run_app = typer.Typer(cls=Group, no_args_is_help=True,
                       help="Measured, seeded runs of the twin (the paper's Section IV trials).")
@@ -216,168 +216,8 @@ def cot(design, seed: SEED = 0, as_json: AS_JSON = False) -> None:
     Console().print(table)
 
 
-def _check_ground(terrain: str) -> None:
-    if terrain not in SURFACES:
-        fail(f"--terrain {terrain!r}: a climb or a step stands on a flat ground: {', '.join(SURFACES)}")
-
-
-def _measure(design, as_json: bool, label: str, one, search):
-    """one() if it is not None, else search(progress) under a spinner, with eq. (3)'s h and the paper's
-    h_trial added (model_h_m, trial_h_m). Printed as JSON (and None returned) with `as_json`; a diverged
-    twin is one red line. One run that did not climb exits 1 (after printing): scripts can tell."""
-    from flipwalker.design.climbing import climbing_height
-    from flipwalker.sim import SimulationError
-
-    try:
-        if one is not None:
-            data = one().as_dict()
-        else:
-            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
-
-            with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                          disable=as_json, transient=True) as bar:
-                task = bar.add_task(label, total=None)
-                data = search(lambda done, _: bar.update(task, description=f"{label}: {done} runs"))
-    except SimulationError as e:
-        fail(str(e))
-    data["model_h_m"] = climbing_height(design)
-    data["trial_h_m"] = design.trial.h_trial if design.trial else None
-    if as_json:
-        typer.echo(json.dumps(data))
-        _exit_if_failed(one, data)
-        return None
-    return data
-
-
-def _exit_if_failed(one, data) -> None:
-    if one is not None and not data["climbed"]:
-        raise typer.Exit(1)
-
-
-def _say(line: str, data: dict, one=None) -> None:
-    """The result's line, eq. (3) and the trial beside it; exit 1 if this one run (`one`) did not climb."""
-    typer.echo(line)
-    typer.echo(f"  eq. (3): {mm(data['model_h_m'])} mm; the paper's trial: {mm(data['trial_h_m'])} mm")
-    _exit_if_failed(one, data)
-
-
-@run_app.command("climb", cls=Command)
-@with_design
-def climb(
-    design,
-    terrain: GROUND = "floor",
-    drop: Annotated[Optional[float], typer.Option(
-        help="one climb from a ledge this many mm above the floor; default: search the highest h")] = None,
-    seed: SEED = 0,
-    as_json: AS_JSON = False,
-) -> None:
-    """Measure eq. (3)'s climbing height h in the twin: the trailing segment hangs off a ledge and flips up.
-
-    h: the leading segment's hinge interface centre above the floor, measured on the settled pose.
-
-    The search raises the ledge 10 mm at a time until a climb fails, then bisects to 0.5 mm.
-    """
-    from flipwalker import experiments
-    from flipwalker.sim.terrain import Ledge
-
-    _check_ground(terrain)
-    _check_mm("drop", drop, Ledge.MAX_DROP, zero_allowed=True)
-    data = _measure(design, as_json, "climbing flips from higher and higher ledges",
-                    None if drop is None else lambda: experiments.run_climb(design, drop / 1000.0, seed, terrain),
-                    lambda progress: experiments.measured_climbing_height(design, seed, progress=progress,
-                                                                          ground=terrain))
-    if data is None:
-        return
-    if drop is not None:
-        hang = "—" if data["hang_deg"] is None else f"{data['hang_deg']:.1f}"
-        _say(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {mm(data['climb_height_m'])} mm, hanging {hang} "
-             f"deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})", data, drop)
-    else:
-        _say(f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm and fails at "
-             f"{mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs", data)
-
-
-@run_app.command("step", cls=Command)
-@with_design
-def step(
-    design,
-    terrain: GROUND = "floor",
-    height: Annotated[Optional[float], typer.Option(
-        help="one walk at a step this many mm high; default: search the highest step")] = None,
-    approach: Annotated[float, typer.Option(
-        help="mm between the robot's front and the step's face, for one walk (the search tries 0, 40, 80 "
-             "and 120)")] = 80.0,
-    seed: SEED = 0,
-    as_json: AS_JSON = False,
-) -> None:
-    """Flip-walk up a step from the floor with the plain 4-step cycle, until both segments lie on top.
-
-    The search raises the step 10 mm at a time from each approach until a walk fails, then bisects to 1 mm.
-    """
-    from flipwalker import experiments
-    from flipwalker.sim.terrain import Step
-
-    _check_ground(terrain)
-    _check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
-    _check_mm("approach", approach, 0.5, zero_allowed=True)
-    data = _measure(design, as_json, "walks up higher and higher steps",
-                    None if height is None else
-                    lambda: experiments.run_step(design, height / 1000.0, approach / 1000.0, seed, ground=terrain),
-                    lambda progress: experiments.highest_step(design, seed, progress=progress, ground=terrain))
-    if data is None:
-        return
-    if height is not None:
-        _say(f"FlipWalker {design.name}, step {height:g} mm, {approach:g} mm ahead: "
-             f"{'climbed' if data['climbed'] else 'did not climb'} in {data['flips_ok']} flips ({data['outcome']})",
-             data, height)
-    else:
-        tries = ", ".join(f"{1e3 * a:g} mm: {mm(h)}" for a, h in data["by_approach"].items())
-        approach_mm = "—" if data["approach_m"] is None else f"{1e3 * data['approach_m']:g}"
-        _say(f"FlipWalker {design.name}: walks onto a {mm(data['height_m'])} mm step from {approach_mm} mm ahead "
-             f"and fails at {mm(data['failed_height_m'])} mm ({data['failure']}); highest by approach: {tries}; "
-             f"{len(data['runs'])} runs", data)
-
-
-@run_app.command("gap", cls=Command)
-@with_design
-def gap(
-    design,
-    width: Annotated[Optional[float], typer.Option(
-        help="gap width in mm (the paper's 180); default: the paper's, and a scan of widths")] = None,
-    mode: Annotated[str, typer.Option(help="flip (the paper's sequence, scripted) or drive (the wheels alone)")] = "flip",
-    seed: SEED = 0,
-    as_json: AS_JSON = False,
-) -> None:
-    """Cross a gap (Fig. 5): flip to a bridge, reposition, flip onto the far side; or drive, which falls in.
-
-    Without --width: the paper's 180 mm, then the same script at 100 to 260 mm. One try that does not cross
-    exits 1 (after printing).
-    """
-    from flipwalker import experiments
-    from flipwalker.sim import SimulationError
-    from flipwalker.sim.terrain import Gap
-
-    _check_choice("mode", mode, MODES)
-    _check_mm("width", width, Gap.MAX_WIDTH, zero_allowed=False)
-    try:
-        one = experiments.run_gap(design, None if width is None else width / 1000.0, seed, mode).as_dict()
-        scan = None if width is not None or mode == "drive" else experiments.gap_widths(design, seed=seed)
-    except SimulationError as e:
-        fail(str(e))
-    if as_json:
-        typer.echo(json.dumps({**one, "scan": scan}))
-    else:
-        typer.echo(f"FlipWalker {design.name}, {1e3 * one['width_m']:g} mm gap, {mode}: "
-                   f"{'crossed' if one['crossed'] else 'did not cross'} in {one['sim_seconds']:.1f} s ({one['outcome']})")
-        for name, start, end, outcome in one["phases"]:
-            typer.echo(f"  {start:5.1f}-{end:5.1f} s  {name}: {outcome}")
-        if scan is not None:
-            typer.echo("  the same script crosses: " + (", ".join(f"{1e3 * w:g} mm" for w in scan["crossed"]) or
-                                                        "no width") + f" (of {len(scan['runs'])} tried)")
-    if not one["crossed"]:
-        raise typer.Exit(1)
-
-
 def register(app: typer.Typer) -> None:
-    """Add `run` to the root app."""
+    """Add `run` (with the obstacles' commands) to the root app."""
+    from flipwalker.cli import obstacles  # noqa: F401  (its commands join run_app)
+
     app.add_typer(run_app, name="run")

@@ -1,18 +1,34 @@
-"""Flip-walking up a step from the floor with the plain 4-step cycle, and the search for the highest.
+"""Up a step from the floor: the plain 4-step cycle from a placed start, or the `climb_step` maneuver from
+any distance, and the search for the highest.
 
-The robot's front starts `approach` m short of the step's face (the operator's choice in the paper's
-trials: the gait has no approach logic of its own).
+The plain cycle starts with the robot's front `approach` m short of the step's face (the operator's choice
+in the paper's trials). The maneuver (gait/maneuvers.py) finds the face itself - it drives until the wheels
+stall against it - backs off to its start distance and climbs; `highest_step_from_anywhere` claims a height
+only where it climbs from at least NEED of SEEDS seeded random approaches.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import random
+from dataclasses import dataclass, field
 
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, Run, counted, highest
 
 APPROACHES = (0.0, 0.04, 0.08, 0.12)  # m between the robot's front and the step's face, searched
+FARTHEST = 0.6  # m: a random approach lies up to this far from the face (more than two segments)
+SEARCH_M = 1.0  # m the maneuver may drive looking for the face: past FARTHEST, with room for its slow start
+SEEDS, NEED = 5, 4  # a height is claimed where at least NEED of SEEDS random approaches climb it
+MANEUVER_TIMEOUT_S = 60.0  # body time the maneuver may take
+LOWEST = 0.02  # m, the lowest step searched: a lower one does not stall the wheels, which push the robot
+# along it instead (the maneuver then reports that it found no face)
+
+
+def random_approach(seed: int) -> float:
+    """The seeded random distance, m, between the robot's front and the face, 0 to FARTHEST (a stream of its
+    own, apart from the sensor noise's; seeds 0-4 give 100, 579, 463, 8 and 356 mm)."""
+    return random.Random("approach %d" % seed).uniform(0.0, FARTHEST)
 
 
 @dataclass
@@ -28,18 +44,29 @@ class StepResult(Record):
     flips_failed: int
     outcome: str
     sim_seconds: float
+    how: str = "cycle"  # "cycle" (placed, the plain cycle) or "climb_step" (the maneuver)
+    phases: list = field(default_factory=list)  # the maneuver's: [name, start s, end s, outcome]
 
 
 def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0.08, seed: int = 0,
-             max_flips: int = 12, ground: str = "floor") -> StepResult:
-    """Flip-walk forward at a step `height` m high whose face is `approach` m ahead of the robot, until
-    both segments lie on its top (climbed) or a flip fails or `max_flips` flips have been made."""
+             max_flips: int = 12, ground: str = "floor", maneuver: bool = False) -> StepResult:
+    """At a step `height` m high whose face is `approach` m ahead of the robot: the `climb_step` maneuver
+    (`maneuver`), or the plain cycle flip after flip until both segments lie on its top (climbed), a flip
+    fails or `max_flips` flips have been made. Climbed is judged from the twin's state either way."""
     from flipwalker.sim.model import geometry
     from flipwalker.sim.terrain import Step
 
     run = Run(design, terrain=Step(height, design.segment_length / 2 + approach, ground=ground), seed=seed)
     twin, t0 = run.twin, run.twin.now()
     above = height + 0.5 * geometry(design).end_radius  # a segment lying on the top has its centre t/2 up
+    if maneuver:
+        outcome = run.command({"cmd": "climb_step", "max_distance": SEARCH_M}, MANEUVER_TIMEOUT_S)
+        on_top = all(twin.segment_pose(s)[0][2] > above for s in "ab")  # (a low step is driven onto)
+        if outcome == protocol.DONE and not on_top:
+            outcome = "failed: the maneuver ended, but not on the step's top"
+        seq = run.sequencer
+        return StepResult(design.name, design.segment_length, height, approach, on_top, seq.flips_ok,
+                          seq.flips_failed, outcome, twin.now() - t0, "climb_step", seq.timeline.phases)
     outcome, on_top = protocol.DONE, False
     for _ in range(max_flips):
         outcome = run.command(STEP, timeout=STEP_TIMEOUT_S)
@@ -79,3 +106,59 @@ def highest_step(design: Design = MODEL_L, seed: int = 0, approaches=APPROACHES,
             "failure": worst[1].outcome if worst else None,
             "by_approach": {a: climbed.get(a) for a in approaches},
             "runs": [r.as_dict() for r in runs]}
+
+
+@dataclass
+class StepTries(Record):
+    """The maneuver at one height from seeded random approaches (m); climbed: at least NEED of them."""
+
+    model: str
+    segment_length_m: float
+    height_m: float
+    climbed: bool
+    successes: int
+    seeds: list
+    approaches_m: list
+    runs: list  # StepResult.as_dict() of each
+
+
+def step_from_anywhere(design: Design = MODEL_L, height: float = 0.05, seeds=range(SEEDS),
+                       ground: str = "floor", progress=None) -> StepTries:
+    """`climb_step` at a step `height` m high from random_approach(seed) for each seed."""
+    attempt, runs = counted(lambda seed: run_step(design, height, random_approach(seed), seed, ground=ground,
+                                                  maneuver=True), progress)
+    results = [attempt(seed) for seed in seeds]
+    wins = sum(r.climbed for r in results)
+    return StepTries(design.name, design.segment_length, height, wins >= min(NEED, len(results)), wins, list(seeds),
+                     [r.approach_m for r in results], [r.as_dict() for r in runs])
+
+
+def highest_step_from_anywhere(design: Design = MODEL_L, seeds=range(SEEDS), scan: float = 0.01,
+                               resolution: float = 0.001, ground: str = "floor", progress=None) -> dict:
+    """The highest step `climb_step` climbs from at least NEED of the seeds' random approaches: heights from
+    LOWEST m up `scan` apart until one fails, then bisection to `resolution` m.
+
+    Returns {"height_m", "failed_height_m", "successes" at each (of len(seeds)), "tries": [StepTries]}."""
+    from flipwalker.sim.terrain import Step
+
+    done = [0]
+
+    def tick(_, __):
+        done[0] += 1
+        if progress is not None:
+            progress(done[0], None)
+
+    tries = []
+
+    def attempt(x):
+        tries.append(step_from_anywhere(design, LOWEST + x, seeds, ground, tick))
+        return tries[-1]
+
+    best, worst = highest(attempt, scan, resolution, Step.MAX_HEIGHT - LOWEST)
+    return {"model": design.name, "segment_length_m": design.segment_length, "how": "climb_step",
+            "seeds": list(seeds), "need": min(NEED, len(seeds)),
+            "height_m": best[1].height_m if best else None,
+            "successes": best[1].successes if best else None,
+            "failed_height_m": worst[1].height_m if worst else None,
+            "failed_successes": worst[1].successes if worst else None,
+            "tries": [t.as_dict() for t in tries]}

@@ -141,6 +141,9 @@ class Controller:
             return
         if running.command["cmd"] in protocol.FLIP_COMMANDS:
             running.stopping = why  # the flip in the air lands first; _step_done then ends the sequence
+        elif running.command["cmd"] in protocol.MANEUVER_COMMANDS:
+            running.stopping = why  # the maneuver ends after its current part (tick)
+            self.sequencer.wind_down(why)
         else:
             self._halt()
             self._current = None
@@ -187,6 +190,8 @@ class Controller:
             self._fail(motion.record, "could not start: %s" % (error,))
             return False
         motion.record["status"] = protocol.RUNNING
+        if command["cmd"] in protocol.MANEUVER_COMMANDS:
+            motion.record["phases"] = self.sequencer.timeline.phases  # filled in as it goes
         self._current = motion
         return True
 
@@ -241,7 +246,10 @@ class Controller:
             return
         if running and result is not None:
             self._drive_until = None
-            if result == protocol.DONE:
+            if running.stopping and result != protocol.DONE and running.command["cmd"] in protocol.MANEUVER_COMMANDS:
+                self._current = None
+                self._finish(running.record, protocol.CANCELLED, "%s; %s" % (running.stopping, result))
+            elif result == protocol.DONE:
                 self._step_done(running)
             else:
                 self._current = None

@@ -22,6 +22,7 @@ MicroPython-safe: only math and the gait/protocol modules.
 import math
 
 from flipwalker import protocol
+from flipwalker.gait import maneuvers
 from flipwalker.gait.estimator import Estimator, other
 
 DEFAULTS = {
@@ -38,6 +39,10 @@ DEFAULTS = {
     "fold_at": 0.52,  # flip progress (share of the half turn) after which the pushing legs fold once they
     # have reached their push angle (a slow servo's legs, folded earlier, drag the segment back)...
     "coast_at": 0.7,  # ...or at once: by then the segment has outrun them
+    "drive_speed": 0.28,  # m/s on flat ground at full duty, b in tow (`run flat --mode drive`: L 0.289, S 0.303):
+    # the maneuvers' dead reckoning over short distances
+    "step_start": 0.10,  # m between the front and a step's face from where the cycle climbs highest
+    # (`flipwalker run step`: 80 to 120 mm are best for both models)
 }
 
 CYCLE_STEP = {("flat", "a"): 1, ("stacked", "b"): 2, ("flat", "b"): 3, ("stacked", "a"): 4}
@@ -56,6 +61,8 @@ class Sequencer:
         self._phase = "idle"
         self.flips_ok = 0
         self.flips_failed = 0
+        self.timeline = None  # the running (or last) maneuver's phases: maneuvers.Timeline
+        self.stopping = None  # why the running maneuver must end after its current part, or None
 
     # -- the contract -------------------------------------------------------------------------------
 
@@ -107,6 +114,10 @@ class Sequencer:
             task = self._flips(command["direction"] == "forward", 1)
         elif name == "leg":
             task = self._leg(command["segment"], math.radians(command["angle"]))
+        elif name in maneuvers.MANEUVERS:
+            self.stopping = None
+            self.timeline = maneuvers.Timeline(self)
+            task = maneuvers.MANEUVERS[name](self, command)
         else:
             raise ValueError("the sequencer does not run %r" % (name,))
         self._task = task
@@ -124,6 +135,14 @@ class Sequencer:
             self._task = None
             self._phase = "idle"
         return outcome
+
+    def label(self, text):
+        """Name what the robot is doing now (a maneuver's phase): `phase` shows it."""
+        self._phase = text
+
+    def wind_down(self, why):
+        """End the running maneuver after its current part: a flip lands first, a drive stops now."""
+        self.stopping = why
 
     def halt(self):
         """Stop now: wheels off, legs hold where they are, the motion is dropped without an outcome."""
@@ -170,6 +189,10 @@ class Sequencer:
                     segment, math.degrees(measured), math.degrees(angle))
                 return
             yield None
+
+    def flip(self, forward=True):
+        """One flip (with its retries), for a maneuver: a generator returning protocol.DONE or 'failed: ...'."""
+        return self._flip(forward, 1, 1)
 
     def _flips(self, forward, steps):
         for i in range(steps):

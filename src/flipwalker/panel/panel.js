@@ -83,7 +83,9 @@ async function send(command, quiet) {
     return null;
   }
   const r = result.data;
-  const text = () => command.cmd + " #" + r.id + ": " + r.status + (r.reason ? " (" + r.reason + ")" : "");
+  const phase = () => r.phases && r.phases.length ? ", after " + r.phases[r.phases.length - 1][0] + " at "
+    + r.phases[r.phases.length - 1][2] + " s" : "";   // a maneuver's timeline so far
+  const text = () => command.cmd + " #" + r.id + ": " + r.status + phase() + (r.reason ? " (" + r.reason + ")" : "");
   if (!result.ok) { log(r.id ? text() : command.cmd + ": " + (r.error || result.status), "bad"); return r; }
   if (quiet) return r;
   const item = log(text());

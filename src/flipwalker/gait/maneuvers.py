@@ -1,0 +1,139 @@
+"""Maneuvers: one command that sequences driving and flips from what the body senses.
+
+The paper's operator watched the onboard camera and chose when to drive, when to flip and where to stop
+(Figs. 3-5). A maneuver makes those choices from sensed events instead - the cell current (wheels stalled
+against a face), the IMUs (a segment resting across an edge) and each flip's outcome - so that one button
+or one command runs the same code in the twin and on the ESP32. Each records its phases with times (a
+Timeline, like the paper's timelines), and once the controller winds it down it ends after the part in
+progress: a flip lands first, a drive stops at once. MicroPython-safe: only math and the gait/protocol
+modules.
+"""
+
+import math
+
+from flipwalker import protocol
+
+LEVEL = math.radians(3.0)  # a segment at rest within this of level lies on level ground
+TILTED = math.radians(5.0)  # and beyond it, rests across an edge (a step's, between floor and top)
+CLIMB_FLIPS = 10  # flips allowed to carry both segments over a step's edge (the cycle takes about 6)
+SPIN_UP_S = 0.12  # s the TT wheels take, from rest and b in tow, before they run at drive_speed
+
+
+class Timeline:
+    """The phases of one maneuver: [name, start s, end s, outcome], times from the maneuver's start."""
+
+    def __init__(self, seq):
+        self.seq = seq
+        self.t0 = seq.body.now()
+        self.phases = []
+
+    def run(self, name, part):
+        """Run the generator `part` as phase `name` and record it; returns its outcome. A maneuver being
+        wound down starts no further phase."""
+        seq = self.seq
+        if seq.stopping:
+            return "stopped before '%s'" % name
+        start = seq.body.now() - self.t0
+        seq.label(name)
+        outcome = yield from part
+        self.phases.append([name, round(start, 2), round(seq.body.now() - self.t0, 2), outcome])
+        return outcome
+
+
+class Stall:
+    """Wheels pushing against something they cannot move. A motor at rest draws its stall current, so the
+    cell current, which fell from its starting peak as the robot got going, climbs back toward that peak
+    and stays there. Calibrated afresh on each drive (the peak at its start, the lowest level since), so
+    it needs no motor constants; a robot that never got going (it started against the face) is stalled."""
+
+    PEAK_S = 0.1  # s at the start whose highest reading is the peak
+    SETTLE_S = 0.4  # s before a stall can be called
+    SHARE = 0.6  # of the way from the lowest running level back up to the peak
+    HOLD_S = 0.1  # s it must last
+    STARTED = 0.9  # a running level below this share of the peak: the robot got going
+
+    def __init__(self, now):
+        self.t0 = now
+        self.peak = 0.0
+        self.low = None
+        self.recent = []
+        self.since = None
+
+    def update(self, now, amps):
+        """Feed one cell current reading (A) at body time `now` (s); True once the wheels are stalled."""
+        self.recent = (self.recent + [amps])[-5:]
+        mean = sum(self.recent) / len(self.recent)
+        if now - self.t0 < self.PEAK_S:
+            self.peak = max(self.peak, amps)
+            return False
+        self.low = mean if self.low is None else min(self.low, mean)
+        if now - self.t0 < self.SETTLE_S:
+            return False
+        never_going = self.low > self.STARTED * self.peak
+        high = never_going or mean >= self.low + self.SHARE * (self.peak - self.low)
+        self.since = (self.since if self.since is not None else now) if high else None
+        return self.since is not None and now - self.since >= self.HOLD_S
+
+
+def drive(seq, duty, seconds, sensed=None):
+    """Drive straight at `duty` for `seconds` s, or until `sensed()` is true; a generator returning
+    "sensed", protocol.DONE (the time ran out) or "stopped" (wound down). The wheels stop either way."""
+    body = seq.body
+    body.set_wheels(duty, duty)
+    end = body.now() + seconds
+    outcome = protocol.DONE
+    while body.now() < end - 1e-9:
+        if seq.stopping:
+            outcome = "stopped"
+            break
+        if sensed is not None and sensed():
+            outcome = "sensed"
+            break
+        yield None
+    body.set_wheels(0.0, 0.0)
+    return outcome
+
+
+def drive_distance(seq, duty, distance):
+    """Drive `distance` m by dead reckoning from rest (the settings' drive_speed, after SPIN_UP_S)."""
+    return drive(seq, duty, SPIN_UP_S + distance / (abs(duty) * seq.settings["drive_speed"]))
+
+
+def climb_step(seq, command):
+    """Drive to a step's face (the wheels stall against it), back off to the settings' step_start, and
+    flip-walk until both segments lie level again after one rested across the step's edge."""
+    run, body, est = seq.timeline.run, seq.body, seq.estimator
+    stall = Stall(body.now())
+    seconds = command["max_distance"] / seq.settings["drive_speed"]
+    found = yield from run("find the face", drive(seq, 1.0, seconds, lambda: stall.update(body.now(), body.battery()[1])))
+    if found != "sensed":
+        yield _ended(found, "no step face within %.2f m (the wheels never stalled: they drive onto a step "
+                            "lower than about their radius)" % command["max_distance"])
+        return
+    backed = yield from run("back off to the start", drive_distance(seq, -1.0, seq.settings["step_start"]))
+    if backed != protocol.DONE:
+        yield _ended(backed)
+        return
+    across = False
+    for n in range(CLIMB_FLIPS):
+        outcome = yield from run("climb: flip %d" % (n + 1), seq.flip(True))
+        if outcome != protocol.DONE:
+            yield outcome
+            return
+        if est.pose == "flat":
+            tilt = max(abs(est.pitch["a"]), abs(est.pitch["b"]))
+            across = across or tilt > TILTED
+            if across and tilt < LEVEL:
+                yield protocol.DONE
+                return
+    yield "failed: not over the step's edge after %d flips" % CLIMB_FLIPS
+
+
+def _ended(outcome, failure=None):
+    """A part that did not end as planned: wound down ('stopped ...'), or failed with `failure`."""
+    if outcome.startswith("stopped"):
+        return outcome
+    return "failed: " + (failure or outcome)
+
+
+MANEUVERS = {"climb_step": climb_step}

@@ -1,0 +1,92 @@
+"""Maneuvers (gait/maneuvers.py): the stall watch on current traces, and climb_step through the real
+controller and sequencer on the kinematic body (its timeline, its failure, and the deadman ending it after
+its current part). The twin's climbs are in tests/sim/test_step_maneuver.py.
+
+pytest-free and MicroPython-safe: tests/micropython runs this module inside MicroPython too.
+"""
+
+import math
+
+from flipwalker import protocol
+from flipwalker.gait.maneuvers import CLIMB_FLIPS, Stall
+from test_controller import DT, bare, make, run, status, ticks_until
+
+
+def stall_at(trace, seconds):
+    """The first body time at which Stall calls the current `trace(t)` (A) stalled, or None."""
+    watch = Stall(0.0)
+    for k in range(int(round(seconds / DT))):
+        t = k * DT
+        if watch.update(t, trace(t)):
+            return t
+    return None
+
+
+def wobble(t):
+    """Driving's ripple on the current: +-2 %, a 0.4 s period, as the twin shows at full duty."""
+    return 1.0 + 0.02 * math.sin(2 * math.pi * t / 0.4)
+
+
+def starting(t):
+    """A drive from rest: the starting peak (3.2 A) falls to the running level (2.1 A) within 0.6 s."""
+    return (2.1 + 1.1 * math.exp(-t / 0.15)) * wobble(t)
+
+
+def test_a_stall_is_the_current_climbing_back_toward_its_starting_peak():
+    hits_face = lambda t: starting(t) if t < 1.5 else 3.2  # noqa: E731
+    t = stall_at(hits_face, 3.0)
+    assert t is not None and 1.5 + Stall.HOLD_S - 1e-9 <= t <= 1.5 + Stall.HOLD_S + 0.1, t
+
+
+def test_a_current_that_only_falls_and_ripples_is_never_a_stall():
+    assert stall_at(starting, 5.0) is None
+
+
+def test_wheels_that_never_got_going_are_stalled_once_the_start_has_passed():
+    t = stall_at(lambda t: 3.2 * wobble(t), 2.0)  # it started against the face
+    assert t is not None and t <= Stall.SETTLE_S + Stall.HOLD_S + DT + 1e-9, t
+
+
+def test_climb_step_keeps_its_timeline_and_fails_with_the_reason_where_no_edge_is_ever_sensed():
+    # the kinematic body's current never falls (it never gets going: a face at once) and its segments
+    # always land level: the maneuver finds the face, backs off, flips, and never meets an edge
+    controller, body = make()
+    record = controller.submit({"cmd": "climb_step", "max_distance": 1.0})
+    while status(controller, record) not in protocol.FINAL:  # read before the keepalives' records push it out
+        assert body.t < 60.0, "still running after 60 s"
+        run(controller, body, 0.2)
+    out = controller.outcome(record["id"])
+    assert out["status"] == protocol.FAILED, out
+    assert out["reason"] == "not over the step's edge after %d flips" % CLIMB_FLIPS, out
+    names = [p[0] for p in out["phases"]]
+    assert names[:3] == ["find the face", "back off to the start", "climb: flip 1"], names
+    assert len(names) == 2 + CLIMB_FLIPS and body.flips.flips == CLIMB_FLIPS
+    assert out["phases"][0][3] == "sensed" and out["phases"][1][3] == protocol.DONE
+    assert all(p[1] <= p[2] for p in out["phases"]) and out["phases"][1][1] == out["phases"][0][2]
+
+
+def test_a_climb_step_whose_client_is_gone_stops_driving_at_once():
+    controller, body = bare()
+    record = controller.submit({"cmd": "climb_step"})
+    run(controller, body, protocol.DEADMAN_S + 2 * DT)  # the face is found at 0.5 s: it is backing off
+    out = controller.outcome(record["id"])
+    assert out["status"] == protocol.CANCELLED and "deadman" in out["reason"], out
+    assert out["reason"].endswith("; stopped"), out
+    assert body.duty == (0.0, 0.0) and body.flips.flips == 0
+    assert [p[0] for p in out["phases"]] == ["find the face", "back off to the start"], out["phases"]
+
+
+def test_a_climb_step_whose_client_is_gone_mid_flip_lands_that_flip_and_starts_no_other():
+    controller, body = make()
+    record = controller.submit({"cmd": "climb_step"})
+    k = 0
+    while body.flips.turning is None:  # signs of life until the first flip is in the air
+        assert body.t < 10.0, "no flip began"
+        run(controller, body, DT)
+        k += 1
+        if k % 10 == 0:
+            controller.keepalive()
+    ticks_until(controller.controller, body, lambda: status(controller, record) in protocol.FINAL, 10.0)
+    out = controller.outcome(record["id"])
+    assert out["status"] == protocol.CANCELLED and "stopped before 'climb: flip 2'" in out["reason"], out
+    assert body.flips.flips == 1 and body.flips.turning is None

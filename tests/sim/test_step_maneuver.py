@@ -1,0 +1,52 @@
+"""climb_step in the twin: from far, from the face itself, at a wall it cannot climb, from seeded random
+approaches, and `flipwalker run step` around it."""
+
+import json
+
+from typer.testing import CliRunner
+
+from flipwalker.cli import app
+from flipwalker.design.params import MODEL_L, MODEL_S
+from flipwalker.experiments import run_step
+from flipwalker.experiments.step import random_approach, step_from_anywhere
+
+runner = CliRunner()
+
+
+def test_climb_step_finds_the_face_backs_off_and_climbs_from_far_away():
+    r = run_step(MODEL_L, height=0.06, approach=0.4, maneuver=True)
+    assert r.climbed and r.outcome == "done" and r.how == "climb_step", r
+    names = [p[0] for p in r.phases]
+    assert names[:2] == ["find the face", "back off to the start"] and names[2].startswith("climb: flip")
+    found = r.phases[0]
+    assert found[3] == "sensed" and 1.0 < found[2] < 2.5  # 0.4 m at about 0.28 m/s, from rest
+
+
+def test_climb_step_from_against_the_face_finds_it_at_once():
+    r = run_step(MODEL_S, height=0.05, approach=0.0, maneuver=True)
+    assert r.climbed, r
+    assert r.phases[0][3] == "sensed" and r.phases[0][2] < 0.6  # never got going: stalled once settled
+
+
+def test_at_a_wall_too_high_the_maneuver_fails_with_the_flips_reason():
+    r = run_step(MODEL_L, height=0.2, approach=0.3, maneuver=True)
+    assert not r.climbed and r.outcome.startswith("failed: flip failed"), r
+    assert r.phases[0][3] == "sensed"  # it found the face; the climb is what fails
+
+
+def test_random_approaches_are_seeded_and_the_tries_at_one_height_repeat_exactly():
+    assert [round(random_approach(s), 3) for s in range(3)] == [0.1, 0.579, 0.463]
+    first, again = step_from_anywhere(MODEL_L, 0.07, range(2)), step_from_anywhere(MODEL_L, 0.07, range(2))
+    assert first.as_dict() == again.as_dict()
+    assert first.climbed and first.successes == 2 and first.approaches_m == [random_approach(0), random_approach(1)]
+
+
+def test_run_step_reports_random_approaches_as_json_and_a_bad_approach_in_one_line():
+    result = runner.invoke(app, ["run", "step", "--height", "60", "--seeds", "2", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["climbed"] and data["successes"] == 2 and len(data["runs"]) == 2
+    assert data["runs"][0]["phases"][0][0] == "find the face" and data["model_h_m"] > 0.07
+    bad = runner.invoke(app, ["run", "step", "--approach", "near"])
+    assert bad.exit_code == 2 and bad.output.strip().splitlines() == [
+        "error: --approach 'near': a distance in mm, or 'random'"], bad.output
