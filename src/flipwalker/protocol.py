@@ -62,6 +62,7 @@ COMMANDS = {
     "turn": {"speed": ("float", -1.0, 1.0, None),  # > 0 turns left (counter-clockwise seen from above)
              "duration": ("float", 0.0, MAX_DRIVE_S, 0.5)},
     "climb_step": {"max_distance": ("float", 0.0, MAX_SEARCH_M, 2.0)},
+    "cross_gap": {"flips_after": ("int", 0, 8, 2)},
     "stop": {},
     "estop": {},
     "clear": {},
@@ -71,7 +72,7 @@ COMMANDS = {
 LEASE = "lease"  # the argument every command may carry: the ID of the control lease it is sent under
 
 # Commands that move the robot by the gait (queued behind each other) and the ones that act at once.
-MANEUVER_COMMANDS = ("climb_step",)  # drive and flips sequenced from sensed events (gait/maneuvers.py)
+MANEUVER_COMMANDS = ("climb_step", "cross_gap")  # drive and flips sequenced from sensed events (gait/maneuvers.py)
 MOTION_COMMANDS = ("flip_forward", "flip_backward", "step", "leg") + MANEUVER_COMMANDS
 FLIP_COMMANDS = ("flip_forward", "flip_backward", "step")  # the deadman ends these after the current flip
 # (and a maneuver after its current part: a flip lands, wheels stop at once)
@@ -89,6 +90,9 @@ COMMAND_HELP = {
     "turn": "turn on the spot at `speed` in -1..1 (> 0 left) for `duration` s",
     "climb_step": "drive forward until the wheels stall against a step's face (at most `max_distance` m), "
                   "back off to the start distance that climbs, and flip-walk up onto it",
+    "cross_gap": "from just short of a gap's edge (10-30 mm for 180 mm: placed by the operator, as in Fig. 5): "
+                 "flip a bridge, back up until its legs find the near side, flip over onto the far side and "
+                 "walk `flips_after` flips on",
     "stop": "stop all motion, cancel the queue (needs no lease)",
     "estop": "emergency stop: stop everything and refuse motion until `clear` (needs no lease; kept across "
              "restarts)",

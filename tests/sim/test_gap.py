@@ -1,5 +1,6 @@
-"""The 180 mm gap of Fig. 5: the paper's sequence (scripted) crosses it, the wheels alone do not."""
+"""The 180 mm gap of Fig. 5: the cross_gap maneuver crosses it, the wheels alone do not."""
 
+import json
 import math
 
 import pytest
@@ -11,16 +12,23 @@ from flipwalker.design.params import MODEL_L
 from flipwalker.sim.terrain import Gap
 
 
-def test_a_140_mm_gap_is_crossed_over_the_top_and_the_papers_180_mm_is_not_yet():
-    # the script crosses 140 mm without touching the bottom; at 180 mm the bridge's cycle leaves segment a
-    # propped on its edge with b hanging into the gap (docs/paper-errata.md: the gap is not reproduced)
-    narrow = experiments.run_gap(MODEL_L, width=0.14)
-    assert narrow.crossed and narrow.outcome == protocol.DONE and narrow.phases[0][0] == "flip to a bridge"
-    assert all(b[1] >= a[2] - 1e-9 for a, b in zip(narrow.phases, narrow.phases[1:]))  # one phase after another
-    paper = experiments.run_gap(MODEL_L)
-    assert paper.width_m == pytest.approx(0.18) and not paper.crossed and paper.outcome.startswith("failed")
-    shallow = experiments.run_gap(MODEL_L, depth=0.1)  # a bottom within reach is leaned on: not a crossing
-    assert not shallow.crossed and "touched the bottom of the gap" in shallow.outcome
+def test_the_papers_180_mm_gap_is_crossed_over_the_top_by_the_maneuver_with_its_timeline():
+    for seed in (0, 1):
+        r = experiments.run_gap(MODEL_L, seed=seed)
+        assert r.width_m == pytest.approx(0.18) and r.crossed and r.outcome == protocol.DONE, r
+    names = [p[0] for p in r.phases]
+    assert names[:4] == ["flip to a bridge", "reposition: back until the bridge's legs find the near side",
+                         "flip onto the far segment", "flip ahead onto the far side"], names
+    assert all(b[1] >= a[2] - 1e-9 for a, b in zip(r.phases, r.phases[1:]))  # one phase after another
+    assert r.flips_ok >= 8 and r.placement_m == experiments.gap.PLACEMENT
+
+
+def test_where_the_operator_puts_the_robot_decides_180_mm():
+    # the bridge needs both its ends on a platform: from the edge itself its near end slips off, from 40 mm
+    # short its far end does (docs/paper-errata.md: the window is 5-30 mm)
+    for placement in (0.0, 0.04):
+        r = experiments.run_gap(MODEL_L, placement=placement)
+        assert not r.crossed and r.outcome.startswith("failed: flip failed"), (placement, r.outcome)
 
 
 def test_driving_alone_falls_into_the_gap():
@@ -36,9 +44,11 @@ def test_a_gap_out_of_range_is_a_clear_error(width):
 
 def test_run_gap_prints_the_timeline_and_exits_1_when_it_does_not_cross():
     runner = CliRunner()
-    crossed = runner.invoke(app, ["run", "gap", "--width", "140"])
-    assert crossed.exit_code == 0 and "crossed in" in crossed.output and "flip to a bridge" in crossed.output
+    crossed = runner.invoke(app, ["run", "gap", "--width", "140", "--seeds", "2"])
+    assert crossed.exit_code == 0 and "crossed (2 of 2 tries)" in crossed.output, crossed.output
+    assert "flip to a bridge" in crossed.output
     fell = runner.invoke(app, ["run", "gap", "--mode", "drive", "--json"])
-    assert fell.exit_code == 1 and '"crossed": false' in fell.output
+    data = json.loads(fell.output)
+    assert fell.exit_code == 1 and not data["crossed"] and data["successes"] == 0 and "widths" not in data
     bad = runner.invoke(app, ["run", "gap", "--width", "900"])
     assert bad.exit_code == 2 and len(bad.output.strip().splitlines()) == 1

@@ -28,20 +28,7 @@ def _measure(design, as_json: bool, label: str, one, search):
     h_trial added (model_h_m, trial_h_m). Printed as JSON (and None returned) with `as_json`; a diverged
     twin is one red line. One run that did not climb exits 1 (after printing): scripts can tell."""
     from flipwalker.design.climbing import climbing_height
-    from flipwalker.sim import SimulationError
-
-    try:
-        if one is not None:
-            data = one().as_dict()
-        else:
-            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
-
-            with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                          disable=as_json, transient=True) as bar:
-                task = bar.add_task(label, total=None)
-                data = search(lambda done, _: bar.update(task, description=f"{label}: {done} runs"))
-    except SimulationError as e:
-        fail(str(e))
+    data = _spinning(label, as_json, lambda progress: one().as_dict() if one is not None else search(progress))
     data["model_h_m"] = climbing_height(design)
     data["trial_h_m"] = design.trial.h_trial if design.trial else None
     if as_json:
@@ -49,6 +36,22 @@ def _measure(design, as_json: bool, label: str, one, search):
         _exit_if_failed(one, data)
         return None
     return data
+
+
+def _spinning(label: str, as_json: bool, work):
+    """work(progress) under a spinner that counts its runs (none with `as_json`); a diverged twin is one
+    red line."""
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    from flipwalker.sim import SimulationError
+
+    try:
+        with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                      disable=as_json, transient=True) as bar:
+            task = bar.add_task(label, total=None)
+            return work(lambda done, _: bar.update(task, description=f"{label}: {done} runs"))
+    except SimulationError as e:
+        fail(str(e))
 
 
 def _exit_if_failed(one, data) -> None:
@@ -195,35 +198,56 @@ def _timeline(phases: list) -> str:
 def gap(
     design,
     width: Annotated[Optional[float], typer.Option(
-        help="gap width in mm (the paper's 180); default: the paper's, and a scan of widths")] = None,
-    mode: Annotated[str, typer.Option(help="flip (the paper's sequence, scripted) or drive (the wheels alone)")] = "flip",
+        help="gap width in mm; default: the paper's 180, and scans of widths and of placements")] = None,
+    mode: Annotated[str, typer.Option(help="flip (the cross_gap maneuver) or drive (the wheels alone)")] = "flip",
+    placement: Annotated[float, typer.Option(
+        help="mm between the robot's front and the near edge, where the operator puts it (Fig. 5)")] = 20.0,
     seed: SEED = 0,
+    seeds: Annotated[int, typer.Option(min=1, max=100, help="tries, seeds from --seed on")] = 1,
     as_json: AS_JSON = False,
 ) -> None:
-    """Cross a gap (Fig. 5): flip to a bridge, reposition, flip onto the far side; or drive, which falls in.
+    """Cross a gap (Fig. 5) by the cross_gap maneuver: flip a bridge, back up until its legs find the near
+    side, flip onto the far side and walk on; or drive, which falls in.
 
-    Without --width: the paper's 180 mm, then the same script at 100 to 260 mm. One try that does not cross
-    exits 1 (after printing).
+    The robot starts where the paper's operator put it, --placement short of the edge (it cannot sense an
+    edge ahead). It crosses where 4 of 5 tries do (all of fewer); otherwise it exits 1 after printing.
+    Without --width it also scans widths (100-260 mm) and placements (0-40 mm) at the paper's 180 mm.
     """
     from flipwalker import experiments
-    from flipwalker.sim import SimulationError
+    from flipwalker.experiments.harness import holds
     from flipwalker.sim.terrain import Gap
 
     _check_choice("mode", mode, MODES)
     _check_mm("width", width, Gap.MAX_WIDTH, zero_allowed=False)
-    try:
-        one = experiments.run_gap(design, None if width is None else width / 1000.0, seed, mode).as_dict()
-        scan = None if width is not None or mode == "drive" else experiments.gap_widths(design, seed=seed)
-    except SimulationError as e:
-        fail(str(e))
+    _check_mm("placement", placement, 0.2, zero_allowed=True)
+    w, at = None if width is None else width / 1000.0, placement / 1000.0
+    scans = width is None and mode == "flip"
+
+    def work(progress):
+        attempt, _ = experiments.harness.counted(lambda s: experiments.run_gap(design, w, s, mode, at), progress)
+        tries = [attempt(s).as_dict() for s in range(seed, seed + seeds)]
+        wins = sum(t["crossed"] for t in tries)
+        data = {"model": design.name, "segment_length_m": design.segment_length, "width_m": tries[0]["width_m"],
+                "mode": mode, "placement_m": at, "crossed": holds(wins, len(tries)), "successes": wins,
+                "seeds": list(range(seed, seed + seeds)), "tries": tries}
+        if scans:
+            data["widths"] = experiments.gap_widths(design, seed=seed, progress=progress)
+            data["placements"] = experiments.placements(design, seed=seed, progress=progress)
+        return data
+
+    data = _spinning("crosses gaps", as_json, work)
     if as_json:
-        typer.echo(json.dumps({**one, "scan": scan}))
+        typer.echo(json.dumps(data))
     else:
-        typer.echo(f"FlipWalker {design.name}, {1e3 * one['width_m']:g} mm gap, {mode}: "
-                   f"{'crossed' if one['crossed'] else 'did not cross'} in {one['sim_seconds']:.1f} s ({one['outcome']})")
-        typer.echo(_timeline(one["phases"]))
-        if scan is not None:
-            typer.echo("  the same script crosses: " + (", ".join(f"{1e3 * w:g} mm" for w in scan["crossed"]) or
-                                                        "no width") + f" (of {len(scan['runs'])} tried)")
-    if not one["crossed"]:
+        first = data["tries"][0]
+        typer.echo(f"FlipWalker {design.name}, {1e3 * data['width_m']:g} mm gap from {placement:g} mm short, {mode}: "
+                   f"{'crossed' if data['crossed'] else 'did not cross'} ({data['successes']} of {seeds} tries); "
+                   f"seed {seed}: {first['outcome']} in {first['sim_seconds']:.1f} s")
+        typer.echo(_timeline(first["phases"]))
+        if scans:
+            widths, spots = data["widths"], data["placements"]
+            typer.echo("  crosses: " + (", ".join(f"{1e3 * x:g} mm" for x in widths["crossed"]) or "no width") +
+                       f" of {len(widths['runs'])} widths tried; at 180 mm from "
+                       + (", ".join(f"{1e3 * x:g}" for x in spots["crossed"]) or "no") + " mm short of the edge")
+    if not data["crossed"]:
         raise typer.Exit(1)

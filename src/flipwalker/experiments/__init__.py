@@ -2,19 +2,19 @@
 
 One harness (`harness`: Run, the records, the search for the highest) and one module per experiment:
 `walk` (flip-walking), `drive`, `cot` (cost of transport), `climb` (eq. (3)'s flip from a ledge),
-`step` (walking up a step), `gap` (crossing a gap, Fig. 5). Each reports what the paper measures plus what the twin knows (flips, joint
+`step` (up a step: the cycle, or the climb_step maneuver from anywhere), `gap` (the cross_gap maneuver, Fig. 5). Each reports what the paper measures plus what the twin knows (flips, joint
 error, simulated and wall time); the same seed gives the same numbers bit for bit.
 """
 
 from flipwalker.experiments.climb import ClimbResult, measured_climbing_height, run_climb, slow_push, static_reach
 from flipwalker.experiments.cot import cost_of_transport
 from flipwalker.experiments.drive import run_drive
-from flipwalker.experiments.gap import GapResult, gap_widths, run_gap
+from flipwalker.experiments.gap import GapResult, gap_widths, placements, run_gap
 from flipwalker.experiments.harness import GAIT_DT, Record, Run, RunResult
 from flipwalker.experiments.step import APPROACHES, StepResult, highest_step, run_step
 from flipwalker.experiments.walk import run_flip
 
 __all__ = ["APPROACHES", "GAIT_DT", "ClimbResult", "GapResult", "Record", "Run", "RunResult", "StepResult", "gap_widths",
-           "run_gap",
+           "placements", "run_gap",
            "cost_of_transport", "highest_step", "measured_climbing_height", "run_climb", "run_drive", "run_flip",
            "run_step", "slow_push", "static_reach"]

@@ -1,20 +1,12 @@
-"""Crossing a gap (paper Fig. 5): the operator's sequence, scripted, and driving alone for comparison.
+"""Crossing a gap (paper Fig. 5) by the `cross_gap` maneuver, and driving alone for comparison.
 
-The paper's robot drives to the edge, flips to form a bridge, flips on, repositions so that its servo leg
-can touch the original side, and flips up onto the far side. In the twin the same sequence reads (the
-robot's front at the near edge, segment b trailing):
-
-1. one flip-walking cycle: b ends as a bridge across the gap, a on the far side;
-2. b's next push finds no floor under its legs and falls back, so the robot drives back until b's legs
-   reach the near side (REPOSITION_BACK_S), and b flips onto a;
-3. stacked, it drives on (REPOSITION_ON_S), so that a's legs will find the far side, and b flips ahead;
-4. it drives on again (a, now trailing, must push off the far platform, not the gap) and flip-walks on.
-
-The drive times are the script's fixed choices (an operator's), the same for every width: `gap_widths`
-reports which widths that script crosses. Touching the gap's bottom is a failure. Measured (Model L,
-0.3 m deep): 100 and 140 mm crossed; at the paper's 180 mm the bridge's own cycle leaves segment a propped
-on its edge with b hanging into the gap, and nothing in the script gets it out (in a 0.1 m deep gap the
-same script gets across only by leaning on the bottom). A sensed maneuver in the gait is not built yet.
+The paper's operator drove the robot to the edge by its camera; so does this experiment: it places the
+robot `placement` m short of the near edge (PLACEMENT by default). The twin's robot cannot sense an edge
+ahead: its wheels sit just ahead of segment a's centre of mass, and when they roll over an edge the pitch
+(-7 degrees) and the cell current (-30 %) say so only once they hang in the air, from where they cannot
+back out (docs/paper-errata.md). From there the maneuver senses everything itself (gait/maneuvers.py):
+it flips a bridge, backs up until the bridge's legs find the near side, flips onto the far segment and
+ahead, and walks on, finding ground for every push. Touching the gap's bottom is a failure.
 """
 
 from __future__ import annotations
@@ -23,10 +15,11 @@ from dataclasses import dataclass, field
 
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
-from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, Run, counted
+from flipwalker.experiments.harness import Record, Run, counted
 
-REPOSITION_BACK_S = 0.5  # s at full duty backward, once the bridge's push has fallen back
-REPOSITION_ON_S = 0.3  # s at full duty forward, stacked and again once b lies ahead
+PLACEMENT = 0.02  # m between the robot's front and the near edge: the middle of the placements that cross
+# 180 mm (5 to 30 mm, `placements`)
+MANEUVER_TIMEOUT_S = 90.0  # body time the maneuver may take
 
 
 @dataclass
@@ -37,7 +30,8 @@ class GapResult(Record):
     segment_length_m: float
     width_m: float
     depth_m: float
-    mode: str  # "flip" (the scripted sequence) or "drive" (the wheels alone)
+    placement_m: float  # where the operator put the robot's front: this far short of the near edge
+    mode: str  # "flip" (the cross_gap maneuver) or "drive" (the wheels alone)
     crossed: bool  # both segments came to rest on the far platform
     flips_ok: int
     flips_failed: int
@@ -54,16 +48,16 @@ def _across(run: Run, gap) -> bool:
 
 
 def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0, mode: str = "flip",
-            max_flips: int = 10, depth: float | None = None) -> GapResult:
+            placement: float = PLACEMENT, depth: float | None = None) -> GapResult:
     """Cross a gap `width` m wide (the paper's 180 mm by default) and `depth` m deep (Gap's by default) from
-    its near edge, by the scripted sequence (mode "flip") or by driving straight at full duty (mode
-    "drive"). Touching the gap's bottom is a failure: the robot did not cross over it."""
+    `placement` m short of its near edge, by the maneuver (mode "flip") or by driving straight at full duty
+    (mode "drive"). Touching the gap's bottom is a failure: the robot did not cross over it."""
     from flipwalker.sim.terrain import Gap
 
-    gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2,  # at a's front end
+    gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2 + placement,
               depth=Gap.depth if depth is None else depth)
     run = Run(design, terrain=gap, seed=seed)
-    twin, t0, phases, touched = run.twin, run.twin.now(), [], []
+    twin, t0, touched = run.twin, run.twin.now(), []
     bottom = twin.model.geom("floor").id
 
     def watch(twin):
@@ -71,52 +65,39 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
             touched.append(twin.now())
 
     run.hook = watch
-
-    def phase(name, *commands):
-        start, outcome = twin.now() - t0, protocol.DONE
-        for obj in commands:
-            outcome = run.command(obj, timeout=STEP_TIMEOUT_S)
-            if outcome != protocol.DONE:
-                break
-        phases.append([name, round(start, 2), round(twin.now() - t0, 2), outcome])
-        return outcome
-
-    def drive(seconds, duty=1.0):
-        return {"cmd": "drive", "left": duty, "right": duty, "duration": seconds}
-
     if mode == "drive":
-        phase("drive across", drive(2.0))
-        outcome = protocol.DONE if _across(run, gap) else "failed: the wheels did not carry the robot across"
+        outcome = run.command({"cmd": "drive", "left": 1.0, "right": 1.0, "duration": 2.0}, 3.0)
+        phases = [["drive across", 0.0, round(twin.now() - t0, 2), outcome]]
+        run.settle()  # where it comes to rest
     else:
-        outcome = phase("flip to a bridge", *[STEP] * 4)
-        if outcome == protocol.DONE and phase("push off the bridge", STEP) != protocol.DONE:
-            phase("reposition: back until b's legs reach the near side", drive(REPOSITION_BACK_S, -1.0))
-            outcome = phase("flip onto the other segment", STEP)
-        if outcome == protocol.DONE:
-            phase("reposition: on, stacked", drive(REPOSITION_ON_S))
-            outcome = phase("flip ahead onto the far side", STEP)
-        if outcome == protocol.DONE:
-            phase("reposition: on", drive(REPOSITION_ON_S))
-        flips = 0
-        while outcome == protocol.DONE and not _across(run, gap) and flips < max_flips:
-            flips += 1
-            outcome = phase("flip-walk on", STEP)
-        if outcome == protocol.DONE and not _across(run, gap):
-            outcome = "failed: not across after %d more flips" % max_flips
+        outcome = run.command({"cmd": "cross_gap"}, MANEUVER_TIMEOUT_S)
+        phases = run.sequencer.timeline.phases
+    crossed = _across(run, gap) and not touched
     if touched:
         outcome = "failed: touched the bottom of the gap at %.1f s" % (touched[0] - t0)
+    elif not crossed:
+        outcome = outcome if outcome != protocol.DONE else "failed: ended short of the far platform"
     seq = run.sequencer
-    return GapResult(design.name, design.segment_length, gap.width, gap.depth, mode, outcome == protocol.DONE,
+    return GapResult(design.name, design.segment_length, gap.width, gap.depth, placement, mode, crossed,
                      seq.flips_ok, seq.flips_failed, outcome, twin.now() - t0, phases)
 
 
 WIDTHS = (0.10, 0.14, 0.18, 0.22, 0.26)  # m, the scan of `gap_widths`
+PLACEMENTS = (0.0, 0.005, 0.01, 0.02, 0.03, 0.035, 0.04)  # m short of the edge, the scan of `placements`
 
 
 def gap_widths(design: Design = MODEL_L, widths=WIDTHS, seed: int = 0, progress=None) -> dict:
-    """The scripted sequence at each width (no search for the widest: the script's drives suit some widths
-    and not the narrower ones, so success is not monotonic). {"crossed": [m...], "runs": [GapResult]}."""
+    """The maneuver at each width from PLACEMENT. {"crossed": [m...], "widest_m", "runs": [GapResult]}."""
     attempt, runs = counted(lambda w: run_gap(design, w, seed), progress)
     crossed = [w for w in widths if attempt(w).crossed]
     return {"model": design.name, "segment_length_m": design.segment_length, "crossed": crossed,
+            "widest_m": max(crossed) if crossed else None, "runs": [r.as_dict() for r in runs]}
+
+
+def placements(design: Design = MODEL_L, width: float | None = None, spots=PLACEMENTS, seed: int = 0,
+               progress=None) -> dict:
+    """The maneuver at one width from each placement short of the edge: how exactly the operator must
+    place the robot. {"crossed": [m...], "runs": [GapResult]}."""
+    attempt, runs = counted(lambda p: run_gap(design, width, seed, placement=p), progress)
+    return {"model": design.name, "crossed": [p for p in spots if attempt(p).crossed],
             "runs": [r.as_dict() for r in runs]}

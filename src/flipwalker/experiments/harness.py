@@ -8,6 +8,7 @@ bit. Progress callbacks are `progress(done, total)` (total None where a run goes
 from __future__ import annotations
 
 import contextlib
+import math
 import threading
 import time
 from dataclasses import asdict, dataclass
@@ -20,6 +21,13 @@ from flipwalker.gait import GAIT_DT
 
 STEP = {"cmd": "step", "direction": "forward"}  # the command every experiment walks by
 STEP_TIMEOUT_S = 20.0  # body time a command may take before the experiment calls it failed
+SEEDS = 5  # seeded tries behind a claim (a gap crossed, a step climbed from anywhere)...
+CLAIM_SHARE = 0.8  # ...and the share of them that must succeed: 4 of 5
+
+
+def holds(successes: int, tries: int) -> bool:
+    """Whether `successes` of `tries` seeded tries carry a claim: at least CLAIM_SHARE of them."""
+    return tries > 0 and successes >= math.ceil(CLAIM_SHARE * tries - 1e-9)
 
 _kept = threading.local()  # .on, and the last Run's .twin and the .world it shows (in this thread)
 

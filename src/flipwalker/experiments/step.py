@@ -4,7 +4,7 @@ any distance, and the search for the highest.
 The plain cycle starts with the robot's front `approach` m short of the step's face (the operator's choice
 in the paper's trials). The maneuver (gait/maneuvers.py) finds the face itself - it drives until the wheels
 stall against it - backs off to its start distance and climbs; `highest_step_from_anywhere` claims a height
-only where it climbs from at least NEED of SEEDS seeded random approaches.
+only where it climbs from enough seeded random approaches (harness.holds: 4 of 5).
 """
 
 from __future__ import annotations
@@ -14,12 +14,11 @@ from dataclasses import dataclass, field
 
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
-from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, Run, counted, highest
+from flipwalker.experiments.harness import SEEDS, STEP, STEP_TIMEOUT_S, Record, Run, counted, highest, holds
 
 APPROACHES = (0.0, 0.04, 0.08, 0.12)  # m between the robot's front and the step's face, searched
 FARTHEST = 0.6  # m: a random approach lies up to this far from the face (more than two segments)
 SEARCH_M = 1.0  # m the maneuver may drive looking for the face: past FARTHEST, with room for its slow start
-SEEDS, NEED = 5, 4  # a height is claimed where at least NEED of SEEDS random approaches climb it
 MANEUVER_TIMEOUT_S = 60.0  # body time the maneuver may take
 LOWEST = 0.02  # m, the lowest step searched: a lower one does not stall the wheels, which push the robot
 # along it instead (the maneuver then reports that it found no face)
@@ -110,7 +109,7 @@ def highest_step(design: Design = MODEL_L, seed: int = 0, approaches=APPROACHES,
 
 @dataclass
 class StepTries(Record):
-    """The maneuver at one height from seeded random approaches (m); climbed: at least NEED of them."""
+    """The maneuver at one height from seeded random approaches (m); climbed: enough of them (holds)."""
 
     model: str
     segment_length_m: float
@@ -129,13 +128,13 @@ def step_from_anywhere(design: Design = MODEL_L, height: float = 0.05, seeds=ran
                                                   maneuver=True), progress)
     results = [attempt(seed) for seed in seeds]
     wins = sum(r.climbed for r in results)
-    return StepTries(design.name, design.segment_length, height, wins >= min(NEED, len(results)), wins, list(seeds),
+    return StepTries(design.name, design.segment_length, height, holds(wins, len(results)), wins, list(seeds),
                      [r.approach_m for r in results], [r.as_dict() for r in runs])
 
 
 def highest_step_from_anywhere(design: Design = MODEL_L, seeds=range(SEEDS), scan: float = 0.01,
                                resolution: float = 0.001, ground: str = "floor", progress=None) -> dict:
-    """The highest step `climb_step` climbs from at least NEED of the seeds' random approaches: heights from
+    """The highest step `climb_step` climbs from enough of the seeds' random approaches (holds): heights from
     LOWEST m up `scan` apart until one fails, then bisection to `resolution` m.
 
     Returns {"height_m", "failed_height_m", "successes" at each (of len(seeds)), "tries": [StepTries]}."""
@@ -156,7 +155,7 @@ def highest_step_from_anywhere(design: Design = MODEL_L, seeds=range(SEEDS), sca
 
     best, worst = highest(attempt, scan, resolution, Step.MAX_HEIGHT - LOWEST)
     return {"model": design.name, "segment_length_m": design.segment_length, "how": "climb_step",
-            "seeds": list(seeds), "need": min(NEED, len(seeds)),
+            "seeds": list(seeds),
             "height_m": best[1].height_m if best else None,
             "successes": best[1].successes if best else None,
             "failed_height_m": worst[1].height_m if worst else None,

@@ -12,11 +12,27 @@ modules.
 import math
 
 from flipwalker import protocol
+from flipwalker.gait.estimator import other
 
 LEVEL = math.radians(3.0)  # a segment at rest within this of level lies on level ground
 TILTED = math.radians(5.0)  # and beyond it, rests across an edge (a step's, between floor and top)
 CLIMB_FLIPS = 10  # flips allowed to carry both segments over a step's edge (the cycle takes about 6)
 SPIN_UP_S = 0.12  # s the TT wheels take, from rest and b in tow, before they run at drive_speed
+PROBE_ANGLE = math.radians(20.0)  # legs swung this far down meet level ground (at about 7 degrees) and tilt
+# their segment: ground a push can flip from. Ground they meet only further down (an edge's corner, the
+# far side of a narrow gap) makes a push that falls back: it does not count
+PROBE_TILT = math.radians(4.0)  # the tilt (about 11 degrees on the level, Model L), held over PROBE_READS
+PROBE_READS = 3  # gait ticks (one IMU spike is not ground)...
+PROBE_HOLD_S = 0.3  # ...within this long at PROBE_ANGLE (the segment lifts once the servo gets there)
+NUDGE_M = 0.02  # m driven between two probes for ground
+NUDGES = 8  # probes after the first before the search for ground gives up
+# Where the probe meets ground, it may end a few mm on: the push's tips plant there and slide back as they
+# lift the segment, off an edge just behind them. So once ground is found the robot moves its tips this much
+# further onto it: the bridge's back onto the near side, a trailing segment's on, away from the far edge.
+# (Model L at 180 mm, placed 5-30 mm short of the edge: 25 of 25 across with both; without them 10 of 20,
+# with only the first 4 of 7; `docs/performance.md` has the scan.)
+BACK_ONTO_M = 0.03
+ON_FROM_EDGE_M = 0.06
 
 
 class Timeline:
@@ -129,11 +145,79 @@ def climb_step(seq, command):
     yield "failed: not over the step's edge after %d flips" % CLIMB_FLIPS
 
 
+def probe(seq):
+    """Swing the trailing segment's legs down as its push would, and tell whether they met ground before
+    PROBE_ANGLE (the segment tilts); the legs fold again either way. A generator returning a bool."""
+    est, body, g = seq.estimator, seq.body, seq.settings
+    pusher = other(est.lead)
+    start = est.pitch[pusher]
+    body.set_leg(pusher, PROBE_ANGLE)
+    tilted, until = 0, None
+    while tilted < PROBE_READS and (until is None or body.now() < until):
+        yield None
+        tilted = tilted + 1 if abs(est.pitch[pusher] - start) > PROBE_TILT else 0
+        if until is None and abs(body.leg_angle(pusher) - PROBE_ANGLE) <= g["leg_tolerance"]:
+            until = body.now() + PROBE_HOLD_S
+    yield from seq.fold(pusher)
+    return tilted >= PROBE_READS
+
+
+def find_ground(seq, duty, margin):
+    """Probe; while the legs meet nothing, drive NUDGE_M at `duty` (its sign: which way) and probe again;
+    then drive `margin` m on. A generator returning protocol.DONE, 'stopped' or 'failed: ...'."""
+    for nudge in range(NUDGES + 1):
+        if (yield from probe(seq)):
+            return (yield from drive_distance(seq, duty, margin))
+        if nudge < NUDGES:
+            moved = yield from drive_distance(seq, duty, NUDGE_M)
+            if moved != protocol.DONE:
+                return moved
+    return "failed: no ground under segment %s's legs within %.2f m" % (other(seq.estimator.lead), NUDGES * NUDGE_M)
+
+
+def flips(seq, count):
+    """`count` flips forward, one after another; a generator returning the first that did not succeed."""
+    for _ in range(count):
+        outcome = yield from seq.flip(True)
+        if outcome != protocol.DONE:
+            return outcome
+    return protocol.DONE
+
+
+def cross_gap(seq, command):
+    """Fig. 5 from a start just short of the edge: flip a bridge over the gap, back up until the bridge's
+    legs find the near side, flip onto the far segment, flip ahead, and walk on, finding ground for every
+    push (driving on where the legs meet nothing)."""
+    run = seq.timeline.run
+    parts = (("flip to a bridge", lambda: flips(seq, 4)),
+             ("reposition: back until the bridge's legs find the near side",
+              lambda: find_ground(seq, -1.0, BACK_ONTO_M)),
+             ("flip onto the far segment", lambda: seq.flip(True)),
+             ("flip ahead onto the far side", lambda: seq.flip(True)))
+    walk = [("find ground, then flip on", lambda: _grounded_flip(seq))] * command["flips_after"]
+    for name, part in parts + tuple(walk):
+        outcome = yield from run(name, part())
+        if outcome != protocol.DONE:
+            yield _ended(outcome)
+            return
+    yield protocol.DONE
+
+
+def _grounded_flip(seq):
+    """A flip on; from flat, find ground for its push first (driving on). From the stack no ground is
+    needed: the bottom segment lifts the top one."""
+    if seq.estimator.pose == "flat":
+        found = yield from find_ground(seq, 1.0, ON_FROM_EDGE_M)
+        if found != protocol.DONE:
+            return found
+    return (yield from seq.flip(True))
+
+
 def _ended(outcome, failure=None):
     """A part that did not end as planned: wound down ('stopped ...'), or failed with `failure`."""
-    if outcome.startswith("stopped"):
+    if outcome.startswith("stopped") or outcome.startswith("failed"):
         return outcome
     return "failed: " + (failure or outcome)
 
 
-MANEUVERS = {"climb_step": climb_step}
+MANEUVERS = {"climb_step": climb_step, "cross_gap": cross_gap}

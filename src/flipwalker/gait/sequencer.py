@@ -194,6 +194,10 @@ class Sequencer:
         """One flip (with its retries), for a maneuver: a generator returning protocol.DONE or 'failed: ...'."""
         return self._flip(forward, 1, 1)
 
+    def fold(self, segment):
+        """Fold `segment`'s legs and wait for them, for a maneuver: a generator."""
+        return self._fold(segment)
+
     def _flips(self, forward, steps):
         for i in range(steps):
             outcome = yield from self._flip(forward, i + 1, steps)
