@@ -32,7 +32,8 @@ def test_any_command_sequence_keeps_every_rule(sequence):
     for who, obj, ticks in sequence:
         client = clients[who]
         record = client.submit(obj)
-        assert sorted(record) in (["cmd", "id", "reason", "status"], ["cmd", "id", "lease", "reason", "status"])
+        keys = set(record) - {"lease"} - ({"phases"} if record["cmd"] in protocol.MANEUVER_COMMANDS else set())
+        assert keys == {"cmd", "id", "reason", "status"}, record  # (a maneuver also carries its phases)
         assert record["status"] in (protocol.QUEUED, protocol.RUNNING) + protocol.FINAL
         if record["status"] == protocol.REJECTED:
             assert isinstance(record["reason"], str) and record["reason"]
