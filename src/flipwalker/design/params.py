@@ -60,6 +60,7 @@ class Design:
     battery_capacity: float = 3.0 * 3600.0  # one 18650 cell, 3000 mA h, in coulombs
     idle_power: float = paper.IDLE_POWER.si  # ESP32 + camera + boost converter, measured by the paper, W
     wheel_encoders: bool = False  # the TT gearmotors as built have none: wheel speed is then the duty's estimate
+    plate: bool = False  # the snow trial's flexible contact plate under each segment (Section IV-B; with_plate)
     trial: Trial | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
@@ -91,6 +92,17 @@ class Design:
         return replace(self, **changes)
 
 
+PLATE_MASS = 0.015  # kg, one contact plate: a 1 mm polypropylene sheet (0.9 g/cm^3) over Model L's flat between
+# the rounded ends, 218 x 75 mm: 15 g, cut-outs for legs and wheels offset by the magnets; our estimate (no figure printed)
+
+
+def with_plate(design: "Design") -> "Design":
+    """`design` fitted with the snow trial's "easy-change magnetic flexible plate, which increased the effective
+    ground contact area to nearly the size of the robot itself" (Section IV-B): one under each segment, its
+    mass added to the robot's."""
+    return design if design.plate else design.with_(plate=True, mass=design.mass + 2 * PLATE_MASS)
+
+
 MIN_MASS, MAX_MASS = 0.01, 1000.0  # kg: two segments carrying their servos (one DS3225 alone is 60 g)
 _POSITIVE_LENGTHS = ("segment_length", "width", "height", "r", "R", "leg_length", "servo_offset",
                      "leg_tip_radius", "wheel_radius", "wheel_track")
@@ -104,8 +116,9 @@ def _validate(d: Design) -> None:
         value = getattr(d, f.name)
         if isinstance(value, float) and not math.isfinite(value):
             raise DesignError(f.name, value, "a finite number")
-    if not isinstance(d.wheel_encoders, bool):
-        raise DesignError("wheel_encoders", d.wheel_encoders, "True or False")
+    for name in ("wheel_encoders", "plate"):
+        if not isinstance(getattr(d, name), bool):
+            raise DesignError(name, getattr(d, name), "True or False")
     for name in _POSITIVE_LENGTHS + _POSITIVE_OTHERS:
         value = getattr(d, name)
         if not isinstance(value, (int, float)) or isinstance(value, bool) or value <= 0:

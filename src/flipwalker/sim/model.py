@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from flipwalker.design.params import Design
+from flipwalker.design.params import PLATE_MASS, Design
 from flipwalker.sim.power import tt_motor
 
 # contact bits: a geom pair collides when one's contype meets the other's conaffinity. Per segment: its
@@ -42,11 +42,16 @@ for _x, _y in _PAIRS:
     _CONTACTS[_x] |= _y
     _CONTACTS[_y] |= _x
 
-def _contact(bit: int) -> str:
-    return 'contype="%d" conaffinity="%d"' % (bit, _CONTACTS[bit])
+SHEET = 1 << 10  # the contact plate (Design.plate) and, through it, the legs: a wide contact (sim.terrain snow)
+
+
+def _contact(bit: int, also: int = 0) -> str:
+    return 'contype="%d" conaffinity="%d"' % (bit | also, _CONTACTS[bit])
 
 
 GROUND_CONTACT = _contact(FLOOR)  # what every terrain geom carries
+WIDE_CONTACT = 'contype="0" conaffinity="%d"' % (PLATE_A | PLATE_B | ENDS_A | ENDS_B | SHEET)  # a ground that
+# bears only wide contacts (the shell, the plate), not the narrow leg tips and tyres: snow's surface
 
 TIMESTEP = 0.005  # s: 4 steps per 50 Hz gait tick (docs/performance.md: 2.5 ms ran the walk 1.6x slower)
 INTEGRATOR = "discrete"  # implicit damping and the constraint solve in one step, and no clamp of solref
@@ -62,6 +67,7 @@ LINK_MASS = 0.001  # kg, the joint's massless-in-spirit link
 WHEEL_MASS = 0.018  # kg, one TT wheel with tyre
 LEG_PAIR_MASS = 0.024  # kg, two carbon-fibre PLA legs and the horn
 WHEEL_WIDTH = 0.026  # m, TT tyre
+PLATE_SHEET = 0.001  # m, the contact plate's thickness (Design.plate): a flexible polypropylene sheet
 WHEEL_DROP = 0.003  # m, how far the wheels reach below segment a's bottom face
 SERVO_KP = 40.0  # N m / rad, DS3225 position loop gain (reaches stall torque at 3 degrees of error)
 SERVO_ARMATURE = 0.002  # kg m^2, rotor inertia reflected through the gearbox (estimate)
@@ -111,10 +117,11 @@ def _box_inertia(m: float, a: float, b: float, c: float) -> str:
     return _f(m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12)
 
 
-def _geom(name: str, cls: str, bits: int, shape: str, mass: str = "") -> str:
-    """One shape twice, menagerie style: the collision geom (class `cls`, group 3, colliding by `bits`) and its
-    visual twin (class `cls`_visual, group 2: seen, never in contact, massless)."""
-    return (f'<geom name="{name}" class="{cls}" {_contact(bits)} {shape}{mass}/>'
+def _geom(name: str, cls: str, bits: int, shape: str, mass: str = "", also: int = 0) -> str:
+    """One shape twice, menagerie style: the collision geom (class `cls`, group 3, colliding by `bits`, and
+    touching what bears `also` too) and its visual twin (class `cls`_visual, group 2: seen, never in contact,
+    massless)."""
+    return (f'<geom name="{name}" class="{cls}" {_contact(bits, also)} {shape}{mass}/>'
             f'<geom class="{cls}_visual" {shape}/>')
 
 
@@ -124,12 +131,15 @@ def _segment(name: str, design: Design, g: Geometry, mass: float, plate: int, co
     L, tip = design.leg_length, design.leg_tip_radius
     core_h = g.end_radius - g.plate / 2.0
     end_half = max(g.core_half_width - g.end_radius, 0.001)  # capsule: its caps end at the core's side
+    spread = SHEET if design.plate else 0  # a leg pushes the flexible plate, which spreads its load
     legs_xml = []
     for side, y in (("l", g.leg_y), ("r", -g.leg_y)):
         legs_xml.append(
             _geom(f"{name}_leg_{side}", "leg", legs,
-                  f'type="capsule" fromto="{_f(0, y, 0, -(L - tip), y, 0)}" size="{_f(g.leg_radius)}"') + "\n          "
-            + _geom(f"{name}_tip_{side}", "leg", legs, f'type="sphere" pos="{_f(-(L - tip), y, 0)}" size="{_f(tip)}"'))
+                  f'type="capsule" fromto="{_f(0, y, 0, -(L - tip), y, 0)}" size="{_f(g.leg_radius)}"',
+                  also=spread) + "\n          "
+            + _geom(f"{name}_tip_{side}", "leg", legs, f'type="sphere" pos="{_f(-(L - tip), y, 0)}" size="{_f(tip)}"',
+                    also=spread))
     leg_inertia = _box_inertia(LEG_PAIR_MASS, L, 2 * g.leg_y, 0.006)
     return f"""
         <inertial pos="0 0 0" mass="{_f(mass)}" diaginertia="{_box_inertia(mass, g.length, g.width, g.thickness)}"/>
@@ -147,6 +157,17 @@ def _segment(name: str, design: Design, g: Geometry, mass: float, plate: int, co
           <joint name="{name}_servo" class="servo"/>
           {legs_xml[0]}
           {legs_xml[1]}
+        </body>{_sheet(name, g) if design.plate else ""}"""
+
+
+def _sheet(name: str, g: Geometry) -> str:
+    """The contact plate under a segment's bottom face (Design.plate): a thin sheet as wide as the segment
+    and as long as its flat, touching the ground only (its own body, so its mass counts)."""
+    shape = f'type="box" size="{_f(g.e, g.width / 2, PLATE_SHEET / 2)}"'
+    return f"""
+        <body name="{name}_sheet" pos="{_f(0, 0, -g.end_radius - PLATE_SHEET / 2)}">
+          <geom name="{name}_sheet" class="shell" contype="{SHEET}" conaffinity="{FLOOR}" {shape} mass="{_f(PLATE_MASS)}"/>
+          <geom class="shell_visual" {shape}/>
         </body>"""
 
 
@@ -154,8 +175,9 @@ def robot_xml(design: Design) -> str:
     """The robot alone (no floor, no light): include it from a scene."""
     g = geometry(design)
     seg = design.segment_mass
-    mass_a = seg - LEG_PAIR_MASS - 2 * WHEEL_MASS
-    mass_b = seg - LEG_PAIR_MASS - LINK_MASS
+    sheet = PLATE_MASS if design.plate else 0.0
+    mass_a = seg - LEG_PAIR_MASS - 2 * WHEEL_MASS - sheet
+    mass_b = seg - LEG_PAIR_MASS - LINK_MASS - sheet
     if mass_a <= 0 or mass_b <= 0:
         raise ValueError("design mass %.3f kg is too small for legs and wheels" % design.mass)
     rho, e = g.end_radius, g.e

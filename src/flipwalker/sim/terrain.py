@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 from flipwalker import paper
 from flipwalker.sim.model import GROUND_CONTACT as GROUND
+from flipwalker.sim.model import WIDE_CONTACT
 
 FLOOR_FRICTION = "0.3 0.005 0.0001"  # MuJoCo takes the larger of the two geoms' coefficients
 SURFACES = {  # the flat grounds: friction and softness (solref/solimp) of each
@@ -39,15 +40,62 @@ def _box(name, pos, size, rgba="0.55 0.45 0.35 1", ground="floor"):
             'friction="%s" %s%s/>' % ((name,) + tuple(pos) + tuple(size) + (rgba, friction, GROUND, soft)))
 
 
-def _stones(seed, radius, count, rgba):
-    """A floor strewn with half-buried spheres ahead of the robot."""
-    rng = random.Random(seed)
-    out = [_plane()]
-    for i in range(count):
-        x, y = rng.uniform(0.15, 1.8), rng.uniform(-0.3, 0.3)
+STONES = {  # radius m (each stone 0.6 to 1.2 times it), stones per metre of a 0.6 m wide strip, colour
+    "rocks": (0.02, 160 / 1.65, "0.55 0.5 0.45 1"),  # river rocks: 24-48 mm across
+    "marble": (0.035, 70 / 1.65, "0.92 0.92 0.9 1"),  # larger white marble stones: 42-84 mm across
+}
+STONE_FRICTION = "0.5 0.005 0.0001"  # polished stone against PLA or rubber
+STONES_END = 2.8  # m: the stones run past the 2 m pass line with the whole robot (0.53 m) beyond it
+
+
+def _strewn(rng, kind, x0, x1, z=0.0, first=0):
+    """Half-buried spheres of `kind` (STONES) over x0..x1 m, |y| <= 0.3 m, on a bed at height z, drawn from rng."""
+    radius, per_m, rgba = STONES[kind]
+    out = []
+    for i in range(first, first + round(per_m * (x1 - x0))):
+        x, y = rng.uniform(x0, x1), rng.uniform(-0.3, 0.3)
         r = radius * rng.uniform(0.6, 1.2)
         out.append('<geom name="stone%d" type="sphere" pos="%.4f %.4f %.4f" size="%.4f" rgba="%s" '
-                   'friction="0.5 0.005 0.0001" %s/>' % (i, x, y, -0.4 * r, r, rgba, GROUND))
+                   'friction="%s" %s/>' % (i, x, y, z - 0.4 * r, r, rgba, STONE_FRICTION, GROUND))
+    return out
+
+
+def _stones(seed, kind):
+    """A floor strewn with half-buried stones ahead of the robot, to STONES_END. The stones up to 1.8 m are
+    drawn first, as they were before the field grew past the pass line, so each seed keeps its old layout."""
+    rng = random.Random(seed)
+    near = _strewn(rng, kind, 0.15, 1.8)
+    return [_plane()] + near + _strewn(rng, kind, 1.8, STONES_END, first=len(near))
+
+
+SNOW_DEPTH = 0.1  # m of loose snow over the frozen ground (a fresh cover; the paper gives no depth)
+FROZEN_FRICTION = "0.5 0.005 0.0001"  # the ground under the snow (frozen soil, packed snow at the bottom)
+
+
+def _snow(seed=0):
+    """Loose snow SNOW_DEPTH deep: its surface bears only the wide contacts (the shell, the contact plate),
+    softly; the narrow leg tips and tyres sink through it to the frozen ground below (see docs/terrains.md)."""
+    friction, soft = surface("snow")
+    top = ('<geom name="snow" type="plane" size="0 0 0.05" rgba="0.93 0.94 0.97 0.5" friction="%s" %s '
+           'condim="3"%s/>' % (friction, WIDE_CONTACT, soft))
+    base = ('<geom name="floor" type="plane" pos="0 0 %.4f" size="0 0 0.05" material="floor" friction="%s" %s '
+            'condim="3"/>' % (-SNOW_DEPTH, FROZEN_FRICTION, GROUND))
+    return [top, base]
+
+
+GRASS_MAT = 0.01  # m: the artificial grass mat's thickness, a step down onto the stones' bed
+COURSE = (("grass", 1.0), ("rocks", 2.0), ("marble", 3.0))  # Fig. 6a's surfaces in a row, each to this x, m
+
+
+def _course(seed):
+    """Fig. 6a in a row: the robot starts on an artificial-grass mat that ends at x = 1 m, then river rocks
+    to 2 m and marble stones to 3 m on a floor GRASS_MAT lower; floor beyond (COURSE)."""
+    rng, start = random.Random(seed), -0.8
+    grass = _box("grass", ((start + COURSE[0][1]) / 2, 0, -GRASS_MAT / 2),
+                 ((COURSE[0][1] - start) / 2, 0.4, GRASS_MAT / 2), "0.3 0.6 0.25 1", "grass")
+    out = [_plane(-GRASS_MAT), grass]
+    for (_, x0), (kind, x1) in zip(COURSE, COURSE[1:]):
+        out += _strewn(rng, kind, x0, x1, -GRASS_MAT, first=len(out))
     return out
 
 
@@ -152,12 +200,13 @@ class Step:
 TERRAINS = {
     "floor": lambda seed: [_plane()],
     "grass": lambda seed: [_plane(ground="grass")],
-    "snow": lambda seed: [_plane(ground="snow")],
-    "rocks": lambda seed: _stones(seed, 0.02, 160, "0.55 0.5 0.45 1"),
-    "marble": lambda seed: _stones(seed, 0.035, 70, "0.92 0.92 0.9 1"),
+    "snow": _snow,
+    "rocks": lambda seed: _stones(seed, "rocks"),
+    "marble": lambda seed: _stones(seed, "marble"),
     "step": lambda seed: Step(0.08, START_FRONT, 0.4).geoms(seed),
     "gap": lambda seed: Gap().geoms(seed),
     "frame": lambda seed: _frame(),
+    "course": _course,
 }
 
 

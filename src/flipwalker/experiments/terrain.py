@@ -1,0 +1,166 @@
+"""Terrain trials (Section IV-B, Fig. 6): flip-walk or drive until the robot's rear end crosses a line.
+
+Pass criterion: the rear end (the rearmost end of either segment) crosses a line LINE_M = 2 m ahead of where
+it started (on the course, the course's end: Fig. 6a's three surfaces behind it) within a time limit. The
+limit is MARGIN = 2 times what the paper's maximum flipping speed, 0.2 BL/s for both models (Table 1), needs
+for that distance: 80 s for Model L's 2 m. Twice the paper's time lets a robot as fast as the paper's pass with
+slips and slow flips; the twin's floor walk, about 0.5 BL/s, needs a third of it. A run also ends, failed, on
+a flip that fails (the gait's outcome) or when the rear end gains less than STUCK_M in STUCK_S.
+
+A way of moving is a function `move(run) -> outcome` that makes one move (a flip, or a quarter second of
+driving) on an experiments.Run: `flip` and `drive` here; the course takes any, so a sensed choice between
+wheels and flips plugs in. What the ground is and what it cannot show: sim/terrain.py and docs/terrains.md.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from flipwalker import paper, protocol
+from flipwalker.design import transport
+from flipwalker.design.params import MODEL_L, Design, with_plate
+from flipwalker.experiments.drive import REFRESH_S
+from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, Run
+
+SURFACES = ("grass", "rocks", "marble", "snow")  # the paper's four trial surfaces (sim.terrain.TERRAINS)
+MODES = ("flip", "drive")
+LINE_M = 2.0  # m the rear end must advance
+MARGIN = 2.0  # times the paper's flipping time for the distance
+STUCK_S, STUCK_M = 10.0, 0.02  # no 2 cm of progress in 10 s (about three flip cycles): stuck
+PAPER_SPEED = paper.TABLE_1["L"]["flip_speed"].si  # BL/s, the same for Model S
+
+
+def flip(run: Run) -> str:
+    """One step of the shared flip-walk cycle."""
+    return run.command(STEP, timeout=STEP_TIMEOUT_S)
+
+
+def drive(run: Run) -> str:
+    """A quarter second straight ahead at full duty, refreshed before the deadman as the panel does."""
+    run.start({"cmd": "drive", "left": 1.0, "right": 1.0, "duration": 2 * REFRESH_S})
+    end = run.twin.now() + REFRESH_S
+    while run.twin.now() < end:
+        run.tick()
+    return protocol.DONE
+
+
+MOVES = {"flip": flip, "drive": drive}
+
+
+@dataclass
+class TerrainResult(Record):
+    """One seeded trial. Distances m, times s, energy J; time_to_line_s None where the line was not reached."""
+
+    model: str
+    terrain: str
+    plate: bool
+    mode: str
+    seed: int
+    line_m: float  # how far ahead of the rear end's start the line lies
+    limit_s: float
+    success: bool
+    time_to_line_s: float | None
+    advance_m: float  # the rear end's advance
+    speed_bl_per_s: float
+    energy_j: float
+    cost_of_transport: float  # eq. (17) over the advance (inf where it did not advance)
+    flips_ok: int
+    flips_failed: int
+    tip_depth_m: float  # how far below z = 0 (the surface) a leg tip reached: sinking legs
+    sim_seconds: float
+    wall_seconds: float
+    outcome: str
+
+
+def rear_x(twin, length: float) -> float:
+    """The rearmost end of either segment along x, m (a segment's ends lie length/2 along its own x axis)."""
+    ends = []
+    for s in "ab":
+        (x, _, _), (w, _, qy, qz) = twin.segment_pose(s)
+        ends.append(x - 0.5 * length * abs(1.0 - 2.0 * (qy * qy + qz * qz)))
+    return min(ends)
+
+
+def limit_for(design: Design, distance: float) -> float:
+    """The time limit for `distance` m: MARGIN times the paper's flipping speed's time."""
+    return MARGIN * distance / (PAPER_SPEED * design.segment_length)
+
+
+def to_line(design: Design, terrain: str, move, seed: int = 0, line: float | None = None, mode: str = "",
+            frame_hook=None, progress=None) -> TerrainResult:
+    """Move by `move` on `terrain` until the rear end crosses x = `line` (default LINE_M ahead of its start),
+    the time limit passes, a move fails or the robot is stuck; progress(metres, metres to go) after each move."""
+    tips, deepest = [], [0.0]
+
+    def hook(twin):
+        deepest[0] = min(deepest[0], min(float(twin.data.geom_xpos[g][2]) for g in tips) - design.leg_tip_radius)
+        if frame_hook is not None:
+            frame_hook(twin)
+
+    run = Run(design, terrain, seed, hook)
+    twin, length = run.twin, design.segment_length
+    tips += [twin.model.geom(f"{s}_tip_{side}").id for s in "ab" for side in "lr"]
+    x0, t0, wall0 = rear_x(twin, length), twin.now(), time.perf_counter()
+    line = x0 + LINE_M if line is None else line
+    limit = limit_for(design, line - x0)
+    best, best_at, outcome, reached = x0, t0, protocol.DONE, None
+    while reached is None:
+        if twin.now() - t0 > limit:
+            outcome = "failed: did not reach the line in %.0f s" % limit
+            break
+        outcome = move(run)
+        x = rear_x(twin, length)
+        if progress is not None:
+            progress(min(max(x - x0, 0.0), line - x0), line - x0)
+        if x >= line:
+            reached = twin.now() - t0
+        elif outcome != protocol.DONE:
+            break
+        elif x >= best + STUCK_M:
+            best, best_at = x, twin.now()
+        elif twin.now() - best_at > STUCK_S:
+            outcome = "failed: stuck (under %.0f mm in %.0f s)" % (1e3 * STUCK_M, STUCK_S)
+            break
+    run.sequencer.halt()
+    advance, sim, energy = rear_x(twin, length) - x0, twin.now() - t0, twin.power.energy
+    return TerrainResult(
+        model=design.name, terrain=terrain, plate=design.plate, mode=mode or getattr(move, "__name__", "move"),
+        seed=seed, line_m=line - x0, limit_s=limit, success=reached is not None, time_to_line_s=reached,
+        advance_m=advance, speed_bl_per_s=advance / sim / length if sim > 0 else 0.0, energy_j=energy,
+        cost_of_transport=transport.cost_of_transport(energy, design.mass, advance) if advance > 1e-6 else float("inf"),
+        flips_ok=run.sequencer.flips_ok, flips_failed=run.sequencer.flips_failed, tip_depth_m=-deepest[0],
+        sim_seconds=sim, wall_seconds=time.perf_counter() - wall0,
+        outcome=protocol.DONE if reached is not None else outcome)
+
+
+def run_terrain(design: Design = MODEL_L, surface: str = "grass", mode: str = "flip", seed: int = 0,
+                plate: bool = False, frame_hook=None, progress=None) -> TerrainResult:
+    """One trial on one of the paper's surfaces (SURFACES) by flipping or driving (MODES), with the contact
+    plate fitted or not; the seed lays the stones and draws the sensor noise."""
+    if surface not in SURFACES:
+        raise ValueError("unknown surface %r; known: %s" % (surface, ", ".join(SURFACES)))
+    if mode not in MOVES:
+        raise ValueError("unknown mode %r; known: %s" % (mode, ", ".join(MOVES)))
+    return to_line(with_plate(design) if plate else design, surface, MOVES[mode], seed, mode=mode,
+                   frame_hook=frame_hook, progress=progress)
+
+
+def run_course(design: Design = MODEL_L, move=flip, seed: int = 0, plate: bool = False, frame_hook=None,
+               progress=None) -> TerrainResult:
+    """Fig. 6a's course (sim.terrain.COURSE: grass, river rocks, marble stones, a metre each) by `move` (flip,
+    drive, or any move(run) -> outcome): passed when the rear end leaves the last surface in time."""
+    from flipwalker.sim.terrain import COURSE
+
+    return to_line(with_plate(design) if plate else design, "course", move, seed, line=COURSE[-1][1],
+                   frame_hook=frame_hook, progress=progress)
+
+
+def trials(run_one, seeds, progress=None) -> list:
+    """run_one(seed) for each seed; progress(done, total) after each."""
+    out = []
+    for seed in seeds:
+        out.append(run_one(seed))
+        if progress is not None:
+            progress(len(out), len(seeds))
+    return out
