@@ -42,7 +42,7 @@ def test_every_row_has_paper_and_ours_and_ours_is_computed(quick):
     titles = [s["title"] for s in quick["sections"]]
     assert titles[0] == "Table 1, Model S" and titles[-1] == "Not reproduced yet"
     missing = [r for r in all_rows if r["kind"] == "missing"]
-    assert {"mm", "-"} >= {r["unit"] for r in missing} and len(missing) >= 5
+    assert {"mm", "-"} >= {r["unit"] for r in missing} and len(missing) >= 3
 
 
 def test_presets_match_the_printed_table_and_the_twin_ran(quick):
@@ -62,6 +62,21 @@ def test_presets_match_the_printed_table_and_the_twin_ran(quick):
     assert [v["quantity"].split(":")[0] for v in ground] == list(report.TERRAIN_TRIALS)
     assert all(re.search(r"\b[01] of 1 seeded runs walked all 4 flips", v["status"]) and isinstance(v["paper"], str)
                and re.match(r"(not )?traversed \(pass: ", v["status"]) for v in ground)
+
+
+def test_each_terrain_trial_has_flip_beside_drive_and_the_claims_are_measured(quick):
+    from flipwalker.report import trials
+
+    r = rows(quick)
+    for table, *_ in trials.TRIALS:
+        section = f"Terrain trial, Model L: {table}"
+        for mode in ("flip", "drive"):
+            passed = r[(section, f"{mode}: runs that passed, of 1")]
+            assert passed["ours"] in (0.0, 1.0) and isinstance(passed["paper"], str)
+            assert "within" in passed["status"] and r[(section, f"{mode}: mean speed")]["ours"] >= 0
+    grass = r[("Not reproduced yet", "artificial grass, river rocks, white marble, in a row: traversed (Fig. 6a)")]
+    snow = r[("Not reproduced yet", "natural snow at -4 C with the magnetic plate (Fig. 6b)")]
+    assert grass["kind"] == snow["kind"] == "twin" and "drive" in grass["status"] and "no plate" in snow["status"]
 
 
 def test_a_terrain_passes_as_traversed_only_with_most_runs_done_and_the_floors_advance():

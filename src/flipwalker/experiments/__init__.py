@@ -2,8 +2,9 @@
 
 One harness (`harness`: Run, the records, the search for the highest) and one module per experiment:
 `walk` (flip-walking), `drive`, `cot` (cost of transport), `climb` (eq. (3)'s flip from a ledge),
-`step` (walking up a step), `gap` (crossing a gap, Fig. 5). Each reports what the paper measures plus what the twin knows (flips, joint
-error, simulated and wall time); the same seed gives the same numbers bit for bit.
+`step` (walking up a step), `gap` (crossing a gap, Fig. 5), `terrain` (the trial surfaces and Fig. 6a's
+course: to a line in time, flipping or driving). Each reports what the paper measures plus what the twin
+knows (flips, joint error, simulated and wall time); the same seed gives the same numbers bit for bit.
 """
 
 from flipwalker.experiments.climb import ClimbResult, measured_climbing_height, run_climb, slow_push, static_reach
@@ -12,9 +13,10 @@ from flipwalker.experiments.drive import run_drive
 from flipwalker.experiments.gap import GapResult, gap_widths, run_gap
 from flipwalker.experiments.harness import GAIT_DT, Record, Run, RunResult
 from flipwalker.experiments.step import APPROACHES, StepResult, highest_step, run_step
+from flipwalker.experiments.terrain import TerrainResult, run_course, run_terrain
 from flipwalker.experiments.walk import run_flip
 
 __all__ = ["APPROACHES", "GAIT_DT", "ClimbResult", "GapResult", "Record", "Run", "RunResult", "StepResult", "gap_widths",
            "run_gap",
            "cost_of_transport", "highest_step", "measured_climbing_height", "run_climb", "run_drive", "run_flip",
-           "run_step", "slow_push", "static_reach"]
+           "run_step", "slow_push", "static_reach", "TerrainResult", "run_course", "run_terrain"]

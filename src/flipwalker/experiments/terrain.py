@@ -17,6 +17,8 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+import numpy as np
+
 from flipwalker import paper, protocol
 from flipwalker.design import transport
 from flipwalker.design.params import MODEL_L, Design, with_plate
@@ -68,6 +70,7 @@ class TerrainResult(Record):
     flips_ok: int
     flips_failed: int
     tip_depth_m: float  # how far below z = 0 (the surface) a leg tip reached: sinking legs
+    wheel_contact: float  # share of the gait ticks with a wheel touching anything: wheels that bear on the ground
     sim_seconds: float
     wall_seconds: float
     outcome: str
@@ -87,22 +90,27 @@ def limit_for(design: Design, distance: float) -> float:
     return MARGIN * distance / (PAPER_SPEED * design.segment_length)
 
 
-def to_line(design: Design, terrain: str, move, seed: int = 0, line: float | None = None, mode: str = "",
-            frame_hook=None, progress=None) -> TerrainResult:
-    """Move by `move` on `terrain` until the rear end crosses x = `line` (default LINE_M ahead of its start),
-    the time limit passes, a move fails or the robot is stuck; progress(metres, metres to go) after each move."""
-    tips, deepest = [], [0.0]
+def to_line(design: Design, terrain: str, move, seed: int = 0, line: float | None = None, distance: float = LINE_M,
+            mode: str = "", frame_hook=None, progress=None) -> TerrainResult:
+    """Move by `move` on `terrain` until the rear end crosses x = `line` (default: `distance` m ahead of its
+    start), the time limit passes, a move fails or the robot is stuck; progress(metres, of metres) after each
+    move."""
+    tips, wheels, seen = [], [], {"deepest": 0.0, "ticks": 0, "rolling": 0}
 
     def hook(twin):
-        deepest[0] = min(deepest[0], min(float(twin.data.geom_xpos[g][2]) for g in tips) - design.leg_tip_radius)
+        seen["deepest"] = min(seen["deepest"], min(float(twin.data.geom_xpos[g][2]) for g in tips) - design.leg_tip_radius)
+        touching = twin.data.contact.geom[:twin.data.ncon]
+        seen["ticks"] += 1
+        seen["rolling"] += bool(np.isin(touching, wheels).any())
         if frame_hook is not None:
             frame_hook(twin)
 
     run = Run(design, terrain, seed, hook)
     twin, length = run.twin, design.segment_length
     tips += [twin.model.geom(f"{s}_tip_{side}").id for s in "ab" for side in "lr"]
+    wheels += [twin.model.geom(f"wheel_{side}").id for side in ("left", "right")]
     x0, t0, wall0 = rear_x(twin, length), twin.now(), time.perf_counter()
-    line = x0 + LINE_M if line is None else line
+    line = x0 + distance if line is None else line
     limit = limit_for(design, line - x0)
     best, best_at, outcome, reached = x0, t0, protocol.DONE, None
     while reached is None:
@@ -129,20 +137,21 @@ def to_line(design: Design, terrain: str, move, seed: int = 0, line: float | Non
         seed=seed, line_m=line - x0, limit_s=limit, success=reached is not None, time_to_line_s=reached,
         advance_m=advance, speed_bl_per_s=advance / sim / length if sim > 0 else 0.0, energy_j=energy,
         cost_of_transport=transport.cost_of_transport(energy, design.mass, advance) if advance > 1e-6 else float("inf"),
-        flips_ok=run.sequencer.flips_ok, flips_failed=run.sequencer.flips_failed, tip_depth_m=-deepest[0],
+        flips_ok=run.sequencer.flips_ok, flips_failed=run.sequencer.flips_failed, tip_depth_m=0.0 - seen["deepest"],
+        wheel_contact=seen["rolling"] / max(seen["ticks"], 1),
         sim_seconds=sim, wall_seconds=time.perf_counter() - wall0,
         outcome=protocol.DONE if reached is not None else outcome)
 
 
 def run_terrain(design: Design = MODEL_L, surface: str = "grass", mode: str = "flip", seed: int = 0,
-                plate: bool = False, frame_hook=None, progress=None) -> TerrainResult:
+                plate: bool = False, frame_hook=None, progress=None, distance: float = LINE_M) -> TerrainResult:
     """One trial on one of the paper's surfaces (SURFACES) by flipping or driving (MODES), with the contact
-    plate fitted or not; the seed lays the stones and draws the sensor noise."""
+    plate fitted or not, to a line `distance` m ahead; the seed lays the stones and draws the sensor noise."""
     if surface not in SURFACES:
         raise ValueError("unknown surface %r; known: %s" % (surface, ", ".join(SURFACES)))
     if mode not in MOVES:
         raise ValueError("unknown mode %r; known: %s" % (mode, ", ".join(MOVES)))
-    return to_line(with_plate(design) if plate else design, surface, MOVES[mode], seed, mode=mode,
+    return to_line(with_plate(design) if plate else design, surface, MOVES[mode], seed, distance=distance, mode=mode,
                    frame_hook=frame_hook, progress=progress)
 
 
@@ -156,11 +165,18 @@ def run_course(design: Design = MODEL_L, move=flip, seed: int = 0, plate: bool =
                    frame_hook=frame_hook, progress=progress)
 
 
-def trials(run_one, seeds, progress=None) -> list:
-    """run_one(seed) for each seed; progress(done, total) after each."""
-    out = []
-    for seed in seeds:
-        out.append(run_one(seed))
-        if progress is not None:
-            progress(len(out), len(seeds))
-    return out
+def summary(results: list) -> dict:
+    """How a set of seeded trials came out: successes, and the means of speed, energy and CoT over every run
+    (CoT over those that advanced; time to the line over those that reached it; None where no run did)."""
+    def mean(values):
+        values = [v for v in values if v is not None and v != float("inf")]
+        return sum(values) / len(values) if values else None
+
+    return {"runs": len(results), "successes": sum(r.success for r in results),
+            "mean_speed_bl_per_s": mean(r.speed_bl_per_s for r in results),
+            "mean_time_to_line_s": mean(r.time_to_line_s for r in results),
+            "mean_energy_j": mean(r.energy_j for r in results),
+            "mean_cost_of_transport": mean(r.cost_of_transport for r in results),
+            "max_tip_depth_m": max(r.tip_depth_m for r in results),
+            "mean_wheel_contact": mean(r.wheel_contact for r in results),
+            "failures": {r.seed: r.outcome for r in results if not r.success}}

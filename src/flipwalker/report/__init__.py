@@ -221,9 +221,9 @@ def table_2(design: Design, runs: dict) -> list[dict]:
     return rows
 
 
-TERRAIN_TRIALS = {  # the twin's terrain: what the paper's prototype did there (Section IV-A, IV-B)
-    "grass": "traversed (Fig. 6a)", "rocks": "traversed (Fig. 6a)", "marble": "traversed (Fig. 6a)",
-    "snow": "traversed, with a contact plate (Fig. 6b)", "gap": f"crossed {paper.GAP.value:g} mm (Fig. 5)",
+TERRAIN_TRIALS = {  # the twin's other terrains: what the paper's prototype did there (Section IV-A, IV-B; the
+    # trial surfaces have their own tables: report.trials)
+    "gap": f"crossed {paper.GAP.value:g} mm (Fig. 5)",
     "step": f"climbed h_trial {paper.TABLE_1['L']['h_trial'].value:g} mm (L)", "frame": "crossed by two robots (Fig. 8)",
 }
 TERRAIN_TRIES = {False: (4, 5), True: (1, 1)}  # (flip-walking cycles, seeds) per terrain: full report, --quick
@@ -303,15 +303,11 @@ def section_iv_a(gaps: dict) -> list[dict]:
                  f"in the width)")]
 
 
-def not_reproduced() -> list[dict]:
-    """The experiments the twin cannot run yet, each with what is missing."""
+def not_reproduced(measured: list[dict]) -> list[dict]:
+    """The experiments the twin cannot run yet, each with what is missing, after the `measured` rows of those
+    that stood here before the twin ran them."""
     s, missing = "Not reproduced yet", "missing"
-    return [
-        _row(s, "artificial grass, river rocks, white marble: traversed (Fig. 6a)", "-", "traversed", None, missing,
-             "the twin flip-walks on each and a pass criterion judges it (terrain table); missing: measured "
-             "friction and softness, the transitions between surfaces"),
-        _row(s, "natural snow at -4 C with the magnetic plate (Fig. 6b)", "-", "traversed", None, missing,
-             "missing: the flexible contact plate and a granular, sinking ground model"),
+    return measured + [
         _row(s, "gap crossing by a sensed maneuver in the gait (Fig. 5)", "mm", paper.GAP.value, None, missing,
              "missing: the gait does not sense the edge nor the fall-back that call for a reposition; the "
              "paper's sequence, scripted, crosses narrower gaps but not 180 mm yet (Section IV-A above)"),
@@ -326,13 +322,17 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     """Every row, by section, as one JSON-ready dict. designs: {"S": Design, "L": Design} (default the presets).
 
     quick: 0.5 m runs instead of the paper's 2.5 m, one cycle on one seed per terrain instead of four cycles
-    on five seeds, and a coarser climbing search (for tests; the figures are then rougher).
+    on five seeds, one seed per terrain trial instead of five, and a coarser climbing search (for tests; the
+    figures are then rougher).
     """
     designs = {**PRESETS, **(designs or {})}
     distance = QUICK if quick else FULL
     runs = {key: twin_runs(designs[key], distance, seed, progress) for key in ("S", "L")}
     cycles, tries = TERRAIN_TRIES[quick]
     ground = terrain_runs(designs["L"], cycles, range(seed, seed + tries), progress)
+    from flipwalker.report import trials
+
+    surfaces = trials.trial_runs(designs["L"], quick, seed, progress)
     climbs = {key: twin_climb(designs[key], quick, seed, progress) for key in ("S", "L")}
     flips = {key: flip_section(designs[key]) for key in ("S", "L")}
     sections = {}
@@ -344,7 +344,8 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     sections["Section IV-A, the gap, Model L"] = section_iv_a(gap_runs(designs["L"], seed))
     sections["Table 2, CoT and weight"] = table_2(designs["L"], runs["L"])
     sections["Terrains, plain flip-walk in the twin, Model L"] = terrains(ground, cycles, designs["L"].segment_length)
-    sections["Not reproduced yet"] = not_reproduced()
+    sections.update(trials.trial_sections(surfaces, designs["L"].name))
+    sections["Not reproduced yet"] = not_reproduced(trials.claims(surfaces))
     command = COMMAND + (" --quick" if quick else "") + (f" --seed {seed}" if seed else "")
     return {"command": command, "quick": quick, "seed": seed,
             "distance_m": distance, "sections": [{"title": t, "rows": r} for t, r in sections.items()]}

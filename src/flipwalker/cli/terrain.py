@@ -1,0 +1,112 @@
+"""`flipwalker run terrain | course`: the paper's trial surfaces and Fig. 6a's course (experiments.terrain).
+
+Pass: the robot's rear end crosses a line 2 m ahead (the course: its end) within the stated limit. One run
+prints its figures (exit 1 if it did not pass); --seeds N prints the success count and the means. Millimetres
+at this edge; SI inside.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from flipwalker.cli.designs import with_design
+from flipwalker.cli.errors import Command, fail
+from flipwalker.cli.run import AS_JSON, MODES, SEED, _check_choice, _frame_hooks, _table, run_app
+from flipwalker.experiments.terrain import SURFACES  # MuJoCo loads only when a run builds its twin
+MODE = Annotated[str, typer.Option(help="flip (the flip-walk cycle) or drive (the wheels at full duty)")]
+PLATE = Annotated[bool, typer.Option("--plate", help="fit the snow trial's flexible contact plate under each "
+                                     "segment (Section IV-B; adds its mass)")]
+SEEDS = Annotated[int, typer.Option(min=1, max=100, help="repeat over this many seeds from --seed and print the "
+                                    "success count (--json: every run and the summary)")]
+VIDEO = Annotated[Optional[Path], typer.Option(help="record a chase-camera MP4 here (one seed)")]
+KEYS = ("success", "time_to_line_s", "advance_m", "line_m", "limit_s", "speed_bl_per_s", "energy_j",
+        "cost_of_transport", "flips_ok", "flips_failed", "tip_depth_m", "wheel_contact", "sim_seconds", "wall_seconds", "outcome")
+
+
+def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json: bool, one) -> None:
+    """one(seed, frame_hook, progress) per seed under a progress bar, then a table (one seed) or the summary."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from flipwalker.experiments.terrain import summary
+    from flipwalker.sim import SimulationError
+
+    _check_choice("mode", mode, MODES)
+    if seeds > 1 and video is not None:
+        fail("--seeds: record one run at a time (leave out --video)")
+    hook, closers = _frame_hooks(video, False)
+    results = []
+    what = f"{'flip-walking' if mode == 'flip' else 'driving'} on the {where}"
+    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f} mm"),
+                  TimeElapsedColumn(), disable=as_json, transient=True) as bar:
+        try:
+            for run_seed in range(seed, seed + seeds):
+                task = bar.add_task(what if seeds == 1 else f"{what}, seed {run_seed}", total=1)
+                results.append(one(run_seed, hook, lambda done, total, task=task: bar.update(
+                    task, completed=1e3 * done, total=1e3 * total)))
+        except SimulationError as e:
+            fail(str(e))
+        except (OSError, RuntimeError) as e:
+            fail(f"{type(e).__name__}: {e}")
+        finally:
+            for close in closers:
+                close()
+    title = f"FlipWalker {results[0].model} on the {where}{' with the plate' if results[0].plate else ''}, {mode}"
+    if seeds == 1:
+        data = results[0].as_dict()
+        if as_json:
+            typer.echo(json.dumps(data))
+        else:
+            _table(f"{title}, seed {seed}", data, KEYS)
+        if not data["success"]:
+            raise typer.Exit(1)
+        return
+    s = summary(results)
+    if as_json:
+        typer.echo(json.dumps({"summary": s, "runs": [r.as_dict() for r in results]}))
+        return
+    typer.echo(f"{title}, seeds {seed}-{seed + seeds - 1}: {s['successes']} of {s['runs']} reached the line "
+               f"{results[0].line_m:.2f} m ahead within {results[0].limit_s:.0f} s")
+    typer.echo(f"  mean {figure(s['mean_speed_bl_per_s'], '%.3f')} BL/s, {figure(s['mean_energy_j'], '%.0f')} J, "
+               f"CoT {figure(s['mean_cost_of_transport'], '%.2f')}; time to the line "
+               f"{figure(s['mean_time_to_line_s'], '%.1f')} s; leg tips down to {1e3 * s['max_tip_depth_m']:.0f} mm, "
+               f"wheels touching {s['mean_wheel_contact']:.0%} of the time")
+    for k, v in s["failures"].items():
+        typer.echo(f"  seed {k}: {v}")
+
+
+def figure(value, form: str) -> str:
+    """A mean as `form`, or a dash where no run gave one."""
+    return "—" if value is None else form % value
+
+
+def terrain(design, surface: Annotated[str, typer.Option(help="the trial surface: " + ", ".join(SURFACES))] = "grass",
+            plate: PLATE = False, mode: MODE = "flip", seed: SEED = 0, seeds: SEEDS = 1, video: VIDEO = None,
+            as_json: AS_JSON = False) -> None:
+    """Flip-walk or drive on one of the paper's trial surfaces (Section IV-B) until the rear end crosses a
+    line 2 m ahead, within twice the time the paper's 0.2 BL/s needs."""
+    from flipwalker.experiments.terrain import run_terrain
+
+    _check_choice("surface", surface, SURFACES)
+    _trials(design, surface, mode, seed, seeds, video, as_json,
+            lambda s, hook, progress: run_terrain(design, surface, mode, s, plate, hook, progress))
+
+
+def course(design, plate: PLATE = False, mode: MODE = "flip", seed: SEED = 0, seeds: SEEDS = 1,
+           video: VIDEO = None, as_json: AS_JSON = False) -> None:
+    """Fig. 6a's course, grass then river rocks then marble stones (a metre each): flip-walk or drive until
+    the rear end leaves the marble, within twice the time the paper's 0.2 BL/s needs."""
+    from flipwalker.experiments import terrain as trials
+
+    _check_choice("mode", mode, MODES)
+    _trials(design, "course", mode, seed, seeds, video, as_json,
+            lambda s, hook, progress: trials.run_course(design, trials.MOVES[mode], s, plate, hook, progress))
+
+
+def register(app: typer.Typer) -> None:
+    """Add `run terrain` and `run course` to `run` (cli.run's group)."""
+    for name, command in (("terrain", terrain), ("course", course)):
+        run_app.command(name, cls=Command)(with_design(command))

@@ -1,0 +1,107 @@
+"""The terrain trials (Section IV-B, Fig. 6) in the report: a table per surface and the course, flip beside
+drive, and the paper's claim that wheels struggle where flipping goes, read off the measured runs.
+
+Each mode's rows: how many seeded runs passed (rear end 2 m ahead, or off the course, within twice the paper's
+0.2 BL/s time: experiments.terrain), and over every run the mean speed, energy and cost of transport.
+"""
+
+from __future__ import annotations
+
+from flipwalker.report import _labelled, _row
+
+TRIALS = (  # (table, surface, plate, the paper's claim for flipping there)
+    ("grass", "grass", False, "traversed (Fig. 6a)"),
+    ("river rocks", "rocks", False, "traversed (Fig. 6a)"),
+    ("white marble stones", "marble", False, "traversed (Fig. 6a)"),
+    ("snow, no plate", "snow", False, "not tried: the paper fitted the plate for snow"),
+    ("snow, with the contact plate", "snow", True, "traversed (Fig. 6b)"),
+    ("the course: grass, rocks, marble in a row", "course", False, "traversed, with the transitions (Fig. 6a)"),
+)
+WHEELS = "struggle (Fig. 6: surfaces where wheeled systems often struggled)"
+SEEDS = {False: 5, True: 1}  # seeded runs per trial and mode: the full report, --quick
+WHY = {  # what the twin's ground is made of, for the reader of a row (sim/terrain.py, docs/terrains.md)
+    "grass": "soft contact, mu 0.8 on every part (MuJoCo takes the larger of two coefficients, so the shell "
+             "drags at the turf's 0.8; the drive hangs on it: docs/terrains.md)",
+    "rocks": "half-buried spheres 24-48 mm across on the floor; the wheels reach 3 mm below the shell",
+    "marble": "half-buried spheres 42-84 mm across on the floor; the wheels reach 3 mm below the shell",
+    "snow": "100 mm of loose snow: its surface bears the shell and the plate, the leg tips and tyres sink to the "
+            "frozen ground; with the plate the legs press it, and it spreads their load (our reading of Section "
+            "IV-B; MuJoCo has no granular media)",
+    "course": "grass mat to 1 m, river rocks to 2 m, marble stones to 3 m; passed when the rear end leaves the "
+              "marble",
+}
+
+
+def trial_runs(design, quick: bool, seed: int = 0, progress=None) -> dict:
+    """{(table, mode): [TerrainResult per seed]} for every trial of TRIALS, flipping and driving."""
+    from flipwalker.experiments import terrain
+
+    seeds = range(seed, seed + SEEDS[quick])
+    out = {}
+    for table, surface, plate, _ in TRIALS:
+        for mode in terrain.MODES:
+            label = _labelled(progress, f"{design.name}: {mode} on the {table}")
+            if surface == "course":
+                out[table, mode] = [terrain.run_course(design, terrain.MOVES[mode], s, plate, progress=label)
+                                    for s in seeds]
+            else:
+                out[table, mode] = [terrain.run_terrain(design, surface, mode, s, plate, progress=label) for s in seeds]
+    return out
+
+
+def _mode_rows(section: str, mode: str, claim, results: list, surface: str) -> list[dict]:
+    from flipwalker.experiments.terrain import summary
+
+    s, first = summary(results), results[0]
+    failures = "; ".join(f"seed {k}: {v}" for k, v in s["failures"].items()) or "none failed"
+    when = "—" if s["mean_time_to_line_s"] is None else f"{s['mean_time_to_line_s']:.1f} s"
+    sensed = (f"leg tips down to {1e3 * s['max_tip_depth_m']:.0f} mm below the surface" if mode == "flip" else
+              f"wheels touching the ground {s['mean_wheel_contact']:.0%} of the time")
+    passes = (f"rear end {first.line_m:.2f} m ahead within {first.limit_s:.0f} s; mean time to the line {when}; "
+              f"{failures}; {sensed}; ground: {WHY[surface]}")
+    over = f"mean over the {s['runs']} runs (a failed one up to where it stopped)"
+    return [_row(section, f"{mode}: runs that passed, of {s['runs']}", "runs", claim, float(s["successes"]), "twin",
+                 passes),
+            _row(section, f"{mode}: mean speed", "BL/s", None, s["mean_speed_bl_per_s"], "twin",
+                 f"{over}; the paper's floor: 0.2 flipping, 0.95 driving (Table 1, Model L)"),
+            _row(section, f"{mode}: mean energy", "J", None, s["mean_energy_j"], "twin",
+                 over if s["mean_cost_of_transport"] is not None else f"{over}; no cost of transport: no run advanced")
+            ] + ([] if s["mean_cost_of_transport"] is None else [
+                _row(section, f"{mode}: mean cost of transport (eq. (17), over the advance)", "-", None,
+                     s["mean_cost_of_transport"], "twin", f"{over}, of those that advanced")])
+
+
+def trial_sections(runs: dict, name: str) -> dict:
+    """{section title: rows} for each trial of TRIALS, flip beside drive."""
+    out = {}
+    for table, surface, _, claim in TRIALS:
+        section = f"Terrain trial, Model {name}: {table}"
+        out[section] = (_mode_rows(section, "flip", claim, runs[table, "flip"], surface) +
+                        _mode_rows(section, "drive", WHEELS, runs[table, "drive"], surface))
+    return out
+
+
+def claims(runs: dict) -> list[dict]:
+    """The rows that stood as missing under "Not reproduced yet", now measured: Fig. 6a's surfaces and course,
+    and snow with the plate, each read as where flipping passed and driving did not."""
+    def tally(table, mode):
+        tries = runs[table, mode]
+        return sum(r.success for r in tries), len(tries)
+
+    def line(tables):
+        return "; ".join(f"{t}: flip {'%d of %d' % tally(t, 'flip')}, drive {'%d of %d' % tally(t, 'drive')}"
+                         for t in tables)
+
+    s = "Not reproduced yet"
+    surfaces = [t for t, surface, _, _ in TRIALS if surface in ("grass", "rocks", "marble", "course")]
+    flipped = [tally(t, "flip") for t in surfaces]
+    return [_row(s, "artificial grass, river rocks, white marble, in a row: traversed (Fig. 6a)", "runs", "traversed",
+                 float(sum(k for k, _ in flipped)), "twin",
+                 f"flip-walk passes of {sum(n for _, n in flipped)} (terrain trial tables); {line(surfaces)}; "
+                 "measured friction and softness of the paper's surfaces are still missing"),
+            _row(s, "natural snow at -4 C with the magnetic plate (Fig. 6b)", "runs", "traversed",
+                 float(tally("snow, with the contact plate", "flip")[0]), "twin",
+                 f"flip-walk passes with the plate, of {tally('snow, with the contact plate', 'flip')[1]}; "
+                 f"{line(['snow, no plate', 'snow, with the contact plate'])}; the sinking is a two-layer contact "
+                 "model, not granular snow, and the plate's effect on the legs is our reading of the paper "
+                 "(docs/terrains.md)")]
