@@ -7,6 +7,7 @@ with exit code 2.
 
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 from typing import Annotated, Optional
@@ -82,6 +83,23 @@ def _frame_hooks(video: Optional[Path], view: bool):
     return hook, [look.close for look in looks]
 
 
+@contextlib.contextmanager
+def one_line_failures(closers):
+    """Around a twin run: a diverged twin or a file that fails is one red line; the frame hooks' closers run
+    after, whatever happened."""
+    from flipwalker.sim import SimulationError
+
+    try:
+        yield
+    except SimulationError as e:
+        fail(str(e))
+    except (OSError, RuntimeError) as e:
+        fail(f"{type(e).__name__}: {e}")
+    finally:
+        for close in closers:
+            close()
+
+
 @run_app.command("flat", cls=Command)
 @with_design
 def flat(
@@ -115,7 +133,6 @@ def flat(
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from flipwalker import experiments
-    from flipwalker.sim import SimulationError
 
     results = []
     with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f}"),
@@ -130,7 +147,7 @@ def flat(
                 else:
                     bar.update(task, completed=done, total=total or done + 1)
 
-            try:
+            with one_line_failures(closers):
                 if mode == "drive":
                     result = experiments.run_drive(design, distance=(distance or 2500.0) / 1000.0, seed=run_seed,
                                                    terrain=terrain, frame_hook=hook, progress=progress,
@@ -139,13 +156,6 @@ def flat(
                     result = experiments.run_flip(design, cycles=cycles, seed=run_seed, terrain=terrain,
                                                   distance=None if distance is None else distance / 1000.0,
                                                   frame_hook=hook, progress=progress, recorder=recorder)
-            except SimulationError as e:
-                fail(str(e))
-            except (OSError, RuntimeError) as e:
-                fail(f"{type(e).__name__}: {e}")
-            finally:
-                for close in closers:
-                    close()
             results.append(result.as_dict())
     if seeds > 1:
         _print_spread(design, terrain, mode, results, as_json)

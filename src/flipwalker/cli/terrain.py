@@ -15,7 +15,7 @@ import typer
 
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
-from flipwalker.cli.run import AS_JSON, MODES, SEED, _check_choice, _frame_hooks, _table, run_app
+from flipwalker.cli.run import AS_JSON, MODES, SEED, _check_choice, _frame_hooks, _table, one_line_failures, run_app
 from flipwalker.experiments.terrain import SURFACES  # MuJoCo loads only when a run builds its twin
 MODE = Annotated[str, typer.Option(help="flip (the flip-walk cycle) or drive (the wheels at full duty)")]
 PLATE = Annotated[bool, typer.Option("--plate", help="fit the snow trial's flexible contact plate under each "
@@ -32,7 +32,6 @@ def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from flipwalker.experiments.terrain import summary
-    from flipwalker.sim import SimulationError
 
     _check_choice("mode", mode, MODES)
     if seeds > 1 and video is not None:
@@ -42,18 +41,11 @@ def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json
     what = f"{'flip-walking' if mode == 'flip' else 'driving'} on the {where}"
     with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f} mm"),
                   TimeElapsedColumn(), disable=as_json, transient=True) as bar:
-        try:
+        with one_line_failures(closers):
             for run_seed in range(seed, seed + seeds):
                 task = bar.add_task(what if seeds == 1 else f"{what}, seed {run_seed}", total=1)
                 results.append(one(run_seed, hook, lambda done, total, task=task: bar.update(
                     task, completed=1e3 * done, total=1e3 * total)))
-        except SimulationError as e:
-            fail(str(e))
-        except (OSError, RuntimeError) as e:
-            fail(f"{type(e).__name__}: {e}")
-        finally:
-            for close in closers:
-                close()
     title = f"FlipWalker {results[0].model} on the {where}{' with the plate' if results[0].plate else ''}, {mode}"
     if seeds == 1:
         data = results[0].as_dict()

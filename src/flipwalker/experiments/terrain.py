@@ -80,7 +80,7 @@ def rear_x(twin, length: float) -> float:
     """The rearmost end of either segment along x, m (a segment's ends lie length/2 along its own x axis)."""
     ends = []
     for s in "ab":
-        (x, _, _), (w, _, qy, qz) = twin.segment_pose(s)
+        (x, _, _), (_, _, qy, qz) = twin.segment_pose(s)
         ends.append(x - 0.5 * length * abs(1.0 - 2.0 * (qy * qy + qz * qz)))
     return min(ends)
 
@@ -113,19 +113,20 @@ def to_line(design: Design, terrain: str, move, seed: int = 0, line: float | Non
     line = x0 + distance if line is None else line
     limit = limit_for(design, line - x0)
     best, best_at, outcome, reached = x0, t0, protocol.DONE, None
-    while reached is None:
-        if twin.now() - t0 > limit:
-            outcome = "failed: did not reach the line in %.0f s" % limit
-            break
+    while True:
         outcome = move(run)
-        x = rear_x(twin, length)
+        x, elapsed = rear_x(twin, length), twin.now() - t0
         if progress is not None:
             progress(min(max(x - x0, 0.0), line - x0), line - x0)
-        if x >= line:
-            reached = twin.now() - t0
-        elif outcome != protocol.DONE:
+        if x >= line and elapsed <= limit:
+            reached = elapsed
             break
-        elif x >= best + STUCK_M:
+        if elapsed > limit:
+            outcome = "failed: did not reach the line in %.0f s" % limit
+            break
+        if outcome != protocol.DONE:
+            break
+        if x >= best + STUCK_M:
             best, best_at = x, twin.now()
         elif twin.now() - best_at > STUCK_S:
             outcome = "failed: stuck (under %.0f mm in %.0f s)" % (1e3 * STUCK_M, STUCK_S)

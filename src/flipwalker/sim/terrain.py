@@ -76,7 +76,7 @@ def _snow(seed=0):
     """Loose snow SNOW_DEPTH deep: its surface bears only the wide contacts (the shell, the contact plate),
     softly; the narrow leg tips and tyres sink through it to the frozen ground below (see docs/terrains.md)."""
     friction, soft = surface("snow")
-    top = ('<geom name="snow" type="plane" size="0 0 0.05" rgba="0.93 0.94 0.97 0.5" friction="%s" %s '
+    top = ('<geom name="snow" type="plane" size="4 1 0.05" rgba="0.95 0.95 0.97 0.7" friction="%s" %s '
            'condim="3"%s/>' % (friction, WIDE_CONTACT, soft))
     base = ('<geom name="floor" type="plane" pos="0 0 %.4f" size="0 0 0.05" material="floor" friction="%s" %s '
             'condim="3"/>' % (-SNOW_DEPTH, FROZEN_FRICTION, GROUND))
