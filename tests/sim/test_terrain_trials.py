@@ -59,6 +59,8 @@ def test_the_plate_keeps_the_legs_on_the_snow_and_the_flips_going():
     assert bare.tip_depth_m == pytest.approx(SNOW_DEPTH, abs=0.01)  # the tips sank to the frozen ground
     assert plate.success and plate.tip_depth_m < 0.02 and plate.flips_failed == 0
     assert not terrain.run_terrain(MODEL_L, "snow", "drive", distance=0.6, plate=True).success  # tyres still sink
+    shallow = terrain.run_terrain(MODEL_L, "snow", "flip", distance=0.6, snow_depth=0.06)
+    assert shallow.success and shallow.terrain == "snow 60 mm"  # bare legs that reach the ground push on it
 
 
 def test_the_plate_is_a_design_option_that_leaves_the_plain_robot_alone():
@@ -90,7 +92,9 @@ def test_run_terrain_prints_json_with_the_trial_figures():
 @pytest.mark.parametrize("args, message", [
     (["run", "terrain", "--surface", "ice"], "--surface 'ice': allowed grass, rocks, marble, snow"),
     (["run", "course", "--mode", "hop"], "--mode 'hop': allowed flip, drive"),
-    (["run", "terrain", "--seeds", "2", "--video", "x.mp4"], "--seeds: record one run at a time")])
+    (["run", "terrain", "--seeds", "2", "--video", "x.mp4"], "--seeds: record one run at a time"),
+    (["run", "terrain", "--snow-depth", "50"], "--snow-depth: the grass has no snow"),
+    (["run", "terrain", "--surface", "snow", "--snow-depth", "400"], "--snow-depth 400 mm: allowed above 0 up to 300 mm")])
 def test_bad_trial_options_are_one_line(args, message):
     result = runner.invoke(app, args)
     assert result.exit_code == 2 and message in result.output and "Traceback" not in result.output

@@ -15,7 +15,7 @@ import typer
 
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
-from flipwalker.cli.run import AS_JSON, MODES, SEED, _check_choice, _frame_hooks, _table, one_line_failures, run_app
+from flipwalker.cli.run import AS_JSON, MODES, SEED, _check_choice, _check_mm, _frame_hooks, _table, one_line_failures, run_app
 from flipwalker.experiments.terrain import SURFACES  # MuJoCo loads only when a run builds its twin
 MODE = Annotated[str, typer.Option(help="flip (the flip-walk cycle) or drive (the wheels at full duty)")]
 PLATE = Annotated[bool, typer.Option("--plate", help="fit the snow trial's flexible contact plate under each "
@@ -76,15 +76,23 @@ def figure(value, form: str) -> str:
 
 
 def terrain(design, surface: Annotated[str, typer.Option(help="the trial surface: " + ", ".join(SURFACES))] = "grass",
-            plate: PLATE = False, mode: MODE = "flip", seed: SEED = 0, seeds: SEEDS = 1, video: VIDEO = None,
-            as_json: AS_JSON = False) -> None:
+            plate: PLATE = False, mode: MODE = "flip",
+            snow_depth: Annotated[Optional[float], typer.Option(
+                help="mm of loose snow over the frozen ground (snow only; default 100)")] = None,
+            seed: SEED = 0, seeds: SEEDS = 1, video: VIDEO = None, as_json: AS_JSON = False) -> None:
     """Flip-walk or drive on one of the paper's trial surfaces (Section IV-B) until the rear end crosses a
     line 2 m ahead, within twice the time the paper's 0.2 BL/s needs."""
     from flipwalker.experiments.terrain import run_terrain
+    from flipwalker.sim.terrain import Snow
 
     _check_choice("surface", surface, SURFACES)
-    _trials(design, surface, mode, seed, seeds, video, as_json,
-            lambda s, hook, progress: run_terrain(design, surface, mode, s, plate, hook, progress))
+    _check_mm("snow-depth", snow_depth, Snow.MAX_DEPTH, zero_allowed=False)
+    if snow_depth is not None and surface != "snow":
+        fail(f"--snow-depth: the {surface} has no snow (use --surface snow)")
+    depth = None if snow_depth is None else snow_depth / 1000.0
+    where = surface if depth is None else f"snow, {snow_depth:g} mm deep"
+    _trials(design, where, mode, seed, seeds, video, as_json,
+            lambda s, hook, progress: run_terrain(design, surface, mode, s, plate, hook, progress, snow_depth=depth))
 
 
 def course(design, plate: PLATE = False, mode: MODE = "flip", seed: SEED = 0, seeds: SEEDS = 1,

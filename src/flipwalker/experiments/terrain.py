@@ -90,9 +90,9 @@ def limit_for(design: Design, distance: float) -> float:
     return MARGIN * distance / (PAPER_SPEED * design.segment_length)
 
 
-def to_line(design: Design, terrain: str, move, seed: int = 0, line: float | None = None, distance: float = LINE_M,
+def to_line(design: Design, terrain, move, seed: int = 0, line: float | None = None, distance: float = LINE_M,
             mode: str = "", frame_hook=None, progress=None) -> TerrainResult:
-    """Move by `move` on `terrain` until the rear end crosses x = `line` (default: `distance` m ahead of its
+    """Move by `move` on `terrain` (a name or a terrain object) until the rear end crosses x = `line` (default: `distance` m ahead of its
     start), the time limit passes, a move fails or the robot is stuck; progress(metres, of metres) after each
     move."""
     tips, wheels, seen = [], [], {"deepest": 0.0, "ticks": 0, "rolling": 0}
@@ -134,7 +134,7 @@ def to_line(design: Design, terrain: str, move, seed: int = 0, line: float | Non
     run.sequencer.halt()
     advance, sim, energy = rear_x(twin, length) - x0, twin.now() - t0, twin.power.energy
     return TerrainResult(
-        model=design.name, terrain=terrain, plate=design.plate, mode=mode or getattr(move, "__name__", "move"),
+        model=design.name, terrain=str(terrain), plate=design.plate, mode=mode or getattr(move, "__name__", "move"),
         seed=seed, line_m=line - x0, limit_s=limit, success=reached is not None, time_to_line_s=reached,
         advance_m=advance, speed_bl_per_s=advance / sim / length if sim > 0 else 0.0, energy_j=energy,
         cost_of_transport=transport.cost_of_transport(energy, design.mass, advance) if advance > 1e-6 else float("inf"),
@@ -145,14 +145,21 @@ def to_line(design: Design, terrain: str, move, seed: int = 0, line: float | Non
 
 
 def run_terrain(design: Design = MODEL_L, surface: str = "grass", mode: str = "flip", seed: int = 0,
-                plate: bool = False, frame_hook=None, progress=None, distance: float = LINE_M) -> TerrainResult:
+                plate: bool = False, frame_hook=None, progress=None, distance: float = LINE_M,
+                snow_depth: float | None = None) -> TerrainResult:
     """One trial on one of the paper's surfaces (SURFACES) by flipping or driving (MODES), with the contact
-    plate fitted or not, to a line `distance` m ahead; the seed lays the stones and draws the sensor noise."""
+    plate fitted or not, to a line `distance` m ahead; the seed lays the stones and draws the sensor noise.
+    `snow_depth` (m, snow only) replaces sim.terrain.SNOW_DEPTH."""
+    from flipwalker.sim.terrain import Snow
+
     if surface not in SURFACES:
         raise ValueError("unknown surface %r; known: %s" % (surface, ", ".join(SURFACES)))
     if mode not in MOVES:
         raise ValueError("unknown mode %r; known: %s" % (mode, ", ".join(MOVES)))
-    return to_line(with_plate(design) if plate else design, surface, MOVES[mode], seed, distance=distance, mode=mode,
+    if snow_depth is not None and surface != "snow":
+        raise ValueError("a snow depth is for the snow, not the %s" % surface)
+    ground = surface if snow_depth is None else Snow(snow_depth)
+    return to_line(with_plate(design) if plate else design, ground, MOVES[mode], seed, distance=distance, mode=mode,
                    frame_hook=frame_hook, progress=progress)
 
 
@@ -164,6 +171,22 @@ def run_course(design: Design = MODEL_L, move=flip, seed: int = 0, plate: bool =
 
     return to_line(with_plate(design) if plate else design, "course", move, seed, line=COURSE[-1][1],
                    frame_hook=frame_hook, progress=progress)
+
+
+SNOW_SCAN = (0.04, 0.06, 0.08, 0.09, 0.1, 0.12)  # m of snow: where the bare legs stop finding the ground
+
+
+def snow_depths(design: Design = MODEL_L, depths=SNOW_SCAN, seed: int = 0, progress=None) -> list:
+    """Flip-walk to the line through snow of each depth (sim.terrain.Snow), no plate: the deepest snow whose
+    frozen ground the sinking legs still reach and push on; [(depth m, TerrainResult)], progress(done, total)."""
+    from flipwalker.sim.terrain import Snow
+
+    out = []
+    for depth in depths:
+        out.append((depth, to_line(design, Snow(depth), flip, seed, mode="flip")))
+        if progress is not None:
+            progress(len(out), len(depths))
+    return out
 
 
 def summary(results: list) -> dict:

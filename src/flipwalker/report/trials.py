@@ -37,7 +37,7 @@ def trial_runs(design, quick: bool, seed: int = 0, progress=None) -> dict:
     from flipwalker.experiments import terrain
 
     seeds = range(seed, seed + SEEDS[quick])
-    out = {}
+    out = {"snow depths": terrain.snow_depths(design, seed=seed, progress=_labelled(progress, "snow depths, no plate"))}
     for table, surface, plate, _ in TRIALS:
         for mode in terrain.MODES:
             label = _labelled(progress, f"{design.name}: {mode} on the {table}")
@@ -74,11 +74,23 @@ def _mode_rows(section: str, mode: str, claim, results: list, surface: str) -> l
 def trial_sections(runs: dict, name: str) -> dict:
     """{section title: rows} for each trial of TRIALS, flip beside drive."""
     out = {}
-    for table, surface, _, claim in TRIALS:
+    for table, surface, plate, claim in TRIALS:
         section = f"Terrain trial, Model {name}: {table}"
         out[section] = (_mode_rows(section, "flip", claim, runs[table, "flip"], surface) +
                         _mode_rows(section, "drive", WHEELS, runs[table, "drive"], surface))
+        if surface == "snow" and not plate:
+            out[section].append(_depth_row(section, runs["snow depths"]))
     return out
+
+
+def _depth_row(section: str, scan: list) -> dict:
+    """How deep the snow may be before the bare legs no longer reach the ground under it."""
+    deepest = max((1e3 * depth for depth, r in scan if r.success), default=None)
+    tried = "; ".join(f"{1e3 * depth:g} mm: {'passed' if r.success else r.outcome}" for depth, r in scan)
+    return _row(section, "deepest snow flip-walked to the line without the plate (scan, seed %d)" % scan[0][1].seed,
+                "mm", None, deepest, "twin" if deepest is not None else "missing",
+                f"{tried}; the verdict above hangs on the depth chosen: fresh snow would let a bare leg tip sink "
+                f"some 17 cm (Bekker, docs/terrains.md), deeper than the legs reach, but the paper gives no depth")
 
 
 def claims(runs: dict) -> list[dict]:

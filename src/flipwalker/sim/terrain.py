@@ -72,15 +72,29 @@ SNOW_DEPTH = 0.1  # m of loose snow over the frozen ground (a fresh cover; the p
 FROZEN_FRICTION = "0.5 0.005 0.0001"  # the ground under the snow (frozen soil, packed snow at the bottom)
 
 
-def _snow(seed=0):
-    """Loose snow SNOW_DEPTH deep: its surface bears only the wide contacts (the shell, the contact plate),
-    softly; the narrow leg tips and tyres sink through it to the frozen ground below (see docs/terrains.md)."""
-    friction, soft = surface("snow")
-    top = ('<geom name="snow" type="plane" size="4 1 0.05" rgba="0.95 0.95 0.97 0.7" friction="%s" %s '
-           'condim="3"%s/>' % (friction, WIDE_CONTACT, soft))
-    base = ('<geom name="floor" type="plane" pos="0 0 %.4f" size="0 0 0.05" material="floor" friction="%s" %s '
-            'condim="3"/>' % (-SNOW_DEPTH, FROZEN_FRICTION, GROUND))
-    return [top, base]
+@dataclass(frozen=True)
+class Snow:
+    """Loose snow `depth` m deep over frozen ground: its surface bears only the wide contacts (the shell, the
+    contact plate), softly; the narrow leg tips and tyres sink through it to the ground (docs/terrains.md)."""
+
+    depth: float = SNOW_DEPTH
+
+    MAX_DEPTH = 0.3  # m
+
+    def __post_init__(self):
+        if not (math.isfinite(self.depth) and 0.0 < self.depth <= self.MAX_DEPTH):
+            raise ValueError("snow depth %r m: allowed above 0 up to %g m" % (self.depth, self.MAX_DEPTH))
+
+    def __str__(self):
+        return "snow %.0f mm" % (1e3 * self.depth)
+
+    def geoms(self, seed=0):
+        friction, soft = surface("snow")
+        top = ('<geom name="snow" type="plane" size="4 1 0.05" rgba="0.95 0.95 0.97 0.7" friction="%s" %s '
+               'condim="3"%s/>' % (friction, WIDE_CONTACT, soft))
+        base = ('<geom name="floor" type="plane" pos="0 0 %.4f" size="0 0 0.05" material="floor" friction="%s" '
+                '%s condim="3"/>' % (-self.depth, FROZEN_FRICTION, GROUND))
+        return [top, base]
 
 
 GRASS_MAT = 0.01  # m: the artificial grass mat's thickness, a step down onto the stones' bed
@@ -200,7 +214,7 @@ class Step:
 TERRAINS = {
     "floor": lambda seed: [_plane()],
     "grass": lambda seed: [_plane(ground="grass")],
-    "snow": _snow,
+    "snow": lambda seed: Snow().geoms(seed),
     "rocks": lambda seed: _stones(seed, "rocks"),
     "marble": lambda seed: _stones(seed, "marble"),
     "step": lambda seed: Step(0.08, START_FRONT, 0.4).geoms(seed),
