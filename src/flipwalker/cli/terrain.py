@@ -15,7 +15,8 @@ import typer
 
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
-from flipwalker.cli.run import AS_JSON, MODES, SEED, _check_choice, _check_mm, _frame_hooks, _table, one_line_failures, run_app
+from flipwalker.cli.run import (AS_JSON, MODES, SEED, _check_choice, _check_mm, _frame_hooks, _table, one_line_failures,
+                                run_app)
 from flipwalker.experiments.terrain import SURFACES  # MuJoCo loads only when a run builds its twin
 MODE = Annotated[str, typer.Option(help="flip (the flip-walk cycle) or drive (the wheels at full duty)")]
 PLATE = Annotated[bool, typer.Option("--plate", help="fit the snow trial's flexible contact plate under each "
@@ -24,7 +25,8 @@ SEEDS = Annotated[int, typer.Option(min=1, max=100, help="repeat over this many 
                                     "success count (--json: every run and the summary)")]
 VIDEO = Annotated[Optional[Path], typer.Option(help="record a chase-camera MP4 here (one seed)")]
 KEYS = ("success", "time_to_line_s", "advance_m", "line_m", "limit_s", "speed_bl_per_s", "energy_j",
-        "cost_of_transport", "flips_ok", "flips_failed", "tip_depth_m", "wheel_contact", "sim_seconds", "wall_seconds", "outcome")
+        "cost_of_transport", "flips_ok", "flips_failed", "tip_depth_m", "wheel_contact", "sim_seconds", "wall_seconds",
+        "outcome")
 
 
 def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json: bool, one) -> None:

@@ -92,13 +92,14 @@ def limit_for(design: Design, distance: float) -> float:
 
 def to_line(design: Design, terrain, move, seed: int = 0, line: float | None = None, distance: float = LINE_M,
             mode: str = "", frame_hook=None, progress=None) -> TerrainResult:
-    """Move by `move` on `terrain` (a name or a terrain object) until the rear end crosses x = `line` (default: `distance` m ahead of its
-    start), the time limit passes, a move fails or the robot is stuck; progress(metres, of metres) after each
-    move."""
+    """Move by `move` on `terrain` (a name or a terrain object) until the rear end crosses x = `line`
+    (default: `distance` m ahead of its start), the time limit passes, a move fails or the robot is stuck;
+    progress(metres, of metres) after each move."""
     tips, wheels, seen = [], [], {"deepest": 0.0, "ticks": 0, "rolling": 0}
 
     def hook(twin):
-        seen["deepest"] = min(seen["deepest"], min(float(twin.data.geom_xpos[g][2]) for g in tips) - design.leg_tip_radius)
+        low = min(float(twin.data.geom_xpos[g][2]) for g in tips) - design.leg_tip_radius
+        seen["deepest"] = min(seen["deepest"], low)
         touching = twin.data.contact.geom[:twin.data.ncon]
         seen["ticks"] += 1
         seen["rolling"] += bool(np.isin(touching, wheels).any())

@@ -7,7 +7,10 @@ Each mode's rows: how many seeded runs passed (rear end 2 m ahead, or off the co
 
 from __future__ import annotations
 
+from flipwalker import paper
 from flipwalker.report import _labelled, _row
+from flipwalker.sim.model import WHEEL_DROP
+from flipwalker.sim.terrain import COURSE, SNOW_DEPTH, STONES, surface
 
 TRIALS = (  # (table, surface, plate, the paper's claim for flipping there)
     ("grass", "grass", False, "traversed (Fig. 6a)"),
@@ -18,17 +21,26 @@ TRIALS = (  # (table, surface, plate, the paper's claim for flipping there)
     ("the course: grass, rocks, marble in a row", "course", False, "traversed, with the transitions (Fig. 6a)"),
 )
 WHEELS = "struggle (Fig. 6: surfaces where wheeled systems often struggled)"
+FLOOR_SPEEDS = "%g flipping, %g driving" % tuple(paper.TABLE_1["L"][k].value for k in ("flip_speed", "drive_speed"))
 SEEDS = {False: 5, True: 1}  # seeded runs per trial and mode: the full report, --quick
+GRASS_MU = surface("grass")[0].split()[0]
+
+
+def _stones(kind: str) -> str:
+    radius = STONES[kind][0]
+    return (f"half-buried spheres {2e3 * 0.6 * radius:.0f}-{2e3 * 1.2 * radius:.0f} mm across on the floor; the "
+            f"wheels reach {1e3 * WHEEL_DROP:g} mm below the shell")
+
+
 WHY = {  # what the twin's ground is made of, for the reader of a row (sim/terrain.py, docs/terrains.md)
-    "grass": "soft contact, mu 0.8 on every part (MuJoCo takes the larger of two coefficients, so the shell "
-             "drags at the turf's 0.8; the drive hangs on it: docs/terrains.md)",
-    "rocks": "half-buried spheres 24-48 mm across on the floor; the wheels reach 3 mm below the shell",
-    "marble": "half-buried spheres 42-84 mm across on the floor; the wheels reach 3 mm below the shell",
-    "snow": "100 mm of loose snow: its surface bears the shell and the plate, the leg tips and tyres sink to the "
-            "frozen ground; with the plate the legs press it, and it spreads their load (our reading of Section "
-            "IV-B; MuJoCo has no granular media)",
-    "course": "grass mat to 1 m, river rocks to 2 m, marble stones to 3 m; passed when the rear end leaves the "
-              "marble",
+    "grass": f"soft contact, mu {GRASS_MU} on every part (MuJoCo takes the larger of two coefficients, so the "
+             f"shell drags at the turf's {GRASS_MU}; the drive hangs on it: docs/terrains.md)",
+    "rocks": _stones("rocks"),
+    "marble": _stones("marble"),
+    "snow": f"{1e3 * SNOW_DEPTH:g} mm of loose snow: its surface bears the shell and the plate, the leg tips and "
+            "tyres sink to the frozen ground; with the plate the legs press it, and it spreads their load (our "
+            "reading of Section IV-B; MuJoCo has no granular media)",
+    "course": ", ".join(f"{kind} to {x:g} m" for kind, x in COURSE) + "; passed when the rear end leaves the last",
 }
 
 
@@ -63,7 +75,7 @@ def _mode_rows(section: str, mode: str, claim, results: list, surface: str) -> l
     return [_row(section, f"{mode}: runs that passed, of {s['runs']}", "runs", claim, float(s["successes"]), "twin",
                  passes),
             _row(section, f"{mode}: mean speed", "BL/s", None, s["mean_speed_bl_per_s"], "twin",
-                 f"{over}; the paper's floor: 0.2 flipping, 0.95 driving (Table 1, Model L)"),
+                 f"{over}; the paper's on its floor: {FLOOR_SPEEDS} BL/s (Table 1, Model L)"),
             _row(section, f"{mode}: mean energy", "J", None, s["mean_energy_j"], "twin",
                  over if s["mean_cost_of_transport"] is not None else f"{over}; no cost of transport: no run advanced")
             ] + ([] if s["mean_cost_of_transport"] is None else [

@@ -1,8 +1,17 @@
 """Terrains of the paper's trials as MJCF worldbody snippets; the seeded ones are reproducible from the seed.
 
 The ground the robot starts on is always at z = 0 around the origin. The epoxy floor is the CoT trial's
-surface (Section IV-C). Friction coefficients and softness are typical values (PLA and rubber on epoxy,
-artificial grass, snow); the paper gives none.
+surface (Section IV-C). The paper prints no property of any surface: friction coefficients and softness are
+typical published values of each kind, cited by kind (docs/terrains.md has the table):
+- epoxy floor: mu 0.3, stiff (PLA and rubber on a smooth epoxy coat, 0.3-0.5);
+- artificial grass: mu 0.8 (rubber-on-turf traction, 0.6-1.0), the pile a soft layer (solref 0.02 s,
+  solimp 0.8-0.95 over 10 mm: a few mm in);
+- river rocks, marble: spheres 24-48 and 42-84 mm across, 40 % buried (STONES), mu 0.5 (polished stone on
+  plastic or rubber, 0.4-0.6), on the floor;
+- snow: two layers (Snow): a surface of mu 0.15 (plastic on snow near 0 C, 0.1-0.3), soft (solref 0.05 s,
+  solimp 0.5-0.9 over 20 mm), that bears only wide contacts, over frozen ground (mu 0.5) SNOW_DEPTH down.
+MuJoCo takes the larger of the two geoms' coefficients, so a ground's mu is also the shell's (0.35) where
+it is higher. MuJoCo has no granular media: snow's sinking is the contact-bit split of Snow, no more.
 """
 
 import math
