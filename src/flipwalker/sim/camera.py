@@ -34,7 +34,7 @@ class OnboardCamera:
     def frame(self):
         """The camera's view now."""
         with self.twin.lock:
-            self.renderer.update_scene(self.twin.data, camera=CAMERA)
+            self.renderer.update_scene(self.twin.data, camera=self.twin.prefix + CAMERA)
         return self.renderer.render()
 
     def close(self):

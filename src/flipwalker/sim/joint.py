@@ -37,14 +37,15 @@ VOTES = 1  # ...on this many consecutive looks (one per gait tick): the first lo
 class CableJoint:
     """Bookkeeping and the passive branch switch of the cable joint of one compiled model."""
 
-    def __init__(self, model, end_offset, end_radius):
+    def __init__(self, model, end_offset, end_radius, prefix=""):
         self.model = model
         self.alt_model = copy.copy(model)  # always on the other branch: a look writes no model field
+        self.mirrors = ()  # other robots' alt_models in the same world: they must see this joint's branch
         self.e, self.rho = end_offset, end_radius
-        self.link = model.body("cable_link").id
-        self.b = model.body("b").id
-        self.j_hinge = model.joint("cable_hinge").id
-        self.j_b = model.joint("b_hinge").id
+        self.link = model.body(prefix + "cable_link").id
+        self.b = model.body(prefix + "b").id
+        self.j_hinge = model.joint(prefix + "cable_hinge").id
+        self.j_b = model.joint(prefix + "b_hinge").id
         self.q = [int(model.jnt_qposadr[j]) for j in (self.j_hinge, self.j_b)]
         self.v = [int(model.jnt_dofadr[j]) for j in (self.j_hinge, self.j_b)]
         self._scratch = mujoco.MjData(self.alt_model)
@@ -63,9 +64,12 @@ class CableJoint:
         m.jnt_axis[self.j_b] = (0.0, s, 0.0)
 
     def set_branch(self, s):
-        """Write branch s (+1 rear pair, -1 front pair) into the model's frames and axes (-s into alt_model)."""
+        """Write branch s (+1 rear pair, -1 front pair) into the model's frames and axes (-s into alt_model;
+        s into the mirrors)."""
         self._write(self.model, s)
         self._write(self.alt_model, -s)
+        for mirror in self.mirrors:
+            self._write(mirror, s)
         self.branch = s
 
     # -- planar kinematics of b relative to a (x forward, z up, angle about +y) -----------------------

@@ -258,13 +258,16 @@ def robot_xml(design: Design) -> str:
 """
 
 
-def scene_xml(design: Design, terrain: str = "floor", robot_file: str = "flipwalker.xml",
+def scene_xml(design: Design, terrain: str = "floor", robot_file: str | None = "flipwalker.xml",
               seed: int = 0) -> str:
-    """A scene that includes the robot file: light, sky, and the terrain's geoms."""
+    """A scene that includes the robot file (None: no robot, sim.world attaches them): light, sky, and the
+    terrain's geoms."""
     from flipwalker.sim.terrain import terrain_xml
 
+    include = "" if robot_file is None else f'<include file="{robot_file}"/>'
+
     return f"""<mujoco model="flipwalker_{design.name} on {terrain}">
-  <include file="{robot_file}"/>
+  {include}
   <statistic center="0 0 0.05" extent="0.6"/>
   <visual>
     <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>

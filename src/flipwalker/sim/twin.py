@@ -49,6 +49,16 @@ class Twin(Body):
     """A FlipWalker in MuJoCo. Units SI; see gait.body.Body for the conventions."""
 
     def __init__(self, design=MODEL_L, terrain="floor", seed=0, sensing="robot"):
+        model = compile_model(design, terrain, seed)
+        self._robot(design, sensing, model, mujoco.MjData(model), threading.RLock(), "", seed)
+        self.terrain = terrain
+        mujoco.mj_forward(self.model, self.data)
+        self.advance(SETTLE_S)
+        self._initial, self._start = self._snapshot(), float(self.data.time)
+        self.reset(seed)
+
+    def _robot(self, design, sensing, model, data, lock, prefix, seed):
+        """The parts of one robot over a compiled model and its data (`prefix`: its names' prefix there)."""
         if sensing not in SENSING:
             raise ValueError("sensing must be 'robot' or 'measured', got %r" % (sensing,))
         self.design = design
@@ -58,44 +68,38 @@ class Twin(Body):
         self._estimate = {s: ServoEstimate(design.servo_no_load_speed) for s in "ab"}
         self._commanded = {s: 0.0 for s in "ab"}  # body time of each servo's last command
         self._wheel_no_load = tt_motor()[1]  # rad/s at duty 1
-        self.terrain = terrain
         self.leg_limit = design.theta_max
-        self.model = compile_model(design, terrain, seed)
-        self.data = mujoco.MjData(self.model)
+        self.model, self.data, self.prefix = model, data, prefix
         g = geometry(design)
-        self.joint = CableJoint(self.model, g.e, g.end_radius)
+        self.joint = CableJoint(self.model, g.e, g.end_radius, prefix)
         self.timestep = float(self.model.opt.timestep)
         self._window = self.steps_in(POWER_DT)
         self._stride = self.steps_in(SWITCH_DT)
-        self.lock = threading.RLock()  # re-entrant: camera_frame may be called under it
+        self.lock = lock  # re-entrant: camera_frame may be called under it
         self.power = PowerModel(design)
         self._ids()
         self._local = threading.local()
         self.max_joint_error = 0.0
         self.seed = seed
         self._schedule()
-        mujoco.mj_forward(self.model, self.data)
-        self.advance(SETTLE_S)
-        self._initial, self._start = self._snapshot(), float(self.data.time)
-        self.reset(seed)
 
     def _ids(self):
-        m = self.model
-        self._servo = {s: m.actuator("servo_" + s).id for s in "ab"}
-        self._servo_q = {s: int(m.jnt_qposadr[m.joint(s + "_servo").id]) for s in "ab"}
-        self._servo_v = {s: int(m.jnt_dofadr[m.joint(s + "_servo").id]) for s in "ab"}
+        m, p = self.model, self.prefix
+        self._servo = {s: m.actuator(p + "servo_" + s).id for s in "ab"}
+        self._servo_q = {s: int(m.jnt_qposadr[m.joint(p + s + "_servo").id]) for s in "ab"}
+        self._servo_v = {s: int(m.jnt_dofadr[m.joint(p + s + "_servo").id]) for s in "ab"}
         self._servo_damping = float(m.dof_damping[self._servo_v["a"]])
-        self._wheel = [m.actuator("wheel_left").id, m.actuator("wheel_right").id]
-        self._wheel_v = [int(m.jnt_dofadr[m.joint(n).id]) for n in ("wheel_left", "wheel_right")]
+        self._wheel = [m.actuator(p + n).id for n in ("wheel_left", "wheel_right")]
+        self._wheel_v = [int(m.jnt_dofadr[m.joint(p + n).id]) for n in ("wheel_left", "wheel_right")]
         self._motors = itemgetter(self._servo["a"], self._servo["b"], *self._wheel)  # actuator forces
         self._speeds = itemgetter(self._servo_v["a"], self._servo_v["b"], *self._wheel_v)  # and their speeds
         self._sensor = {}
         for s in "ab":  # acc then gyro of one segment: one slice of six readings
-            acc, gyro = (int(m.sensor_adr[m.sensor(kind + "_" + s).id]) for kind in ("acc", "gyro"))
+            acc, gyro = (int(m.sensor_adr[m.sensor(p + kind + "_" + s).id]) for kind in ("acc", "gyro"))
             if gyro != acc + 3:
                 raise ValueError("model error: gyro_%s must follow acc_%s in <sensor>" % (s, s))
             self._sensor[s] = slice(acc, acc + 6)
-        self._body = {s: m.body(s).id for s in "ab"}
+        self._body = {s: m.body(p + s).id for s in "ab"}
         bad = sorted((mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
                       mujoco.mjtWarning.mjWARN_BADQACC), key=int)
         if [int(w) for w in bad] != list(range(int(bad[0]), int(bad[0]) + 3)):
@@ -120,10 +124,16 @@ class Twin(Body):
         clock = self._start if rewind else float(self.data.time)
         mujoco.mj_resetData(self.model, self.data)  # zeroes ctrl too: leg targets folded, wheels off
         self.data.time = clock
+        self.data.qpos[:], self.data.qvel[:], self.data.act[:] = qpos, qvel, act
+        self._fresh(branch, rewind)
+        mujoco.mj_forward(self.model, self.data)
+
+    def _fresh(self, branch, rewind):
+        """This robot's side of a reset: the joint's branch, new noise and biases from its seed, the power
+        model and the leg estimates restored (the data is restored by whoever owns it)."""
         if rewind:
             self._commanded = {s: 0.0 for s in "ab"}
         self.joint.set_branch(branch)
-        self.data.qpos[:], self.data.qvel[:], self.data.act[:] = qpos, qvel, act
         self.rng = np.random.default_rng(self.seed)
         self._schedule()
         self._bias = {s: np.concatenate([self.rng.uniform(-ACC_BIAS, ACC_BIAS, 3),
@@ -133,7 +143,6 @@ class Twin(Body):
         self.max_joint_error = 0.0
         for estimate in self._estimate.values():
             estimate.reset()  # legs folded, no target commanded (ctrl is zero)
-        mujoco.mj_forward(self.model, self.data)
 
     def step(self, n=1):
         """Advance the physics n steps; raises SimulationError if it diverges.
