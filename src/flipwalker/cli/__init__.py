@@ -2,7 +2,7 @@
 
 import typer
 
-from flipwalker.cli import design, firmware, model, report, run, serve, sweep
+from flipwalker.cli import coop, design, firmware, model, report, run, serve, sweep
 
 app = typer.Typer(
     name="flipwalker",
@@ -12,7 +12,7 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-for area in (design, model, run, serve, firmware, report, sweep):
+for area in (design, model, run, coop, serve, firmware, report, sweep):
     area.register(app)
 
 

@@ -31,13 +31,16 @@ class StepResult(Record):
 
 
 def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0.08, seed: int = 0,
-             max_flips: int = 12, ground: str = "floor") -> StepResult:
+             max_flips: int = 12, ground: str = "floor", obstacle=None) -> StepResult:
     """Flip-walk forward at a step `height` m high whose face is `approach` m ahead of the robot, until
-    both segments lie on its top (climbed) or a flip fails or `max_flips` flips have been made."""
+    both segments lie on its top (climbed) or a flip fails or `max_flips` flips have been made.
+    `obstacle(height, face, ground=...)` builds another flat-topped obstacle than a terrain.Step (a
+    terrain.SlottedFrame)."""
     from flipwalker.sim.model import geometry
     from flipwalker.sim.terrain import Step
 
-    run = Run(design, terrain=Step(height, design.segment_length / 2 + approach, ground=ground), seed=seed)
+    shape = Step if obstacle is None else obstacle
+    run = Run(design, terrain=shape(height, design.segment_length / 2 + approach, ground=ground), seed=seed)
     twin, t0 = run.twin, run.twin.now()
     above = height + 0.5 * geometry(design).end_radius  # a segment lying on the top has its centre t/2 up
     outcome, on_top = protocol.DONE, False

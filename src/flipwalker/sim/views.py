@@ -32,7 +32,7 @@ class ChaseCamera:
         self.camera = mujoco.MjvCamera()
         self.camera.distance, self.camera.azimuth, self.camera.elevation = (
             CHASE["distance"], CHASE["azimuth"], CHASE["elevation"])
-        self.twin, self._a = twin, twin.model.body("a").id
+        self.twin, self._a = twin, twin.model.body(twin.prefix + "a").id
 
     def frame(self):
         with self.twin.lock:

@@ -1,0 +1,96 @@
+"""`flipwalker run coop`: two robots in one world climb the stage or the slotted frame (Section IV-B), beside
+one robot alone on the same obstacle (flipwalker.experiments.coop). Millimetres at this edge; SI inside."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from flipwalker.cli.designs import with_design
+from flipwalker.cli.errors import Command, fail
+from flipwalker.cli.run import AS_JSON, SEED, _check_choice, _check_mm, _frame_hooks, mm, run_app
+
+
+def coop(
+    design,
+    obstacle: Annotated[str, typer.Option(help="stage (the paper's 80 mm) or frame (the slotted wood frame, "
+                                               "138.7 mm)")] = "stage",
+    height: Annotated[Optional[float], typer.Option(help="the obstacle's height in mm (default: the paper's)")] = None,
+    seed: SEED = 0,
+    seeds: Annotated[int, typer.Option(min=1, max=100, help="repeat over this many seeds from --seed")] = 1,
+    video: Annotated[Optional[Path], typer.Option(help="record the climber's chase camera to this MP4")] = None,
+    as_json: AS_JSON = False,
+) -> None:
+    """Two robots climb together: the assistant drives to the face and lies as a ramp (flat, or stacked where
+    the step left would pass eq. (3)'s h), the climber flip-walks over it onto the top, the assistant then
+    tries alone. One robot alone tries the same obstacle; where it climbs it, the lowest height found that it
+    fails is run with two robots too. Exits 1 if a cooperative climb failed (after printing)."""
+    from flipwalker.experiments import coop as experiment
+    from flipwalker.sim import SimulationError
+    from flipwalker.sim.terrain import Step
+
+    _check_choice("obstacle", obstacle, experiment.OBSTACLES)
+    _check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
+    if seeds > 1 and video is not None:
+        fail("--seeds: record one run at a time (leave out --video)")
+    hook, closers = _frame_hooks(video, False)
+    follow = None if hook is None else (lambda world: hook(world.robots[1]))  # the climber
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    runs = []
+    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f}"),
+                  TimeElapsedColumn(), disable=as_json, transient=True) as bar:
+        for run_seed in range(seed, seed + seeds):
+            task = bar.add_task(f"two robots at the {obstacle}, seed {run_seed}", total=1)
+            try:
+                runs.append(experiment.coop_trial(
+                    design, obstacle, None if height is None else height / 1000.0, run_seed, follow,
+                    lambda done, total, task=task: bar.update(task, completed=done, total=total)))
+            except SimulationError as e:
+                fail(str(e))
+            finally:
+                for close in closers:
+                    close()
+    ok = all(r["success"] for r in runs) and all(r["lowest_failed"] is None or r["lowest_failed"]["coop"]["success"]
+                                                 for r in runs)
+    if as_json:
+        typer.echo(json.dumps(runs[0] if seeds == 1 else {
+            "success": all(r["success"] for r in runs), "single_robot_success": any(r["single_robot_success"] for r in runs),
+            "successes": sum(r["success"] for r in runs), "runs": runs}))
+    else:
+        for r in runs:
+            _say(r)
+    if not ok:
+        raise typer.Exit(1)
+
+
+def _alone(single: list) -> str:
+    climbed = [f"{1e3 * a:g}" for a, up, _ in single if up]
+    if climbed:
+        return f"climbed it from {', '.join(climbed)} mm short of the face"
+    return f"did not climb it from any start ({single[-1][2]})"
+
+
+def _line(r: dict, what: str) -> str:
+    two = "the climber is on top" if r["success"] else f"the climber is not on top ({r['outcome']})"
+    assistant = "the assistant too" if r["assistant_up"] else "the assistant alone stayed below"
+    return f"{what} {mm(r['height_m'])} mm, seed {r['seed']}: two robots (ramp {r['ramp']}): {two}, {assistant}"
+
+
+def _say(r: dict) -> None:
+    typer.echo(_line(r, f"FlipWalker {r['model']} x 2, {r['obstacle']}") + f" in {r['sim_seconds']:.1f} s")
+    for robot, name, start, end, outcome in r["phases"]:
+        typer.echo(f"  {start:5.1f}-{end:5.1f} s  {('assistant', 'climber')[robot]}: {name}: {outcome}")
+    typer.echo(f"  one robot alone {_alone(r['single_robot'])}")
+    low = r["lowest_failed"]
+    if low is not None:
+        typer.echo(f"  one robot alone fails from {mm(low['height_m'])} mm ({_alone(low['single_robot'])}); there, "
+                   + _line(low["coop"], "at").split(": ", 1)[1])
+
+
+def register(app: typer.Typer) -> None:
+    """Add `run coop` to `run` (cli/run.py's group)."""
+    run_app.command("coop", cls=Command)(with_design(coop))

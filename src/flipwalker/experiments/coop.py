@@ -1,0 +1,275 @@
+"""Two robots climb together (paper Section IV-B, Figs. 7 and 8), and one robot alone on the same obstacle.
+
+Two robots in one World (sim.world), each with its own Sequencer, one behind the other on the floor before
+the obstacle: the 80 mm stage (a terrain.Step with room on top for both) or the 138.7 mm slotted wood
+frame (terrain.SlottedFrame). A small planner sequences them from what they sense - each estimator's pose,
+each segment's IMU, the drives it commanded, the flips it completed - and from what the operator knows:
+the obstacle's height and how far ahead of each robot its face stands. No simulator state enters a
+decision; the simulator only measures the outcome.
+
+1. The assistant drives to the face until it lies still with its wheels on (pressed against the face),
+   and forms a ramp: flat (its top about t + 3 mm up) or, where the step left above a flat ramp would
+   exceed eq. (3)'s climbing height, stacked (about 2 t up).
+2. The climber flip-walks forward onto the ramp and from it onto the obstacle. Its position is dead
+   reckoned: every flip that ends stacked moves its rear end one segment length on. It stops lying flat
+   with its rear end past the face.
+3. The assistant, on its own, backs off and flip-walks up after it (on a stage one robot climbs, both end
+   on top; above that it stays below: the climber's help up is not built, see the report).
+
+`run_coop` also tries one robot alone on the same obstacle (experiments.step.run_step from each of its
+approaches): `single_robot_success`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from flipwalker import protocol
+from flipwalker.design.params import MODEL_L, Design
+from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, counted, highest
+from flipwalker.experiments.step import APPROACHES, run_step
+
+OBSTACLES = ("stage", "frame")
+FACE = 0.6  # m: where the obstacle's face stands (the assistant starts ASSIST_GAP short of it)
+ASSIST_GAP = 0.05  # m between the assistant's front and the face at the start
+CLIMB_GAP = 0.08  # m between the climber's front and the assistant's rear at the start (step.py's default)
+BACK_OFF = 0.08  # m the assistant backs off from the face before it climbs alone (the same start)
+PRESSED_S = 0.3  # s the assistant must lie still with its wheels on to count as pressed against the face
+DRIVE_LIMIT_S = 3.0  # s of driving to the face before the planner gives up
+MAX_FLIPS = 16  # per climb
+TOP = 1.4  # m of top beyond the face: the climber moves two segment lengths on to leave the assistant room
+WHEEL_DROP_TOP = 0.003  # m: a flat robot's top stands t plus its wheels' drop above the floor (sim.model)
+
+
+def obstacle(kind: str, height: float, face: float = FACE):
+    """The terrain of `kind` ("stage": a Step with room on top for two robots; "frame": the slotted frame)."""
+    from flipwalker.sim.terrain import SlottedFrame, Step
+
+    if kind not in OBSTACLES:
+        raise ValueError("unknown obstacle %r; known: %s" % (kind, ", ".join(OBSTACLES)))
+    return Step(height, face, TOP) if kind == "stage" else SlottedFrame(height, face, TOP)
+
+
+def _shape(kind: str):
+    """obstacle() as run_step's `obstacle(height, face, ground=...)`."""
+    return lambda height, face, ground="floor": obstacle(kind, height, face)
+
+
+@dataclass
+class CoopResult(Record):
+    """One cooperative try. Heights and positions m, times s; phases: [robot, name, start s, end s, outcome]."""
+
+    model: str
+    obstacle: str
+    height_m: float
+    seed: int
+    ramp: str  # the assistant's pose as the climber's ramp: "flat" or "stacked"
+    success: bool  # the climber lies flat on the obstacle's top
+    assistant_up: bool  # the assistant too, after its own climb
+    single_robot_success: bool  # one robot alone climbed it from one of the approaches
+    single_robot: list  # [approach m, climbed, outcome] of each of one robot's walks
+    climber_heights_m: list  # the climber's segment centres above the floor at the end of its climb
+    flips: int
+    outcome: str
+    sim_seconds: float
+    phases: list = field(default_factory=list)
+
+
+class Crew:
+    """The World's robots, each with its own Sequencer, ticked together at the gait rate."""
+
+    def __init__(self, design, terrain, seed, starts, hook=None):
+        from flipwalker.gait import GAIT_DT
+        from flipwalker.gait.sequencer import Sequencer
+        from flipwalker.sim import gait_settings
+        from flipwalker.sim.world import World
+
+        self.world = World(design, terrain, seed, starts)
+        self.sequencers = [Sequencer(r, gait_settings(design)) for r in self.world.robots]
+        self.steps, self.hook = self.world.steps_in(GAIT_DT), hook
+
+    def tick(self):
+        outcomes = [s.tick() for s in self.sequencers]
+        self.world.step(self.steps)
+        if self.hook is not None:
+            self.hook(self.world)
+        return outcomes
+
+    def command(self, robot, obj, timeout=STEP_TIMEOUT_S, until=None):
+        """Run one protocol command on `robot` to its outcome; `until()` true ends it early as done."""
+        sequencer = self.sequencers[robot]
+        sequencer.start(protocol.parse_command(obj))
+        end = self.world.now() + timeout
+        while self.world.now() < end:
+            outcome = self.tick()[robot]
+            if outcome is not None:
+                return outcome
+            if until is not None and until():
+                sequencer.halt()
+                return protocol.DONE
+        sequencer.halt()
+        return "failed: timeout after %.1f s" % timeout
+
+
+class Planner:
+    """The two robots' moves from their sensed states, the obstacle's height and where its face stands."""
+
+    def __init__(self, crew: Crew, design: Design, height: float, ahead: list):
+        from flipwalker.design.climbing import climbing_height
+
+        self.crew, self.design, self.height = crew, design, height
+        self.rear = [-a - 2 * design.segment_length for a in ahead]  # each robot's rear end, m past the face
+        flat_top = design.segment_thickness + WHEEL_DROP_TOP
+        self.ramp = "flat" if height - flat_top <= climbing_height(design) else "stacked"
+        self.phases, self.t0 = [], crew.world.now()
+
+    def _phase(self, robot, name, run):
+        start = self.crew.world.now() - self.t0
+        outcome = run()
+        self.phases.append([robot, name, round(start, 2), round(self.crew.world.now() - self.t0, 2), outcome])
+        return outcome
+
+    def pressed(self, robot):
+        """A condition: the robot has lain still for PRESSED_S while driving (its wheels against a face)."""
+        est, since = self.crew.sequencers[robot].estimator, [None]
+
+        def condition():
+            now = self.crew.world.now()
+            since[0] = (since[0] or now) if est.still["a"] and est.still["b"] else None
+            return since[0] is not None and now - since[0] >= PRESSED_S
+        return condition
+
+    def to_face(self, robot):
+        """Drive forward until pressed against the face; the rear end is then two segments behind it."""
+        def run():
+            end = self.crew.world.now() + DRIVE_LIMIT_S
+            pressed = self.pressed(robot)
+            while self.crew.world.now() < end:
+                drive = {"cmd": "drive", "left": 1.0, "right": 1.0, "duration": protocol.MAX_DRIVE_S}
+                if self.crew.command(robot, drive, until=pressed) != protocol.DONE:
+                    return "failed: the drive did not end"
+                if pressed():
+                    self.rear[robot] = -2 * self.design.segment_length
+                    return protocol.DONE
+            return "failed: not pressed against the face after %.1f s" % DRIVE_LIMIT_S
+        return self._phase(robot, "drive to the face", run)
+
+    def form_ramp(self, robot):
+        if self.ramp == "flat":
+            return protocol.DONE
+        return self._phase(robot, "stack: a ramp two segments high", lambda: self.crew.command(robot, STEP))
+
+    def back_off(self, robot, distance):
+        """Drive back `distance` m by the wheels' estimated speed (no encoders: duty times no-load speed)."""
+        from flipwalker.gait.open_loop import wheel_speed
+        from flipwalker.sim.power import tt_motor
+
+        seconds = distance / (wheel_speed(1.0, tt_motor()[1]) * self.design.wheel_radius)
+        self.rear[robot] -= distance
+        drive = {"cmd": "drive", "left": -1.0, "right": -1.0, "duration": seconds}
+        return self._phase(robot, "back off %.0f mm" % (1e3 * distance), lambda: self.crew.command(robot, drive))
+
+    def climb(self, robot, name, past=0.0):
+        """Flip-walk until lying flat with the dead-reckoned rear end `past` m past the face (or a flip fails)."""
+        sequencer = self.crew.sequencers[robot]
+
+        def run():
+            for _ in range(MAX_FLIPS):
+                outcome = self.crew.command(robot, STEP)
+                if outcome != protocol.DONE:
+                    return outcome
+                if sequencer.estimator.pose == "stacked":
+                    self.rear[robot] += self.design.segment_length
+                elif self.rear[robot] > past:
+                    return protocol.DONE
+            return "failed: not past the face after %d flips" % MAX_FLIPS
+        return self._phase(robot, name, run)
+
+
+def _on_top(robot, height: float, face: float) -> bool:
+    """Measured, not sensed: both segments lie on the obstacle's top (centres beyond the face and above its
+    top by half a rounded end, as experiments.step counts a climb)."""
+    from flipwalker.sim.model import geometry
+
+    above = height + 0.5 * geometry(robot.design).end_radius
+    return all(robot.segment_pose(s)[0][2] > above and robot.segment_pose(s)[0][0] > face for s in "ab")
+
+
+def single_try(design: Design, kind: str, height: float, seed: int = 0) -> dict:
+    """One robot alone at the obstacle, from each of step.APPROACHES: {approach m: the walk's outcome}."""
+    return {a: run_step(design, height, a, seed, obstacle=_shape(kind)) for a in APPROACHES}
+
+
+def run_coop(design: Design = MODEL_L, kind: str = "stage", height: float | None = None, seed: int = 0,
+             hook=None, progress=None) -> CoopResult:
+    """Two robots at the obstacle (the paper's height by default), and one alone: see the module docstring."""
+    from flipwalker import paper
+
+    height = (paper.STAGE.si if kind == "stage" else paper.FRAME.si) if height is None else height
+    l = design.segment_length
+    assist = FACE - l / 2 - ASSIST_GAP  # segment a's centre: a leads, b trails
+    climb = assist - 2 * l - CLIMB_GAP
+    crew = Crew(design, obstacle(kind, height), seed, ((assist, 0.0, 0.0), (climb, 0.0, 0.0)), hook)
+    planner = Planner(crew, design, height, [ASSIST_GAP, ASSIST_GAP + 2 * l + CLIMB_GAP])
+    room = 2 * l if planner.ramp == "flat" else 0.0  # on, to leave the assistant room to follow
+    steps = (lambda: planner.to_face(0), lambda: planner.form_ramp(0),
+             lambda: planner.climb(1, "climb over the ramp onto the top", room))
+    outcome = protocol.DONE
+    for i, step in enumerate(steps):
+        outcome = step()
+        if progress is not None:
+            progress(i + 1, len(steps) + 2)
+        if outcome != protocol.DONE:
+            break
+    climber, assistant = crew.world.robots[1], crew.world.robots[0]
+    up = outcome == protocol.DONE and _on_top(climber, height, FACE)
+    heights = [climber.segment_pose(s)[0][2] for s in "ab"]
+    if up and planner.ramp == "flat":  # a stacked ramp lies at the face, no room to back off and climb
+        if planner.back_off(0, BACK_OFF) == protocol.DONE:
+            planner.climb(0, "the assistant climbs alone")
+    if progress is not None:
+        progress(len(steps) + 1, len(steps) + 2)
+    alone = single_try(design, kind, height, seed)
+    if progress is not None:
+        progress(len(steps) + 2, len(steps) + 2)
+    if outcome == protocol.DONE and not up:
+        outcome = "failed: the climber is not on the top"
+    flips = sum(s.flips_ok + s.flips_failed for s in crew.sequencers)
+    return CoopResult(design.name, kind, height, seed, planner.ramp, up, _on_top(assistant, height, FACE),
+                      any(r.climbed for r in alone.values()), [[a, r.climbed, r.outcome] for a, r in alone.items()],
+                      heights, flips, outcome, crew.world.now() - planner.t0, planner.phases)
+
+
+def lowest_single_failure(design: Design, kind: str, start: float, seed: int = 0, scan: float = 0.005,
+                          resolution: float = 0.001, progress=None):
+    """The lowest height from `start` up at which one robot alone fails from every approach (harness.highest:
+    `scan` apart, then bisection to `resolution`); (that height m, its tries) or None up to Step.MAX_HEIGHT."""
+    from flipwalker.sim.terrain import Step
+
+    attempt, _ = counted(lambda h: _Climbed(single_try(design, kind, h, seed)), progress)
+    _, worst = highest(lambda x: attempt(start + x), scan, resolution, Step.MAX_HEIGHT - start)
+    return None if worst is None else (start + worst[0], worst[1].tries)
+
+
+class _Climbed:
+    """single_try's walks as harness.highest reads a result: climbed from any approach."""
+
+    def __init__(self, tries):
+        self.tries, self.climbed = tries, any(r.climbed for r in tries.values())
+
+
+def coop_trial(design: Design = MODEL_L, kind: str = "stage", height: float | None = None, seed: int = 0,
+               hook=None, progress=None) -> dict:
+    """run_coop at the obstacle, and where one robot alone climbs it, the lowest height found that one robot
+    fails (lowest_single_failure) with two robots on that too: {**run_coop's dict, "lowest_failed": None or
+    {"height_m", "single_robot": [[approach m, climbed, outcome]], "coop": run_coop's dict there}}."""
+    run = run_coop(design, kind, height, seed, hook, progress)
+    found = None
+    if run.single_robot_success:
+        found = lowest_single_failure(design, kind, run.height_m, seed)
+    lowest = None
+    if found is not None:
+        h, tries = found
+        lowest = {"height_m": h, "single_robot": [[a, r.climbed, r.outcome] for a, r in tries.items()],
+                  "coop": run_coop(design, kind, h, seed).as_dict()}
+    return {**run.as_dict(), "lowest_failed": lowest}
