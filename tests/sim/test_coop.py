@@ -1,0 +1,39 @@
+"""experiments.coop and `flipwalker run coop`: two robots climb what one robot alone does not."""
+
+import json
+
+from typer.testing import CliRunner
+
+from flipwalker.cli import app
+from flipwalker.design.params import MODEL_L
+from flipwalker.experiments import coop
+
+runner = CliRunner()
+
+
+def test_two_robots_climb_the_frame_that_one_robot_alone_does_not():
+    result = runner.invoke(app, ["run", "coop", "--obstacle", "frame", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    for key in ("success", "single_robot_success", "phases", "height_m", "ramp", "assistant_up", "lowest_failed"):
+        assert key in data
+    assert data["height_m"] == 0.1387 and data["success"] and not data["single_robot_success"]
+    assert data["lowest_failed"] is None  # one robot failed the frame itself: no search
+    names = [name for _, name, _, _, _ in data["phases"]]
+    assert names[0] == "drive to the face" and data["phases"][-1][0] == 1  # the climber climbs last
+    assert all(start <= end for _, _, start, end, _ in data["phases"])
+
+
+def test_the_planner_lies_flat_where_the_step_left_is_within_eq_3_and_the_assistant_follows():
+    one = coop.run_coop(MODEL_L, "stage", 0.06, seed=1)
+    assert one.ramp == "flat" and one.success and one.assistant_up and one.single_robot_success
+    assert [p[0] for p in one.phases] == [0, 1, 0, 0]  # drive, climb, back off, the assistant climbs
+    assert coop.run_coop(MODEL_L, "stage", 0.06, seed=1) == one  # deterministic for a seed
+
+
+def test_bad_obstacle_or_height_gives_one_line():
+    for args in (["run", "coop", "--obstacle", "wall"], ["run", "coop", "--height", "0"],
+                 ["run", "coop", "--height", "400"], ["run", "coop", "--seeds", "2", "--video", "x.mp4"]):
+        result = runner.invoke(app, args)
+        assert result.exit_code == 2, (args, result.output)
+        assert "Traceback" not in result.output and len(result.output.strip().splitlines()) == 1, result.output
