@@ -67,13 +67,6 @@ def coop(
         raise typer.Exit(1)
 
 
-def _alone(single: list) -> str:
-    climbed = [f"{1e3 * a:g}" for a, up, _ in single if up]
-    if climbed:
-        return f"climbed it from {', '.join(climbed)} mm short of the face"
-    return f"did not climb it from any start ({single[-1][2]})"
-
-
 def _line(r: dict, what: str) -> str:
     two = "the climber is on top" if r["success"] else f"the climber is not on top ({r['outcome']})"
     assistant = "the assistant too" if r["assistant_up"] else "the assistant alone stayed below"
@@ -81,13 +74,15 @@ def _line(r: dict, what: str) -> str:
 
 
 def _say(r: dict) -> None:
+    from flipwalker.report.cooperation import alone
+
     typer.echo(_line(r, f"FlipWalker {r['model']} x 2, {r['obstacle']}") + f" in {r['sim_seconds']:.1f} s")
     for robot, name, start, end, outcome in r["phases"]:
         typer.echo(f"  {start:5.1f}-{end:5.1f} s  {('assistant', 'climber')[robot]}: {name}: {outcome}")
-    typer.echo(f"  one robot alone {_alone(r['single_robot'])}")
+    typer.echo(f"  {alone(r['single_robot'])}")
     low = r["lowest_failed"]
     if low is not None:
-        typer.echo(f"  one robot alone fails from {mm(low['height_m'])} mm ({_alone(low['single_robot'])}); there, "
+        typer.echo(f"  lowest stage one robot fails: {mm(low['height_m'])} mm ({alone(low['single_robot'])}); there, "
                    + _line(low["coop"], "at").split(": ", 1)[1])
 
 

@@ -37,6 +37,7 @@ BACK_OFF = 0.08  # m the assistant backs off from the face before it climbs alon
 PRESSED_S = 0.3  # s the assistant must lie still with its wheels on to count as pressed against the face
 DRIVE_LIMIT_S = 3.0  # s of driving to the face before the planner gives up
 MAX_FLIPS = 16  # per climb
+FOLLOW = "the assistant climbs alone"  # the phase after the climber's, where the assistant tries
 TOP = 1.4  # m of top beyond the face: the climber moves two segment lengths on to leave the assistant room
 WHEEL_DROP_TOP = 0.003  # m: a flat robot's top stands t plus its wheels' drop above the floor (sim.model)
 
@@ -226,7 +227,7 @@ def run_coop(design: Design = MODEL_L, kind: str = "stage", height: float | None
     heights = [climber.segment_pose(s)[0][2] for s in "ab"]
     if up and planner.ramp == "flat":  # a stacked ramp lies at the face, no room to back off and climb
         if planner.back_off(0, BACK_OFF) == protocol.DONE:
-            planner.climb(0, "the assistant climbs alone")
+            planner.climb(0, FOLLOW)
     if progress is not None:
         progress(len(steps) + 1, len(steps) + 2)
     alone = single_try(design, kind, height, seed)

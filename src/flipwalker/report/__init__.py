@@ -17,6 +17,7 @@ from flipwalker import paper, protocol
 from flipwalker.design import transport
 from flipwalker.design.params import PRESETS, Design
 from flipwalker.design.report import EXPLANATION, climbing_section, flip_section
+from flipwalker.report.cooperation import coop_runs, section_iv_b
 from flipwalker.report.markdown import markdown, stale  # noqa: F401 (the report's public face)
 
 COMMAND = "flipwalker report --out docs/reproduction.md"
@@ -315,10 +316,6 @@ def not_reproduced() -> list[dict]:
         _row(s, "gap crossing by a sensed maneuver in the gait (Fig. 5)", "mm", paper.GAP.value, None, missing,
              "missing: the gait does not sense the edge nor the fall-back that call for a reposition; the "
              "paper's sequence, scripted, crosses narrower gaps but not 180 mm yet (Section IV-A above)"),
-        _row(s, "two robots climb an elevated stage", "mm", paper.STAGE.value, None, missing,
-             "missing: the twin models one robot; no second body, no coordination"),
-        _row(s, "two robots climb the slotted wood frame", "mm", paper.FRAME.value, None, missing,
-             "missing: a second robot and the assistant/climber roles (the frame terrain exists)"),
     ]
 
 
@@ -342,6 +339,7 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
         sections[f"Section III-B, Model {key}"] = section_iii_b(key, flips[key])
     sections["Section IV-C, cost of transport, Model L"] = section_iv_c(designs["L"], runs["L"])
     sections["Section IV-A, the gap, Model L"] = section_iv_a(gap_runs(designs["L"], seed))
+    sections["Section IV-B, two robots, Model L"] = section_iv_b(coop_runs(designs["L"], seed), _row)
     sections["Table 2, CoT and weight"] = table_2(designs["L"], runs["L"])
     sections["Terrains, plain flip-walk in the twin, Model L"] = terrains(ground, cycles, designs["L"].segment_length)
     sections["Not reproduced yet"] = not_reproduced()
