@@ -42,7 +42,7 @@ def test_every_row_has_paper_and_ours_and_ours_is_computed(quick):
     titles = [s["title"] for s in quick["sections"]]
     assert titles[0] == "Table 1, Model S" and titles[-1] == "Not reproduced yet"
     missing = [r for r in all_rows if r["kind"] == "missing"]
-    assert {"mm", "-"} >= {r["unit"] for r in missing} and len(missing) >= 5
+    assert {"mm", "-"} >= {r["unit"] for r in missing} and len(missing) >= 3  # the two-robot climbs are rows of IV-B
 
 
 def test_presets_match_the_printed_table_and_the_twin_ran(quick):
