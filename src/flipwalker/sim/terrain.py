@@ -151,26 +151,18 @@ class Step:
 
 
 @dataclass(frozen=True)
-class SlottedFrame:
-    """The cooperative trial's wood frame (Fig. 8): beams `beam` m wide across the path, `height` m high
-    (the paper's 138.7 mm), with open slots `slot` m wide between them down to the floor; the first beam's
-    face stands at x = `face` m and the beams run `length` m on. The robots start on the floor before it."""
+class SlottedFrame(Step):
+    """The cooperative trial's wood frame (Fig. 8): a Step whose top is beams `beam` m wide across the path
+    with open slots `slot` m wide between them down to the floor (the paper's frame is 138.7 mm high), its
+    first beam's face at x = `face` m; the robots start on the floor before it."""
 
-    height: float
-    face: float
-    length: float = 1.0
-    ground: str = "floor"  # the floor's and the beams' surface (SURFACES)
     beam: float = 0.04
     slot: float = 0.03
 
     def __post_init__(self):
-        if not (math.isfinite(self.height) and 0.0 < self.height <= Step.MAX_HEIGHT):
-            raise ValueError("frame height %r m: allowed above 0 up to %g m" % (self.height, Step.MAX_HEIGHT))
-        if not all(math.isfinite(v) and v > 0 for v in (self.beam, self.slot, self.length)):
-            raise ValueError("frame beam, slot and length must be finite and above 0")
-        if not math.isfinite(self.face):
-            raise ValueError("frame face %r m: must be finite" % (self.face,))
-        surface(self.ground)
+        super().__post_init__()
+        if not all(math.isfinite(v) and v > 0 for v in (self.beam, self.slot)):
+            raise ValueError("frame beam %r m and slot %r m: must be finite and above 0" % (self.beam, self.slot))
 
     def __str__(self):
         return "slotted frame %.1f mm" % (1e3 * self.height)
@@ -182,7 +174,6 @@ class SlottedFrame:
             out.append(_box("beam%d" % i, (x, 0, h / 2), (self.beam / 2, 0.4, h / 2), "0.7 0.55 0.35 1", self.ground))
             i += 1
         return out
-
 
 TERRAINS = {
     "floor": lambda seed: [_plane()],
