@@ -68,9 +68,10 @@ def coop(
 
 
 def _line(r: dict, what: str) -> str:
+    from flipwalker.report.cooperation import assistant
+
     two = "the climber is on top" if r["success"] else f"the climber is not on top ({r['outcome']})"
-    assistant = "the assistant too" if r["assistant_up"] else "the assistant alone stayed below"
-    return f"{what} {mm(r['height_m'])} mm, seed {r['seed']}: two robots (ramp {r['ramp']}): {two}, {assistant}"
+    return f"{what} {mm(r['height_m'])} mm, seed {r['seed']}: two robots (ramp {r['ramp']}): {two}, {assistant(r)}"
 
 
 def _say(r: dict) -> None:

@@ -20,18 +20,22 @@ def alone(single: list) -> str:
     return f"one robot alone does not, from any of {len(single)} starts ({single[-1][2]})"
 
 
+def assistant(r: dict) -> str:
+    """Where a cooperative try (experiments.coop.CoopResult's dict) left the assistant, in a clause."""
+    from flipwalker.experiments.coop import FOLLOW
+
+    tried = any(name == FOLLOW for _, name, _, _, _ in r["phases"])
+    return ("the assistant follows alone" if r["assistant_up"] else
+            "the assistant, alone, stays below" if tried else "the assistant stays below as the ramp")
+
+
 def _how(r: dict) -> str:
     """One cooperative try in a clause: who ended where, in how long, and the planner's timeline."""
     climber = (f"the climber lies on top over a {r['ramp']} assistant" if r["success"]
                else f"the climber did not get up ({r['outcome']})")
-    from flipwalker.experiments.coop import FOLLOW
-
-    tried = any(name == FOLLOW for _, name, _, _, _ in r["phases"])
-    assistant = ("the assistant follows alone" if r["assistant_up"] else
-                 "the assistant, alone, stays below" if tried else "the assistant stays below as the ramp")
     timeline = "; ".join(f"{start:g}-{end:g} s {('assistant', 'climber')[robot]}: {name}"
                          for robot, name, start, end, _ in r["phases"])
-    return f"{climber}, {assistant}, {r['sim_seconds']:.1f} s: {timeline}"
+    return f"{climber}, {assistant(r)}, {r['sim_seconds']:.1f} s: {timeline}"
 
 
 def section_iv_b(runs: dict, row) -> list[dict]:
