@@ -356,3 +356,20 @@ def test_the_api_docs_render_with_nothing_but_the_server(served, browser):
     assert page.locator(".opblock").count() >= len(protocol.ROUTES) - 1  # every API route (the panel is hidden)
     assert outside == []
     page.close()
+
+
+def test_the_robot_selector_moves_the_panel_to_the_other_robot(browser):
+    process, url = start_serve("--robots", "2", "--token", TOKEN)
+    try:
+        page = browser.new_page()
+        page.goto(url + "#token=" + TOKEN)
+        page.wait_for_selector("#robots:not([hidden]) option[value='r2']", state="attached", timeout=10000)
+        assert page.eval_on_selector("#robots", "s => s.value") == "r1"
+        page.select_option("#robots", "r2")
+        page.wait_for_url("**/r2/**", timeout=10000)
+        page.wait_for_selector("#link:text('online')", timeout=10000)  # the token kept, robot 2's API
+        assert page.eval_on_selector("#robots", "s => s.value") == "r2"
+        page.close()
+    finally:
+        process.terminate()
+        process.wait(timeout=10)

@@ -29,7 +29,8 @@ def test_panel_uses_only_the_protocol_routes():
     used = set(re.findall(r'"(api/[a-z]+/?|stream)', source))
     routes = {path.lstrip("/").split("{")[0] for _, path, _ in protocol.ROUTES}
     # and the twin's own /api/twin, asked only to know whether to offer the chase camera: the robot answers
-    # it 404 (tests/firmware/test_fw_routes.py), and the panel then says "chase: twin only" (test_panel_browser)
-    assert used and used <= routes | {"api/twin"}, used - routes
+    # it 404 (tests/firmware/test_fw_routes.py), and the panel then says "chase: twin only" (test_panel_browser);
+    # and /api/robots, which only a server of several robots answers (serve --robots N): elsewhere no selector
+    assert used and used <= routes | {"api/twin", "api/robots"}, used - routes
     for name in protocol.COMMANDS:  # a button (or key) for every command
         assert name in text("index.html") + source, name

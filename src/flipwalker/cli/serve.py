@@ -23,6 +23,8 @@ def register(app: typer.Typer) -> None:
                                     "(a wrong name lists them)"),
         model: str = typer.Option("L", help="the robot: S (short legs) or L (long legs), Table 1"),
         seed: int = typer.Option(0, help="seed of the twin's world (terrain, sensor noise)"),
+        robots: int = typer.Option(1, min=1, max=3, help="robots in the twin's world, side by side 400 mm apart: "
+                                   "robot N's API and panel under /rN/ (the bare paths are robot 1's)"),
         fps: float = typer.Option(20.0, min=1.0, max=30.0, help="camera stream frames per second (the twin)"),
         robot: str = typer.Option(None, help="URL of a real robot: serve the panel and forward the API to it"),
         robot_token: str = typer.Option(None, envvar="FLIPWALKER_ROBOT_TOKEN",
@@ -45,6 +47,8 @@ def register(app: typer.Typer) -> None:
 
         token = token or new_token()
         design = preset(model)
+        if robots > 1 and (robot or log is not None or foxglove or foxglove_port is not None):
+            fail("--robots: a world of twins only, unrecorded (leave out --robot, --log and --foxglove)")
         try:
             state = state or default_state()
             state.parent.mkdir(parents=True, exist_ok=True)
@@ -61,7 +65,7 @@ def register(app: typer.Typer) -> None:
         recorder, path = open_serve_logs(log, foxglove_port, {
             "body": "robot at " + robot if robot else "twin", "model": design.name, "terrain": terrain, "seed": seed})
         try:
-            backend = _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder)
+            backend = _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder, robots)
         except ImportError as error:
             _close(recorder)
             fail("the twin needs the [sim] extra (%s); try: python3 scripts/run.py" % error)
@@ -74,7 +78,15 @@ def register(app: typer.Typer) -> None:
         if foxglove_port is not None:
             live = next(s for s in recorder.sinks if hasattr(s, "url"))
             notes.append("Foxglove WebSocket: %s" % live.url)
-        _serve(create_app(backend, token, names=[h.lower() for h in allow_host]), sock, token, robot, notes)
+        names = [h.lower() for h in allow_host]
+        if robots > 1:
+            from flipwalker.server.robots import Robots
+
+            app, notes = Robots(backend, token, names), notes + ["robots: " + ", ".join(
+                "/r%d/" % (i + 1) for i in range(robots)) + " (the panel's selector switches between them)"]
+        else:
+            app = create_app(backend, token, names=names)
+        _serve(app, sock, token, robot, notes)
 
 
 def default_state():
@@ -83,8 +95,9 @@ def default_state():
     return Path(root) / "flipwalker" / "state.json"
 
 
-def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder=None):
-    """A RobotBackend for --robot, else a TwinBackend over a started TwinRunner; both log to `recorder`."""
+def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder=None, robots=1):
+    """A RobotBackend for --robot, else a TwinBackend over a started TwinRunner; both log to `recorder`.
+    With `robots` > 1: a list of TwinBackends, one per robot of one World."""
     from flipwalker.server.backends import RobotBackend, TwinBackend
 
     if robot:
@@ -93,6 +106,9 @@ def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recor
         return RobotBackend(robot, robot_token, recorder=recorder)
     from flipwalker.server.runner import TwinRunner
 
+    if robots > 1:
+        runners = TwinRunner.build_world(design, robots, terrain=terrain, seed=seed, speed=speed, fps=fps, state=state)
+        return [TwinBackend(r.start()) for r in runners]
     runner = TwinRunner.build(design, terrain=terrain, seed=seed, speed=speed, fps=fps, state=state,
                               recorder=recorder)
     return TwinBackend(runner.start())

@@ -351,11 +351,22 @@ function connect() {
   api("api/status").then((r) => { if (r.ok) show(r.data); }).catch(() => link(false));
   // the chase camera is a view from outside the robot: only the twin's server has it (/api/twin says so)
   api("api/twin").then((r) => offerChase(r.ok)).catch(() => offerChase(false));
+  api("api/robots").then((r) => offerRobots(r.ok ? r.data : null)).catch(() => offerRobots(null));
   const camera = $("camera");
   camera.onerror = () => { $("camnote").textContent = "camera: no stream, retrying"; setTimeout(() => { camera.src = streamURL() + "&t=" + Date.now(); }, 3000); };
   camera.onload = () => { $("camnote").textContent = viewing + " camera"; };
   camera.src = streamURL();
 }
+
+// -- which robot: a server of several (serve --robots N) serves each one's API and panel under /<name>/ ------
+function offerRobots(data) {
+  const select = $("robots");
+  select.hidden = !(data && data.robots && data.robots.length > 1);
+  if (select.hidden) return;
+  select.replaceChildren(...data.robots.map((name) => new Option("robot " + name, name, false, name === data.this)));
+}
+// relative: from / or /r2/ alike, ../r1/ is /r1/
+$("robots").addEventListener("change", (e) => { location.href = "../" + e.target.value + "/" + location.hash; });
 
 // -- which camera: the robot's own, or (over the twin) the chase camera behind and above it ----------------
 let viewing = "onboard";

@@ -116,11 +116,12 @@ class Gatekeeper:
         await response(scope, receive, send)
 
 
-def create_app(backend, token, names=(), gate=None):
+def create_app(backend, token, names=(), gate=None, robots=None):
     """The app over `backend` (TwinBackend or RobotBackend), guarded by `token`.
 
     names: host names to serve besides loopback and IP addresses (gate.host_allowed); gate: a
-    gate.Gate to use instead (a test's own limits). Set `app.state.closing` (a threading.Event) before
+    gate.Gate to use instead (a test's own limits, or the one all robots share); robots: (every robot's
+    name, this one's) where this app is one robot of several (server.robots), for GET /api/robots. Set `app.state.closing` (a threading.Event) before
     shutting the server down: the camera stream and the event stream then end by themselves instead of
     being cancelled by uvicorn.
     """
@@ -226,6 +227,12 @@ def create_app(backend, token, names=(), gate=None):
         media_type, parts = await backend.stream(camera)
         return StreamingResponse(until(closing, parts), media_type=media_type,
                                  headers={"Cache-Control": "no-cache"})
+
+    if robots is not None:
+        @app.get("/api/robots", summary="several robots only: their names (each serves this API under "
+                 "/<name>/) and this one's", responses={401: ERROR})
+        async def robot_names():
+            return {"robots": list(robots[0]), "this": robots[1]}
 
     if backend.twin:
         @app.get("/api/twin", summary="twin only: segment poses, sim time, "

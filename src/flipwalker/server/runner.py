@@ -11,6 +11,10 @@ through its tap, every gait tick is logged after the physics stepped, and each a
 outcome go on /commands (recording.served.CommandLog). The recorder renders its camera frames in the physics
 thread, which closes it when it ends; a recorder that fails is dropped (the error shows in /api/twin) and
 the twin runs on.
+
+Over a sim.world.World (`serve --robots N`, `build_world`) there is one runner per robot, each answering for
+its own robot and rendering its own cameras; the first one's physics thread steps the World and ticks every
+robot's controller (`crew`), and a reset is the World's, for all of them.
 """
 
 import io
@@ -25,6 +29,7 @@ MAX_LAG_S = 0.25  # simulated time the loop may fall behind before it stops tryi
 STALL_S = 2.0  # wall seconds without a physics step after which the twin counts as unhealthy
 FAILING_TICKS = 10  # ticks failing in a row after which the twin counts as unhealthy
 SEED_MAX = 2 ** 32 - 1
+SIDE_BY_SIDE = 0.4  # m between the robots of `serve --robots N` (their widths are 75 mm: they do not meet)
 CAMERAS = ("onboard", "chase")  # what /stream?camera= may name over the twin (the robot has only "onboard")
 
 
@@ -56,6 +61,19 @@ def check_speed(speed):
         raise ValueError("speed must be in (0, 100], got %r" % (speed,))
 
 
+def _controller(design, body, state, options):
+    """The shared Sequencer and Controller over `body`, keeping what outlives a restart in `state` (None:
+    memory only); the lease and the deadman run on the wall clock: the one who must show signs of life does."""
+    from flipwalker.gait.controller import Controller
+    from flipwalker.gait.sequencer import Sequencer
+    from flipwalker.gait.store import FileStore
+    from flipwalker.sim import gait_settings
+
+    store = FileStore(str(state)) if state else None
+    return Controller(body, Sequencer(body, gait_settings(design)), store=store, clock=time.monotonic,
+                      **(options or {}))
+
+
 class TwinRunner:
     """Runs `controller` over `twin` in a background thread; the HTTP app's only way to the twin."""
 
@@ -63,6 +81,7 @@ class TwinRunner:
                  recorder=None):
         check_speed(speed)
         self.twin, self.controller = twin, controller
+        self.physics, self.leader, self.crew = twin, self, [self]  # over a World: build_world sets these
         self.recorder = recorder
         self._commands = None
         if recorder is not None:
@@ -95,25 +114,39 @@ class TwinRunner:
         controller_options: more Controller arguments (a test's short deadman, say). recorder: a Recorder
         that logs the run (module docstring)."""
         check_speed(options.get("speed", 1.0))
-        from flipwalker.gait.controller import Controller
-        from flipwalker.gait.store import FileStore
-        from flipwalker.gait.sequencer import Sequencer
-        from flipwalker.sim import gait_settings
         from flipwalker.sim.twin import Twin
 
         twin = Twin(design=design, terrain=terrain, seed=seed)
-        store = FileStore(str(state)) if state else None
         body = twin if recorder is None else recorder.tap(twin)
-        controller = Controller(body, Sequencer(body, gait_settings(design)), store=store,
-                                clock=time.monotonic, **(controller_options or {}))
+        controller = _controller(design, body, state, controller_options)
         if recorder is not None:
             recorder.follow(controller.sequencer)
         return cls(twin, controller, recorder=recorder, **options)
 
+    @classmethod
+    def build_world(cls, design, robots=2, terrain="floor", seed=0, state=None, controller_options=None,
+                    **options):
+        """One runner per robot of a new World of `robots` robots side by side SIDE_BY_SIDE m apart (robot i's
+        controller keeps its e-stop and ids in `state` with "-r<i+1>" before the suffix, robot 1 in `state`)."""
+        check_speed(options.get("speed", 1.0))
+        from pathlib import Path
+
+        from flipwalker.sim.world import World
+
+        world = World(design, terrain, seed, [(0.0, SIDE_BY_SIDE * i, 0.0) for i in range(robots)])
+        runners = []
+        for i, robot in enumerate(world.robots):
+            where = None if not state or i == 0 else Path(state).with_stem(Path(state).stem + "-r%d" % (i + 1))
+            runners.append(cls(robot, _controller(design, robot, where or state, controller_options), **options))
+        for runner in runners:
+            runner.physics, runner.leader, runner.crew = world, runners[0], runners
+        return runners
+
     # -- life cycle ---------------------------------------------------------------------------------
     def start(self):
-        """Start the physics and camera threads."""
-        for target, name in ((self._physics, "twin-physics"), (self._camera, "twin-camera")):
+        """Start the physics (the crew's leader only) and camera threads."""
+        threads = ((self._physics, "twin-physics"),) if self.leader is self else ()
+        for target, name in threads + ((self._camera, "twin-camera"),):
             thread = threading.Thread(target=target, name=name, daemon=True)
             thread.start()
             self._threads.append(thread)
@@ -131,10 +164,13 @@ class TwinRunner:
 
     @property
     def alive(self):
-        return bool(self._threads) and all(t.is_alive() for t in self._threads)
+        return bool(self._threads) and all(t.is_alive() for t in self._threads) and (
+            self.leader is self or self.leader.alive)
 
     def trouble(self):
         """Why the twin cannot run commands now (its physics loop stopped, stalled, or failing), or None."""
+        if self.leader is not self:
+            return self.leader.trouble()
         if not self._threads:
             return "its loop has not started"
         if not self._threads[0].is_alive():
@@ -167,14 +203,15 @@ class TwinRunner:
         """Twin-only facts for tests and benchmarks: segment poses, simulated time, real-time factor."""
         with self.twin.lock:
             poses = {s: self.twin.segment_pose(s) for s in protocol.SEGMENTS}
+        lead = self.leader
         return jsonable({
-            "sim_time": self.sim_time,
+            "sim_time": lead.sim_time,
             "speed": self.speed,
-            "real_time_factor": self.real_time_factor(),
+            "real_time_factor": lead.real_time_factor(),
             "camera_fps": self.camera_fps(),
             "watchers": sum(self._watchers.values()),
             "segments": {s: {"pos": list(p[0]), "quat": list(p[1])} for s, p in poses.items()},
-            "healthy": self.alive and self.trouble() is None and self.real_time_factor() > 0.9 * self.speed,
+            "healthy": self.alive and self.trouble() is None and lead.real_time_factor() > 0.9 * self.speed,
             "trouble": self.trouble(),
             "errors": self.errors,
             "last_error": self.last_error,
@@ -189,12 +226,14 @@ class TwinRunner:
         if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= SEED_MAX):
             raise ValueError("seed must be a whole number in 0..%d, got %r" % (SEED_MAX, seed))
         with self.twin.lock:
-            self.controller.submit({"cmd": "stop"})
-            self.twin.reset(seed=seed)
-            # a fresh sequencer: its estimator remembers which segment led when last seen flat, which the
-            # reset has made false whenever the robot was stopped half way through a cycle
-            old = self.controller.sequencer
-            self.controller.sequencer = type(old)(self.controller.body, old.settings)  # the recorder's tap too
+            for runner in self.crew:
+                runner.controller.submit({"cmd": "stop"})
+            self.physics.reset(seed=seed)
+            for runner in self.crew:
+                # a fresh sequencer: its estimator remembers which segment led when last seen flat, which the
+                # reset has made false whenever the robot was stopped half way through a cycle
+                old = runner.controller.sequencer
+                runner.controller.sequencer = type(old)(runner.controller.body, old.settings)  # the tap too
             recorder = self.recorder
             if recorder is not None:
                 recorder.follow(self.controller.sequencer)
@@ -256,8 +295,9 @@ class TwinRunner:
     def _tick(self, SimulationError):
         try:
             with self.twin.lock:
-                self.twin.step(self.steps_per_tick)
-                self.controller.tick()
+                self.physics.step(self.steps_per_tick)
+                for runner in self.crew:
+                    runner.controller.tick()
                 if self.recorder is not None:
                     self._log_tick()
             self._failing = 0

@@ -1,0 +1,77 @@
+"""`serve --robots N`: two robots in one twin world, each with its own API and panel under its own prefix."""
+
+import time
+
+import httpx
+import pytest
+
+from flipwalker.design.params import MODEL_L
+from flipwalker.server.backends import TwinBackend
+from flipwalker.server.robots import Robots
+from flipwalker.server.runner import TwinRunner
+from live_server import AUTH, TOKEN, LiveServer
+
+
+@pytest.fixture(scope="module")
+def two():
+    runners = TwinRunner.build_world(MODEL_L, 2)
+    app = Robots([TwinBackend(r.start()) for r in runners], TOKEN)
+    with LiveServer(app) as server, httpx.Client(base_url=server.url, headers=AUTH, timeout=10) as http:
+        yield http
+
+
+def _legs(http, prefix):
+    return http.get(prefix + "/api/status").json()["legs"]
+
+
+def _settled(http, prefix, segment, angle, timeout=5.0):
+    end = time.monotonic() + timeout
+    while abs(_legs(http, prefix)[segment] - angle) > 1.0:
+        assert time.monotonic() < end, _legs(http, prefix)
+        time.sleep(0.05)
+
+
+def test_each_robot_answers_under_its_own_prefix_and_the_bare_paths_are_robot_1s(two):
+    assert two.get("/r1/api/robots").json() == {"robots": ["r1", "r2"], "this": "r1"}
+    assert two.get("/r2/api/robots").json() == {"robots": ["r1", "r2"], "this": "r2"}
+    assert two.get("/api/robots").json()["this"] == "r1"
+    assert two.post("/r2/api/command", json={"cmd": "leg", "segment": "a", "angle": 60}).status_code == 202
+    _settled(two, "/r2", "a", 60.0)
+    assert _legs(two, "/r1")["a"] == 0.0 and _legs(two, "")["a"] == 0.0  # robot 1 did not move
+    one, other = two.get("/r1/api/twin").json(), two.get("/r2/api/twin").json()
+    assert other["segments"]["a"]["pos"][2] > one["segments"]["a"]["pos"][2] + 0.03  # robot 2 stands on its legs
+    assert abs(other["segments"]["a"]["pos"][1] - one["segments"]["a"]["pos"][1] - 0.4) < 0.01  # side by side
+    assert abs(other["sim_time"] - one["sim_time"]) < 0.5  # one world, one clock
+
+
+def test_a_reset_is_the_worlds_and_folds_every_robot(two):
+    assert two.post("/r1/api/command", json={"cmd": "leg", "segment": "a", "angle": 60}).status_code == 202
+    _settled(two, "/r1", "a", 60.0)
+    assert two.post("/r2/api/twin/reset").status_code == 200
+    assert _legs(two, "/r1") == {"a": 0.0, "b": 0.0} and _legs(two, "/r2") == {"a": 0.0, "b": 0.0}
+    time.sleep(0.3)
+    assert all(two.get(p + "/api/twin").json()["segments"]["a"]["pos"][2] < 0.03 for p in ("/r1", "/r2"))  # flat
+
+
+def test_the_token_guards_every_robot_and_a_bare_prefix_is_redirected(two):
+    bare = httpx.Client(base_url=str(two.base_url), timeout=10)
+    assert bare.get("/r2/api/status").status_code == 401
+    assert bare.get("/r2/api/status", headers={"Authorization": "Bearer wrong"}).status_code == 401
+    moved = bare.get("/r2")
+    assert moved.status_code == 308 and moved.headers["location"] == "/r2/"
+    panel = bare.get("/r2/")
+    assert panel.status_code == 200 and 'id="robots"' in panel.text  # the panel, with its robot selector
+    assert bare.get("/r3/api/status").status_code == 404  # no third robot: robot 1's app has no such route
+
+
+def test_serve_robots_2_prints_both_prefixes_and_refuses_a_recording():
+    from flipwalker.server import launch
+
+    process, url = launch.serve("--robots", "2", "--token", TOKEN)
+    try:
+        assert httpx.get(url + "r2/api/status", headers=AUTH, timeout=10).status_code == 200
+    finally:
+        process.terminate()
+        process.wait(10)
+    with pytest.raises(launch.LaunchError, match="--robots"):
+        launch.serve("--robots", "2", "--log", "logs")
