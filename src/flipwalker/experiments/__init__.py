@@ -2,7 +2,7 @@
 
 One harness (`harness`: Run, the records, the search for the highest) and one module per experiment:
 `walk` (flip-walking), `drive`, `cot` (cost of transport), `climb` (eq. (3)'s flip from a ledge),
-`step` (walking up a step), `gap` (crossing a gap, Fig. 5). Each reports what the paper measures plus what the twin knows (flips, joint
+`step` (walking up a step), `gap` (crossing a gap, Fig. 5), `coop` (two robots climb together, Figs. 7, 8). Each reports what the paper measures plus what the twin knows (flips, joint
 error, simulated and wall time); the same seed gives the same numbers bit for bit.
 """
 

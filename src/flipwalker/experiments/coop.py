@@ -13,8 +13,9 @@ decision; the simulator only measures the outcome.
 2. The climber flip-walks forward onto the ramp and from it onto the obstacle. Its position is dead
    reckoned: every flip that ends stacked moves its rear end one segment length on. It stops lying flat
    with its rear end past the face.
-3. The assistant, on its own, backs off and flip-walks up after it (on a stage one robot climbs, both end
-   on top; above that it stays below: the climber's help up is not built, see the report).
+3. Over a flat ramp, the assistant then backs off and flip-walks up after it, alone: on a stage one robot
+   climbs, both end on top; above that it stays below. No help up is built: whichever robot goes last
+   must make the climbing flip from the floor with nobody under it (CHANGELOG: what was tried).
 
 `run_coop` also tries one robot alone on the same obstacle (experiments.step.run_step from each of its
 approaches): `single_robot_success`.
