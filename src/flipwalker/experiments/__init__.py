@@ -3,9 +3,9 @@
 One harness (`harness`: Run, the records, the search for the highest) and one module per experiment:
 `walk` (flip-walking), `drive`, `cot` (cost of transport), `climb` (eq. (3)'s flip from a ledge),
 `step` (up a step: the cycle, or the climb_step maneuver from anywhere), `gap` (the cross_gap maneuver,
-Fig. 5), `terrain` (the trial surfaces and Fig. 6a's course: to a line in time, flipping or driving). Each
-reports what the paper measures plus what the twin knows (flips, joint error, simulated and wall time); the
-same seed gives the same numbers bit for bit.
+Fig. 5), `terrain` (the trial surfaces and Fig. 6a's course: to a line in time, flipping or driving),
+`coop` (two robots climb together, Figs. 7, 8). Each reports what the paper measures plus what the twin
+knows (flips, joint error, simulated and wall time); the same seed gives the same numbers bit for bit.
 """
 
 from flipwalker.experiments.climb import ClimbResult, measured_climbing_height, run_climb, slow_push, static_reach

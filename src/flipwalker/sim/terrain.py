@@ -220,6 +220,32 @@ class Step:
                 _box("step", (self.face + half, 0, h / 2), (half, 0.4, h / 2), ground=self.ground)]
 
 
+
+@dataclass(frozen=True)
+class SlottedFrame(Step):
+    """The cooperative trial's wood frame (Fig. 8): a Step whose top is beams `beam` m wide across the path
+    with open slots `slot` m wide between them down to the floor (the paper's frame is 138.7 mm high), its
+    first beam's face at x = `face` m; the robots start on the floor before it."""
+
+    beam: float = 0.04
+    slot: float = 0.03
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not all(math.isfinite(v) and v > 0 for v in (self.beam, self.slot)):
+            raise ValueError("frame beam %r m and slot %r m: must be finite and above 0" % (self.beam, self.slot))
+
+    def __str__(self):
+        return "slotted frame %.1f mm" % (1e3 * self.height)
+
+    def geoms(self, seed=0):
+        h, out, i = self.height, [_plane(0.0, self.ground)], 0
+        while i * (self.beam + self.slot) + self.beam <= self.length + 1e-9:
+            x = self.face + i * (self.beam + self.slot) + self.beam / 2
+            out.append(_box("beam%d" % i, (x, 0, h / 2), (self.beam / 2, 0.4, h / 2), "0.7 0.55 0.35 1", self.ground))
+            i += 1
+        return out
+
 TERRAINS = {
     "floor": lambda seed: [_plane()],
     "grass": lambda seed: [_plane(ground="grass")],
