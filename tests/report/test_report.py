@@ -42,7 +42,9 @@ def test_every_row_has_paper_and_ours_and_ours_is_computed(quick):
     titles = [s["title"] for s in quick["sections"]]
     assert titles[0] == "Table 1, Model S" and titles[-1] == "Not reproduced yet"
     missing = [r for r in all_rows if r["kind"] == "missing"]
-    assert {"mm", "-"} >= {r["unit"] for r in missing} and len(missing) >= 1
+    assert all(r["status"].startswith("missing") for r in missing), missing  # each says what is missing
+    last = quick["sections"][-1]["rows"]
+    assert last and all(r["kind"] == "twin" for r in last)  # the rows that stood there are measured now
 
 
 def test_presets_match_the_printed_table_and_the_twin_ran(quick):

@@ -96,3 +96,12 @@ def test_climb_gives_json_rows_and_a_figure_beside_eq_3(tmp_path):
     assert rows[0.1435]["model_h_m"] == pytest.approx(climbing_height(MODEL_S))
     assert all(r["status"] == "ok" and r["climb_height_m"] > 0.03 and r["runs"] >= 2 for r in rows.values())
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_gap_sweeps_the_width_in_mm_and_rows_say_which_widths_are_crossed():
+    result = runner.invoke(app, ["sweep", "gap", "--param", "width=180,220", "--workers", "1", "--json"])
+    assert result.exit_code == 0, result.output
+    rows = {round(r["width_m"], 3): r for r in json.loads(result.stdout)["rows"]}
+    assert set(rows) == {0.18, 0.22} and all(r["placement_m"] == 0.02 for r in rows.values())
+    assert rows[0.18]["crossed"] == 1.0 and rows[0.22]["crossed"] == 0.0  # the bridge has 30 mm left at 220
+    assert rows[0.22]["outcome"].startswith("failed")

@@ -16,8 +16,8 @@ from flipwalker.cli.run import AS_JSON, SEED, _check_choice, _check_mm, _frame_h
 
 def coop(
     design,
-    obstacle: Annotated[str, typer.Option(help="stage (the paper's 80 mm) or frame (the slotted wood frame, "
-                                               "138.7 mm)")] = "stage",
+    obstacle: Annotated[str, typer.Option(help="stage (the paper's 80 mm) or frame (the paper's slotted "
+                                               "wood frame, Fig. 8)")] = "stage",
     height: Annotated[Optional[float], typer.Option(help="the obstacle's height in mm (default: the paper's)")] = None,
     seed: SEED = 0,
     seeds: Annotated[int, typer.Option(min=1, max=100, help="repeat over this many seeds from --seed")] = 1,

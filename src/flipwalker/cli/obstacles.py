@@ -211,7 +211,7 @@ def gap(
 
     The robot starts where the paper's operator put it, --placement short of the edge (it cannot sense an
     edge ahead). It crosses where 4 of 5 tries do (all of fewer); otherwise it exits 1 after printing.
-    Without --width it also scans widths (100-260 mm) and placements (0-40 mm) at the paper's 180 mm.
+    Without --width it also scans widths (100-220 mm) and placements (0-40 mm) at the paper's 180 mm.
     """
     from flipwalker import experiments
     from flipwalker.experiments.harness import holds

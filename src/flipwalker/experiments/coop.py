@@ -1,10 +1,10 @@
 """Two robots climb together (paper Section IV-B, Figs. 7 and 8), and one robot alone on the same obstacle.
 
 Two robots in one World (sim.world), each with its own Sequencer, one behind the other on the floor before
-the obstacle: the 80 mm stage (a terrain.Step with room on top for both) or the 138.7 mm slotted wood
-frame (terrain.SlottedFrame). A small planner sequences them from what they sense - each estimator's pose,
-each segment's IMU, the drives it commanded, the flips it completed - and from what the operator knows:
-the obstacle's height and how far ahead of each robot its face stands. No simulator state enters a
+the obstacle: the 80 mm stage (a terrain.Step with room on top for both) or the slotted wood frame
+(paper.FRAME high: terrain.SlottedFrame). A small planner sequences them from what they sense - each
+estimator's pose, each segment's IMU, the drives it commanded, the flips it completed - and from what the
+operator knows: the obstacle's height and how far ahead of each robot its face stands. No simulator state enters a
 decision; the simulator only measures the outcome.
 
 1. The assistant drives to the face until it lies still with its wheels on (pressed against the face),

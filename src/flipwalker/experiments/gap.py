@@ -82,7 +82,7 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
                      seq.flips_ok, seq.flips_failed, outcome, twin.now() - t0, phases)
 
 
-WIDTHS = (0.10, 0.14, 0.18, 0.22, 0.26)  # m, the scan of `gap_widths`
+WIDTHS = (0.10, 0.12, 0.14, 0.16, 0.18, 0.20, 0.22)  # m, the scan of `gap_widths`
 PLACEMENTS = (0.0, 0.005, 0.01, 0.02, 0.03, 0.035, 0.04)  # m short of the edge, the scan of `placements`
 
 

@@ -29,8 +29,8 @@ NUDGES = 8  # probes after the first before the search for ground gives up
 # Where the probe meets ground, it may end a few mm on: the push's tips plant there and slide back as they
 # lift the segment, off an edge just behind them. So once ground is found the robot moves its tips this much
 # further onto it: the bridge's back onto the near side, a trailing segment's on, away from the far edge.
-# (Model L at 180 mm, placed 5-30 mm short of the edge: 25 of 25 across with both; without them 10 of 20,
-# with only the first 4 of 7; `docs/performance.md` has the scan.)
+# (Model L, seed 0: with both, 180 mm from 5-30 mm short of the edge and 100-160 mm; without them, 180 mm
+# only from 20-30 mm and not 100 mm; with the first alone, 180 mm from none. docs/paper-errata.md, E9.)
 BACK_ONTO_M = 0.03
 ON_FROM_EDGE_M = 0.06
 

@@ -63,8 +63,10 @@ def twin_runs(design: Design, distance: float, seed: int = 0, progress=None) -> 
 
 def twin_climb(design: Design, quick: bool, seed: int = 0, progress=None) -> dict:
     """The twin's climbing experiments for `design`, coarser with `quick`: {"reach": experiments.static_reach,
-    "ledge": experiments.measured_climbing_height, "step": experiments.highest_step}."""
+    "ledge": experiments.measured_climbing_height, "step": experiments.highest_step, "anywhere": climb_step's
+    highest from random approaches (report/obstacles.py)}."""
     from flipwalker import experiments
+    from flipwalker.report import obstacles
 
     scan, resolution = CLIMB_SEARCH[quick]
     approaches, step_scan, step_resolution = STEP_SEARCH[quick]
@@ -72,7 +74,9 @@ def twin_climb(design: Design, quick: bool, seed: int = 0, progress=None) -> dic
             "ledge": experiments.measured_climbing_height(design, seed, scan, resolution,
                                             _labelled(progress, f"{design.name}: climbing flips from ledges")),
             "step": experiments.highest_step(design, seed, approaches, step_scan, step_resolution,
-                                        _labelled(progress, f"{design.name}: walks up steps"))}
+                                        _labelled(progress, f"{design.name}: walks up steps")),
+            "anywhere": obstacles.step_from_anywhere(design, quick, seed,
+                                                     _labelled(progress, f"{design.name}: climb_step up steps"))}
 
 
 def _ledge_row(section: str, paper_h: float, ledge: dict, reach: dict, model_h_mm: float) -> dict:
@@ -133,7 +137,8 @@ def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -
     rows.append(_row(s, "climbing height h: eq. (3) vs h_trial", "mm", p["h_trial"], climb["climbing_height_mm"],
                      "model", climb["explanation"] or explanation))
     rows += [_ledge_row(s, p["h_trial"], climbing["ledge"], climbing["reach"], climb["climbing_height_mm"]),
-             _step_row(s, p["h_trial"], climbing["step"])]
+             _step_row(s, p["h_trial"], climbing["step"]),
+             obstacles.step_row(s, p["h_trial"], climbing["anywhere"], climb["climbing_height_mm"], _row)]
     flip, drive = runs["flip"], runs["drive"]
     rows.append(_row(s, "maximum flipping speed (twin)", "BL/s", p["flip_speed"], flip.speed_bl_per_s, "twin",
                      _run_status(flip, _flip_cause(design, flip))))
@@ -273,48 +278,6 @@ def terrains(runs: dict, cycles: int, segment_length: float) -> list[dict]:
     return rows
 
 
-def gap_runs(design: Design, seed: int = 0) -> dict:
-    """The gap crossing of Fig. 5 for `design`: {"flip": the scripted sequence at the paper's width, "drive":
-    the wheels alone, "scan": the same script over widths}."""
-    from flipwalker import experiments
-
-    return {"flip": experiments.run_gap(design, seed=seed), "drive": experiments.run_gap(design, seed=seed, mode="drive"),
-            "scan": experiments.gap_widths(design, seed=seed)}
-
-
-def section_iv_a(gaps: dict) -> list[dict]:
-    """Section IV-A's gap: crossed by the paper's sequence (scripted), not by driving; the widths it crosses."""
-    s = "Section IV-A, the gap, Model L"
-    flip, drive = gaps["flip"], gaps["drive"]
-    timeline = "; ".join(f"{start:g}-{end:g} s {name}" for name, start, end, _ in flip.phases)
-    crossed = ", ".join(f"{1e3 * w:g}" for w in gaps["scan"]["crossed"]) or "none"
-    tried = ", ".join(f"{1e3 * r['width_m']:g}" for r in gaps["scan"]["runs"])
-    return [_row(s, "gap width crossed by flipping (twin: the paper's sequence, scripted; 0: not crossed)", "mm",
-                 paper.GAP.value, 1e3 * flip.width_m if flip.crossed else 0.0, "twin",
-                 f"{'crossed' if flip.crossed else 'not crossed: ' + flip.outcome} in {flip.sim_seconds:.1f} s "
-                 f"(paper: about 19 s): {timeline}; the drive times are the script's (an operator's), not sensed; "
-                 f"touching the gap's bottom ({1e3 * flip.depth_m:g} mm deep) counts as not crossed"),
-            _row(s, "gap width crossed by driving alone (twin; 0: not crossed)", "mm", paper.GAP.value,
-                 1e3 * drive.width_m if drive.crossed else 0.0, "twin",
-                 f"{'crossed' if drive.crossed else 'not crossed'}: {drive.outcome} (the paper: wider than the "
-                 f"{paper.WHEEL_DISTANCE.value:g} mm between the wheels)"),
-            _row(s, "widest of the scanned widths the same script crosses (twin; 0: none)", "mm", paper.GAP.value,
-                 1e3 * max(gaps["scan"]["crossed"]) if gaps["scan"]["crossed"] else 0.0, "twin",
-                 f"crossed {crossed} of {tried} mm (no search for the widest: success need not be monotonic "
-                 f"in the width)")]
-
-
-def not_reproduced(measured: list[dict]) -> list[dict]:
-    """The experiments the twin cannot run yet, each with what is missing, after the `measured` rows of those
-    that stood here before the twin ran them."""
-    s, missing = "Not reproduced yet", "missing"
-    return measured + [
-        _row(s, "gap crossing by a sensed maneuver in the gait (Fig. 5)", "mm", paper.GAP.value, None, missing,
-             "missing: the gait does not sense the edge nor the fall-back that call for a reposition; the "
-             "paper's sequence, scripted, crosses narrower gaps but not 180 mm yet (Section IV-A above)"),
-    ]
-
-
 def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, progress=None) -> dict:
     """Every row, by section, as one JSON-ready dict. designs: {"S": Design, "L": Design} (default the presets).
 
@@ -327,7 +290,7 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     runs = {key: twin_runs(designs[key], distance, seed, progress) for key in ("S", "L")}
     cycles, tries = TERRAIN_TRIES[quick]
     ground = terrain_runs(designs["L"], cycles, range(seed, seed + tries), progress)
-    from flipwalker.report import trials
+    from flipwalker.report import obstacles, trials
 
     surfaces = trials.trial_runs(designs["L"], quick, seed, progress)
     climbs = {key: twin_climb(designs[key], quick, seed, progress) for key in ("S", "L")}
@@ -338,12 +301,12 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     for key in ("S", "L"):
         sections[f"Section III-B, Model {key}"] = section_iii_b(key, flips[key])
     sections["Section IV-C, cost of transport, Model L"] = section_iv_c(designs["L"], runs["L"])
-    sections["Section IV-A, the gap, Model L"] = section_iv_a(gap_runs(designs["L"], seed))
+    sections["Section IV-A, the gap, Model L"] = obstacles.section_iv_a(obstacles.gap_runs(designs["L"], quick, seed), _row)
     sections["Section IV-B, two robots, Model L"] = section_iv_b(coop_runs(designs["L"], seed), _row)
     sections["Table 2, CoT and weight"] = table_2(designs["L"], runs["L"])
     sections["Terrains, plain flip-walk in the twin, Model L"] = terrains(ground, cycles, designs["L"].segment_length)
     sections.update(trials.trial_sections(surfaces, designs["L"].name))
-    sections["Not reproduced yet"] = not_reproduced(trials.claims(surfaces))
+    sections["Not reproduced yet"] = trials.claims(surfaces)  # the rows that stood here, measured now
     command = COMMAND + (" --quick" if quick else "") + (f" --seed {seed}" if seed else "")
     return {"command": command, "quick": quick, "seed": seed,
             "distance_m": distance, "sections": [{"title": t, "rows": r} for t, r in sections.items()]}

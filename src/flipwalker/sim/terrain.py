@@ -224,7 +224,7 @@ class Step:
 @dataclass(frozen=True)
 class SlottedFrame(Step):
     """The cooperative trial's wood frame (Fig. 8): a Step whose top is beams `beam` m wide across the path
-    with open slots `slot` m wide between them down to the floor (the paper's frame is 138.7 mm high), its
+    with open slots `slot` m wide between them down to the floor (the paper's frame: paper.FRAME high), its
     first beam's face at x = `face` m; the robots start on the floor before it."""
 
     beam: float = 0.04

@@ -142,6 +142,12 @@ EXPERIMENTS = {e.name: e for e in (
         (("height_m", "float64"), ("best_approach_m", "float64"), ("failed_height_m", "float64"),
          ("failure", "string"), ("runs", "int64")),
         Measure("height_m", "highest step", **_HEIGHT), "the highest step flip-walked onto (run step)"),
+    Experiment("gap", "run_gap", (
+        Option("width", "width_m", float, 0.18, "mm", MM, "the gap's width", low=0.0, high=0.5),
+        Option("placement", "placement_m", float, 0.02, "mm", MM, "start this far short of the near edge",
+               low=0.0, high=0.2, closed=True)),
+        (("crossed", "float64"), ("flips_ok", "int64"), ("flips_failed", "int64"), ("sim_seconds", "float64")),
+        Measure("crossed", "share of seeds across", ""), "cross a gap by the cross_gap maneuver (run gap)"),
 )}
 
 
@@ -187,12 +193,19 @@ def _step(design, o, seed):
     return out, _search_outcome(found, "height_m")
 
 
+def _gap(design, o, seed):
+    from flipwalker.experiments import run_gap
+
+    r = run_gap(design, o["width_m"], seed, placement=o["placement_m"])
+    return {**r.as_dict(), "crossed": float(r.crossed)}, r.outcome
+
+
 def _search_outcome(found: dict, height: str) -> str:
     """A search for the highest: done where it found a height, else why the lowest try failed."""
     return DONE if found[height] is not None else (found["failure"] or "failed: climbed nothing")
 
 
-RUNNERS = {"walk": _walk, "drive": _drive, "cot": _cot, "climb": _climb, "step": _step}
+RUNNERS = {"walk": _walk, "drive": _drive, "cot": _cot, "climb": _climb, "step": _step, "gap": _gap}
 
 
 def version() -> str:
