@@ -31,6 +31,7 @@ LEASE_IDLE_S = 10.0  # a lease ends after this long without a command from its h
 LEASE_MAX_CHARS = 64  # a 'lease' argument longer than this is malformed
 MAX_DRIVE_S = 2.0  # longest duration one drive/turn command may ask for
 MAX_SEARCH_M = 5.0  # farthest a maneuver may drive looking for what it needs (a step's face), m
+MAX_TRAVEL_M = 50.0  # farthest one travel command goes, m
 LOW_BATTERY_V = 3.3  # below this cell voltage all motion stops (18650 cut-off with margin)
 BATTERY_RESUME_V = 3.5  # ...and motion is allowed again only once the cell reads this much (hysteresis)
 WRONG_TOKENS = 10  # this many wrong tokens from one address within WRONG_TOKEN_WINDOW_S ...
@@ -63,6 +64,7 @@ COMMANDS = {
              "duration": ("float", 0.0, MAX_DRIVE_S, 0.5)},
     "climb_step": {"max_distance": ("float", 0.0, MAX_SEARCH_M, 2.0)},
     "cross_gap": {"flips_after": ("int", 0, 8, 2)},
+    "travel": {"distance": ("float", 0.0, MAX_TRAVEL_M, None)},
     "stop": {},
     "estop": {},
     "clear": {},
@@ -72,7 +74,7 @@ COMMANDS = {
 LEASE = "lease"  # the argument every command may carry: the ID of the control lease it is sent under
 
 # Commands that move the robot by the gait (queued behind each other) and the ones that act at once.
-MANEUVER_COMMANDS = ("climb_step", "cross_gap")  # drive and flips sequenced from sensed events (gait/maneuvers.py)
+MANEUVER_COMMANDS = ("climb_step", "cross_gap", "travel")  # drive and flips sequenced from sensed events (gait/maneuvers.py)
 MOTION_COMMANDS = ("flip_forward", "flip_backward", "step", "leg") + MANEUVER_COMMANDS
 FLIP_COMMANDS = ("flip_forward", "flip_backward", "step")  # the deadman ends these after the current flip
 # (and a maneuver after its current part: a flip lands, wheels stop at once)
@@ -93,6 +95,8 @@ COMMAND_HELP = {
     "cross_gap": "from just short of a gap's edge (10-30 mm for 180 mm: placed by the operator, as in Fig. 5): "
                  "flip a bridge, back up until its legs find the near side, flip over onto the far side and "
                  "walk `flips_after` flips on",
+    "travel": "go `distance` m: drive while the wheels carry the robot (the cell current and the tilt say so), "
+              "flip-walk a cycle where they do not, then try the wheels again",
     "stop": "stop all motion, cancel the queue (needs no lease)",
     "estop": "emergency stop: stop everything and refuse motion until `clear` (needs no lease; kept across "
              "restarts)",

@@ -90,3 +90,33 @@ def test_a_climb_step_whose_client_is_gone_mid_flip_lands_that_flip_and_starts_n
     out = controller.outcome(record["id"])
     assert out["status"] == protocol.CANCELLED and "stopped before 'climb: flip 2'" in out["reason"], out
     assert body.flips.flips == 1 and body.flips.turning is None
+
+
+def test_traction_reads_rolling_dragging_and_spinning_free_off_the_drives_own_peak():
+    from flipwalker.gait.wheels import Traction
+
+    def verdict(level, pitch=0.0, seconds=1.5):
+        watch, last = Traction(0.0), None
+        for k in range(int(round(seconds / DT))):
+            t = k * DT
+            last = watch.update(t, (level + (3.8 - level) * math.exp(-t / 0.15)) * wobble(t), pitch)
+        return last
+
+    assert verdict(2.25) == "rolling"  # the level floor: 0.59 of the 3.8 A peak
+    assert verdict(3.05) == "dragging"  # grass: 0.8
+    assert verdict(1.15) == "spinning free"  # high-centred on a stone, or sunk in snow: 0.3
+    assert verdict(2.25, pitch=math.radians(14)) == "tilted"
+
+
+def test_travel_flips_a_cycle_wherever_the_wheels_do_not_carry_it_and_tries_them_again():
+    # the kinematic body's current never falls from its start: the wheels labour, so every drive says so
+    controller, body = make()
+    record = controller.submit({"cmd": "travel", "distance": 1.0})
+    while status(controller, record) not in protocol.FINAL:
+        assert body.t < 60.0, "still travelling after 60 s"
+        run(controller, body, 0.2)
+    out = controller.outcome(record["id"])
+    assert out["status"] == protocol.DONE, out
+    names = [p[0] for p in out["phases"]]
+    assert names == ["drive", "flip-walk a cycle (wheels dragging)"] * 3, names  # 0.49 m a cycle
+    assert body.flips.flips == 12 and body.duty == (0.0, 0.0)

@@ -15,10 +15,12 @@ import typer
 
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
-from flipwalker.cli.run import (AS_JSON, MODES, SEED, _check_choice, _check_mm, _frame_hooks, _table, one_line_failures,
+from flipwalker.cli.run import (AS_JSON, SEED, _check_choice, _check_mm, _frame_hooks, _table, one_line_failures,
                                 run_app)
-from flipwalker.experiments.terrain import SURFACES  # MuJoCo loads only when a run builds its twin
-MODE = Annotated[str, typer.Option(help="flip (the flip-walk cycle) or drive (the wheels at full duty)")]
+from flipwalker.experiments.terrain import SURFACES, WAYS  # MuJoCo loads only when a run builds its twin
+MODE = Annotated[str, typer.Option(help="flip (the flip-walk cycle), drive (the wheels at full duty) or travel "
+                                           "(the maneuver: wheels where they carry it, flips elsewhere)")]
+DOING = {"flip": "flip-walking", "drive": "driving", "travel": "travelling"}
 PLATE = Annotated[bool, typer.Option("--plate", help="fit the snow trial's flexible contact plate under each "
                                      "segment (Section IV-B; adds its mass)")]
 SEEDS = Annotated[int, typer.Option(min=1, max=100, help="repeat over this many seeds from --seed and print the "
@@ -35,12 +37,12 @@ def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json
 
     from flipwalker.experiments.terrain import summary
 
-    _check_choice("mode", mode, MODES)
+    _check_choice("mode", mode, WAYS)
     if seeds > 1 and video is not None:
         fail("--seeds: record one run at a time (leave out --video)")
     hook, closers = _frame_hooks(video, False)
     results = []
-    what = f"{'flip-walking' if mode == 'flip' else 'driving'} on the {where}"
+    what = f"{DOING[mode]} on the {where}"
     with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f} mm"),
                   TimeElapsedColumn(), disable=as_json, transient=True) as bar:
         with one_line_failures(closers):
@@ -97,15 +99,19 @@ def terrain(design, surface: Annotated[str, typer.Option(help="the trial surface
             lambda s, hook, progress: run_terrain(design, surface, mode, s, plate, hook, progress, snow_depth=depth))
 
 
-def course(design, plate: PLATE = False, mode: MODE = "flip", seed: SEED = 0, seeds: SEEDS = 1,
-           video: VIDEO = None, as_json: AS_JSON = False) -> None:
-    """Fig. 6a's course, grass then river rocks then marble stones (a metre each): flip-walk or drive until
-    the rear end leaves the marble, within twice the time the paper's 0.2 BL/s needs."""
+def course(design, plate: PLATE = False, mode: MODE = "flip",
+           layout: Annotated[str, typer.Option(help="course: Fig. 6a's grass, rocks, marble; patchy: a floor with "
+                                                    "a metre of rocks across it")] = "course",
+           seed: SEED = 0, seeds: SEEDS = 1, video: VIDEO = None, as_json: AS_JSON = False) -> None:
+    """A course of surfaces in a row, a metre each: Fig. 6a's (grass, river rocks, marble stones) or a patchy
+    floor; flip-walk, drive or travel until the rear end leaves the last, within twice the time the paper's
+    0.2 BL/s needs."""
     from flipwalker.experiments import terrain as trials
+    from flipwalker.sim.terrain import LAYOUTS
 
-    _check_choice("mode", mode, MODES)
-    _trials(design, "course", mode, seed, seeds, video, as_json,
-            lambda s, hook, progress: trials.run_course(design, trials.MOVES[mode], s, plate, hook, progress))
+    _check_choice("layout", layout, LAYOUTS)
+    _trials(design, layout, mode, seed, seeds, video, as_json,
+            lambda s, hook, progress: trials.run_course(design, trials.MOVES[mode], s, plate, hook, progress, layout))
 
 
 def register(app: typer.Typer) -> None:

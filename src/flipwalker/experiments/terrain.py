@@ -47,7 +47,16 @@ def drive(run: Run) -> str:
     return protocol.DONE
 
 
-MOVES = {"flip": flip, "drive": drive}
+TRAVEL_LEG_M = 1.0  # m one travel command goes before the trial checks the line and the clock
+
+
+def travel(run: Run) -> str:
+    """One `travel` maneuver of TRAVEL_LEG_M: the wheels where they carry the robot, flips elsewhere."""
+    return run.command({"cmd": "travel", "distance": TRAVEL_LEG_M}, timeout=4 * STEP_TIMEOUT_S)
+
+
+MOVES = {"flip": flip, "drive": drive, "travel": travel}
+WAYS = MODES + ("travel",)  # how a course may be run
 
 
 @dataclass
@@ -165,12 +174,15 @@ def run_terrain(design: Design = MODEL_L, surface: str = "grass", mode: str = "f
 
 
 def run_course(design: Design = MODEL_L, move=flip, seed: int = 0, plate: bool = False, frame_hook=None,
-               progress=None) -> TerrainResult:
-    """Fig. 6a's course (sim.terrain.COURSE: grass, river rocks, marble stones, a metre each) by `move` (flip,
-    drive, or any move(run) -> outcome): passed when the rear end leaves the last surface in time."""
-    from flipwalker.sim.terrain import COURSE
+               progress=None, layout: str = "course") -> TerrainResult:
+    """A course of surfaces in a row (sim.terrain.LAYOUTS: "course", Fig. 6a's grass, river rocks and marble
+    stones a metre each; "patchy", a floor with a metre of rocks across it) by `move` (flip, drive, travel,
+    or any move(run) -> outcome): passed when the rear end leaves the last surface in time."""
+    from flipwalker.sim.terrain import LAYOUTS
 
-    return to_line(with_plate(design) if plate else design, "course", move, seed, line=COURSE[-1][1],
+    if layout not in LAYOUTS:
+        raise ValueError("unknown course %r; known: %s" % (layout, ", ".join(LAYOUTS)))
+    return to_line(with_plate(design) if plate else design, layout, move, seed, line=LAYOUTS[layout][-1][1],
                    frame_hook=frame_hook, progress=progress)
 
 

@@ -13,6 +13,7 @@ import math
 
 from flipwalker import protocol
 from flipwalker.gait.estimator import other
+from flipwalker.gait.wheels import Stall, Traction
 
 LEVEL = math.radians(3.0)  # a segment at rest within this of level lies on level ground
 TILTED = math.radians(5.0)  # and beyond it, rests across an edge (a step's, between floor and top)
@@ -54,41 +55,6 @@ class Timeline:
         outcome = yield from part
         self.phases.append([name, round(start, 2), round(seq.body.now() - self.t0, 2), outcome])
         return outcome
-
-
-class Stall:
-    """Wheels pushing against something they cannot move. A motor at rest draws its stall current, so the
-    cell current, which fell from its starting peak as the robot got going, climbs back toward that peak
-    and stays there. Calibrated afresh on each drive (the peak at its start, the lowest level since), so
-    it needs no motor constants; a robot that never got going (it started against the face) is stalled."""
-
-    PEAK_S = 0.1  # s at the start whose highest reading is the peak
-    SETTLE_S = 0.4  # s before a stall can be called
-    SHARE = 0.6  # of the way from the lowest running level back up to the peak
-    HOLD_S = 0.1  # s it must last
-    STARTED = 0.9  # a running level below this share of the peak: the robot got going
-
-    def __init__(self, now):
-        self.t0 = now
-        self.peak = 0.0
-        self.low = None
-        self.recent = []
-        self.since = None
-
-    def update(self, now, amps):
-        """Feed one cell current reading (A) at body time `now` (s); True once the wheels are stalled."""
-        self.recent = (self.recent + [amps])[-5:]
-        mean = sum(self.recent) / len(self.recent)
-        if now - self.t0 < self.PEAK_S:
-            self.peak = max(self.peak, amps)
-            return False
-        self.low = mean if self.low is None else min(self.low, mean)
-        if now - self.t0 < self.SETTLE_S:
-            return False
-        never_going = self.low > self.STARTED * self.peak
-        high = never_going or mean >= self.low + self.SHARE * (self.peak - self.low)
-        self.since = (self.since if self.since is not None else now) if high else None
-        return self.since is not None and now - self.since >= self.HOLD_S
 
 
 def drive(seq, duty, seconds, sensed=None):
@@ -213,6 +179,60 @@ def _grounded_flip(seq):
     return (yield from seq.flip(True))
 
 
+class Odometer:
+    """Metres a maneuver has covered by its own reckoning: drive_speed while the wheels roll, cycle_advance
+    a flip-walking cycle."""
+
+    def __init__(self):
+        self.metres = 0.0
+
+
+def roll(seq, limit, odometer):
+    """Drive at full duty while Traction says the wheels carry the robot, until the odometer has gained
+    `limit` m; a generator returning protocol.DONE, why the wheels stopped carrying it, or 'stopped'."""
+    body, est = seq.body, seq.estimator
+    watch, speed = Traction(body.now()), seq.settings["drive_speed"]
+    body.set_wheels(1.0, 1.0)
+    start, gained, outcome = body.now(), None, protocol.DONE
+    last = start
+    while gained is None or gained < limit:
+        if seq.stopping:
+            outcome = "stopped"
+            break
+        yield None
+        now = body.now()
+        verdict = watch.update(now, body.battery()[1], est.pitch["a"])
+        if verdict not in (None, "rolling"):
+            outcome = verdict
+            break
+        if verdict == "rolling":  # from the spin-up once first seen rolling, then each tick it rolls
+            gained = speed * max(0.0, now - start - SPIN_UP_S) if gained is None else gained + speed * (now - last)
+        last = now
+    gained = gained or 0.0
+    body.set_wheels(0.0, 0.0)
+    odometer.metres += gained
+    return outcome
+
+
+def travel(seq, command):
+    """Go `distance` m: drive while the wheels carry the robot, flip-walk a cycle where the current or the
+    tilt says they do not, then try the wheels again."""
+    run, odometer, goal = seq.timeline.run, Odometer(), command["distance"]
+    while odometer.metres < goal - 1e-9:
+        rolled = yield from run("drive", roll(seq, goal - odometer.metres, odometer))
+        if rolled == protocol.DONE:
+            break
+        if rolled.startswith("stopped"):
+            yield rolled
+            return
+        walked = yield from run("flip-walk a cycle (wheels %s)" % rolled, flips(seq, 4))
+        if walked != protocol.DONE:
+            yield _ended(walked)
+            return
+        odometer.metres += seq.settings["cycle_advance"]
+    yield protocol.DONE
+
+
 def _ended(outcome, failure=None):
     """A part that did not end as planned: wound down ('stopped ...'), or failed with `failure`."""
     if outcome.startswith("stopped") or outcome.startswith("failed"):
@@ -220,4 +240,4 @@ def _ended(outcome, failure=None):
     return "failed: " + (failure or outcome)
 
 
-MANEUVERS = {"climb_step": climb_step, "cross_gap": cross_gap}
+MANEUVERS = {"climb_step": climb_step, "cross_gap": cross_gap, "travel": travel}

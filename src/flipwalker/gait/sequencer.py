@@ -41,6 +41,8 @@ DEFAULTS = {
     "coast_at": 0.7,  # ...or at once: by then the segment has outrun them
     "drive_speed": 0.28,  # m/s on flat ground at full duty, b in tow (`run flat --mode drive`: L 0.289, S 0.303):
     # the maneuvers' dead reckoning over short distances
+    "cycle_advance": 0.49,  # m a flip-walking cycle carries the robot on the level: two segment lengths,
+    # less about 1.3 % (`run flat --seeds 10`: Model L 0.493, S 0.435); gait_settings sets 2 x its segment
     "step_start": 0.10,  # m between the front and a step's face from where the cycle climbs highest
     # (`flipwalker run step`: 80 to 120 mm are best for both models)
 }

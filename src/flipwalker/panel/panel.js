@@ -133,6 +133,7 @@ $("takeover").addEventListener("click", () => send({ cmd: "clear" }));
 function commandOf(button) {
   const cmd = { cmd: button.dataset.cmd };
   if (cmd.cmd.startsWith("flip")) cmd.steps = Number($("steps").value);
+  if (cmd.cmd === "travel") cmd.distance = Number($("distance").value);
   if (button.dataset.direction) cmd.direction = button.dataset.direction;
   if (button.dataset.segment) { cmd.segment = button.dataset.segment; cmd.angle = Number($("angle").value); }
   return cmd;

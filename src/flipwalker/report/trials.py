@@ -10,7 +10,7 @@ from __future__ import annotations
 from flipwalker import paper
 from flipwalker.report import _labelled, _row
 from flipwalker.sim.model import WHEEL_DROP
-from flipwalker.sim.terrain import COURSE, SNOW_DEPTH, STONES, surface
+from flipwalker.sim.terrain import COURSE, LAYOUTS, PATCHY, SNOW_DEPTH, STONES, surface
 
 TRIALS = (  # (table, surface, plate, the paper's claim for flipping there)
     ("grass", "grass", False, "traversed (Fig. 6a)"),
@@ -19,7 +19,9 @@ TRIALS = (  # (table, surface, plate, the paper's claim for flipping there)
     ("snow, no plate", "snow", False, "not tried: the paper fitted the plate for snow"),
     ("snow, with the contact plate", "snow", True, "traversed (Fig. 6b)"),
     ("the course: grass, rocks, marble in a row", "course", False, "traversed, with the transitions (Fig. 6a)"),
+    ("a patchy floor: a metre of river rocks across it", "patchy", False, "not in the paper: where the wheels pay"),
 )
+TRAVEL = "not in the paper: the travel maneuver, wheels where they carry the robot and flips elsewhere"
 WHEELS = "struggle (Fig. 6: surfaces where wheeled systems often struggled)"
 FLOOR_SPEEDS = "%g flipping, %g driving" % tuple(paper.TABLE_1["L"][k].value for k in ("flip_speed", "drive_speed"))
 SEEDS = {False: 5, True: 1}  # seeded runs per trial and mode: the full report, --quick
@@ -41,6 +43,7 @@ WHY = {  # what the twin's ground is made of, for the reader of a row (sim/terra
             "tyres sink to the frozen ground; with the plate the legs press it, and it spreads their load (our "
             "reading of Section IV-B; MuJoCo has no granular media)",
     "course": ", ".join(f"{kind} to {x:g} m" for kind, x in COURSE) + "; passed when the rear end leaves the last",
+    "patchy": ", ".join(f"{kind} to {x:g} m" for kind, x in PATCHY) + "; passed when the rear end leaves the last",
 }
 
 
@@ -51,11 +54,11 @@ def trial_runs(design, quick: bool, seed: int = 0, progress=None) -> dict:
     seeds = range(seed, seed + SEEDS[quick])
     out = {"snow depths": terrain.snow_depths(design, seed=seed, progress=_labelled(progress, "snow depths, no plate"))}
     for table, surface, plate, _ in TRIALS:
-        for mode in terrain.MODES:
+        for mode in terrain.WAYS if surface in LAYOUTS else terrain.MODES:
             label = _labelled(progress, f"{design.name}: {mode} on the {table}")
-            if surface == "course":
-                out[table, mode] = [terrain.run_course(design, terrain.MOVES[mode], s, plate, progress=label)
-                                    for s in seeds]
+            if surface in LAYOUTS:
+                out[table, mode] = [terrain.run_course(design, terrain.MOVES[mode], s, plate, progress=label,
+                                                       layout=surface) for s in seeds]
             else:
                 out[table, mode] = [terrain.run_terrain(design, surface, mode, s, plate, progress=label) for s in seeds]
     return out
@@ -90,9 +93,29 @@ def trial_sections(runs: dict, name: str) -> dict:
         section = f"Terrain trial, Model {name}: {table}"
         out[section] = (_mode_rows(section, "flip", claim, runs[table, "flip"], surface) +
                         _mode_rows(section, "drive", WHEELS, runs[table, "drive"], surface))
+        if surface in LAYOUTS:
+            out[section] += _mode_rows(section, "travel", TRAVEL, runs[table, "travel"], surface)
+            out[section].append(_sooner_row(section, runs, table))
         if surface == "snow" and not plate:
             out[section].append(_depth_row(section, runs["snow depths"]))
     return out
+
+
+def _sooner_row(section: str, runs: dict, table: str) -> dict:
+    """Whether travel arrives sooner than pure driving and pure flipping, and why not where it does not."""
+    from flipwalker.experiments.terrain import summary
+
+    times = {mode: summary(runs[table, mode])["mean_time_to_line_s"] for mode in ("flip", "drive", "travel")}
+    best = min((t, mode) for mode, t in times.items() if t is not None) if any(times.values()) else (None, None)
+    shown = "; ".join(f"{mode} {'did not arrive' if t is None else '%.1f s' % t}" for mode, t in times.items())
+    sooner, drove = best[1] == "travel", summary(runs[table, "drive"])["successes"]
+    why = ("it drove where the wheels carry the robot and flipped where they do not" if sooner else
+           "the wheels carried the robot nowhere on it (drive passed no run), so every try of them (0.5-0.7 s "
+           "before the current or the tilt says no) is time the flips would have used" if not drove else
+           "its tries of the wheels cost more time than they gained")
+    return _row(section, "travel arrives sooner than driving and flipping (mean time to the line)", "s", None,
+                best[0] if sooner else times["travel"], "twin" if times["travel"] is not None else "missing",
+                f"{'yes' if sooner else 'no'}: {shown}; {why}")
 
 
 def _depth_row(section: str, scan: list) -> dict:

@@ -27,6 +27,7 @@ def gait_settings(design):
         "leg_limit": limit,
         "push_angle": limit - math.radians(2.0),
         "pry_angle": -(limit - math.radians(2.0)),
+        "cycle_advance": 2.0 * design.segment_length,
     }
 
 

@@ -122,6 +122,18 @@ def _course(seed):
     return out
 
 
+PATCHY = (("floor", 1.0), ("rocks", 2.0), ("floor", 3.0))  # a floor with a metre of river rocks across it
+
+
+def _patchy(seed):
+    """The floor with a metre of river rocks across the path (PATCHY): where the wheels pay and where they do
+    not, for a robot that chooses (the `travel` maneuver)."""
+    return [_plane()] + _strewn(random.Random(seed), "rocks", PATCHY[0][1], PATCHY[1][1])
+
+
+LAYOUTS = {"course": COURSE, "patchy": PATCHY}  # courses in a row: their surfaces, each to its x, m
+
+
 START_FRONT = 0.2  # m: where the robot's starting platform ends, ahead of its front end (at x = l/2 <= 0.125)
 
 
@@ -256,6 +268,7 @@ TERRAINS = {
     "gap": lambda seed: Gap().geoms(seed),
     "frame": lambda seed: _frame(),
     "course": _course,
+    "patchy": _patchy,
 }
 
 

@@ -1,0 +1,90 @@
+"""What the cell current says about the wheels during a drive, on a robot with no wheel encoders.
+
+A TT motor at rest draws its stall current, so every drive from rest starts at a peak and falls as the robot
+gets going; how far it falls says how hard the wheels work. Each watch calibrates itself on its own drive
+(the peak at its start), so it needs no motor constants: the same code reads the INA226 on the ESP32 and the
+power model in the twin. Measured in the twin at full duty, Model L (the running level as a share of the
+peak): the level floor 0.58-0.61; river rocks 0.63-0.72 (the more, the slower); artificial grass 0.79 (the
+shell drags at the turf's friction); high-centred on stones or sunk in snow 0.29-0.44 (the wheels spin
+free); stalled against a step's face 0.85-1.0.
+MicroPython-safe: only math.
+"""
+
+import math
+
+
+class _Watch:
+    """The drive's starting peak (the highest reading in its first PEAK_S) and its recent mean."""
+
+    PEAK_S = 0.1  # s at the start whose highest reading is the peak
+    SETTLE_S = 0.4  # s before a verdict (the start's own fall must pass)
+    READINGS = 5  # readings in the running mean
+
+    def __init__(self, now):
+        self.t0 = now
+        self.peak = 0.0
+        self.recent = []
+        self.since = None  # since when the condition a watch looks for has held
+
+    def _mean(self, now, amps):
+        """Feed one reading; the running mean, or None while the peak is still being read."""
+        self.recent = (self.recent + [amps])[-self.READINGS:]
+        if now - self.t0 < self.PEAK_S:
+            self.peak = max(self.peak, amps)
+            return None
+        return sum(self.recent) / len(self.recent)
+
+    def _held(self, condition, now, hold):
+        """Whether `condition` has held for `hold` s (the bookkeeping of since when)."""
+        self.since = (self.since if self.since is not None else now) if condition else None
+        return self.since is not None and now - self.since >= hold
+
+
+class Stall(_Watch):
+    """Wheels pushing against something they cannot move: the current, which fell from its starting peak as
+    the robot got going, climbs back toward that peak and stays there (a face met on the way); or it never
+    fell (the robot started against the face)."""
+
+    SHARE = 0.6  # of the way from the lowest running level back up to the peak
+    HOLD_S = 0.1  # s it must last
+    STARTED = 0.9  # a running level below this share of the peak: the robot got going
+
+    def __init__(self, now):
+        _Watch.__init__(self, now)
+        self.low = None
+
+    def update(self, now, amps):
+        """Feed one cell current reading (A) at body time `now` (s); True once the wheels are stalled."""
+        mean = self._mean(now, amps)
+        if mean is None:
+            return False
+        self.low = mean if self.low is None else min(self.low, mean)
+        if now - self.t0 < self.SETTLE_S:
+            return False
+        never_going = self.low > self.STARTED * self.peak
+        return self._held(never_going or mean >= self.low + self.SHARE * (self.peak - self.low), now, self.HOLD_S)
+
+
+class Traction(_Watch):
+    """Whether the wheels carry the robot along: the running current between FREE and DRAG of the peak, and
+    segment a not tilted past TILT (it rides up a stone or into a hollow)."""
+
+    FREE = 0.45  # below this share of the peak the wheels spin free (in the air, in snow)
+    DRAG = 0.66  # above it they labour (the shell dragging, stones, a face): on rocks, 0.63-0.65 still moved
+    # the robot about 0.2 m/s, 0.69-0.72 under 0.08 m/s, slower than flipping (about 0.13)
+    TILT = math.radians(10.0)
+    HOLD_S = 0.2  # s a bad reading must last
+
+    def update(self, now, amps, pitch):
+        """Feed one reading (A) and segment a's pitch (rad); "rolling", why the wheels do not carry the robot
+        ("spinning free", "dragging", "tilted") once that has held HOLD_S, or None: settling, or a bad
+        reading not held long enough yet."""
+        mean = self._mean(now, amps)
+        if mean is None or now - self.t0 < self.SETTLE_S:
+            return None
+        why = ("spinning free" if mean < self.FREE * self.peak else "dragging" if mean > self.DRAG * self.peak
+               else "tilted" if abs(pitch) > self.TILT else None)
+        if why is None:
+            self.since = None
+            return "rolling"
+        return why if self._held(True, now, self.HOLD_S) else None
