@@ -1,7 +1,8 @@
 """`flipwalker run climb | step | gap`: the twin's obstacles - eq. (3)'s ledge, a step, the gap of Fig. 5.
 
 Each prints a line per result with eq. (3) and the paper's trial beside it, or one JSON object with
-`--json`; one run that fails exits 1 after printing, so scripts can tell. Millimetres at this edge.
+`--json`; one run (or the tries over --seeds, by harness.holds) that fails exits 1 after printing, so scripts
+can tell. `--video` records one run's chase camera. Millimetres at this edge.
 """
 
 from __future__ import annotations
@@ -13,22 +14,27 @@ import typer
 
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
-from flipwalker.cli.run import AS_JSON, MODES, SEED, _check_choice, _check_mm, mm, run_app
+from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _check_mm, _frame_hooks, mm, run_app,
+                                spinning)
 from flipwalker.sim.terrain import SURFACES
 
 GROUND = Annotated[str, typer.Option("--terrain", help="the ground's surface: " + ", ".join(SURFACES))]
+TRIES = "tries, seeds from --seed on; at least 4 of 5 must succeed (all of fewer)"
+
 
 def _check_ground(terrain: str) -> None:
     if terrain not in SURFACES:
         fail(f"--terrain {terrain!r}: a climb or a step stands on a flat ground: {', '.join(SURFACES)}")
 
 
-def _measure(design, as_json: bool, label: str, one, search):
-    """one() if it is not None, else search(progress) under a spinner, with eq. (3)'s h and the paper's
-    h_trial added (model_h_m, trial_h_m). Printed as JSON (and None returned) with `as_json`; a diverged
-    twin is one red line. One run that did not climb exits 1 (after printing): scripts can tell."""
+def _measure(design, as_json: bool, label: str, one, search, closers=()):
+    """one(progress) if it is not None, else search(progress), under a spinner (both return a dict), with
+    eq. (3)'s h and the paper's h_trial added (model_h_m, trial_h_m). Printed as JSON (and None returned) with
+    `as_json`; a diverged twin is one red line. One run that did not climb exits 1 (after printing): scripts
+    can tell. `closers`: the video's, run after whatever happened."""
     from flipwalker.design.climbing import climbing_height
-    data = _spinning(label, as_json, lambda progress: one().as_dict() if one is not None else search(progress))
+
+    data = spinning(label, as_json, one if one is not None else search, closers)
     data["model_h_m"] = climbing_height(design)
     data["trial_h_m"] = design.trial.h_trial if design.trial else None
     if as_json:
@@ -38,20 +44,22 @@ def _measure(design, as_json: bool, label: str, one, search):
     return data
 
 
-def _spinning(label: str, as_json: bool, work):
-    """work(progress) under a spinner that counts its runs (none with `as_json`); a diverged twin is one
-    red line."""
-    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+def _video(video, one_run: bool, how: str):
+    """The frame hook recording `video` (None without) and its closers; one red line unless this is one run
+    (`how`: what to give for one)."""
+    if video is not None and not one_run:
+        fail(f"--video: record one run at a time: {how}")
+    return _frame_hooks(video, False)
 
-    from flipwalker.sim import SimulationError
 
-    try:
-        with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                      disable=as_json, transient=True) as bar:
-            task = bar.add_task(label, total=None)
-            return work(lambda done, _: bar.update(task, description=f"{label}: {done} runs"))
-    except SimulationError as e:
-        fail(str(e))
+def _over_seeds(attempt, seeds, key: str) -> dict:
+    """attempt(seed) for each of `seeds`, as dicts under "tries", with how many succeeded by `key` and
+    whether that carries the claim (harness.holds: 4 of 5) as `key`."""
+    from flipwalker.experiments.harness import holds
+
+    tries = [attempt(s).as_dict() for s in seeds]
+    wins = sum(t[key] for t in tries)
+    return {key: holds(wins, len(tries)), "successes": wins, "seeds": list(seeds), "tries": tries}
 
 
 def _exit_if_failed(one, data) -> None:
@@ -74,29 +82,51 @@ def climb(
     drop: Annotated[Optional[float], typer.Option(
         help="one climb from a ledge this many mm above the floor; default: search the highest h")] = None,
     seed: SEED = 0,
+    seeds: Annotated[int, typer.Option(min=1, max=100, help="with --drop: " + TRIES)] = 1,
+    video: VIDEO = None,
     as_json: AS_JSON = False,
 ) -> None:
     """Measure eq. (3)'s climbing height h in the twin: the trailing segment hangs off a ledge and flips up.
 
     h: the leading segment's hinge interface centre above the floor, measured on the settled pose.
 
-    The search raises the ledge 10 mm at a time until a climb fails, then bisects to 0.5 mm.
+    The search raises the ledge 10 mm at a time until a climb fails, then bisects to 0.5 mm, at one seed
+    (`flipwalker sweep climb --seeds N` searches per seed).
     """
     from flipwalker import experiments
     from flipwalker.sim.terrain import Ledge
 
     _check_ground(terrain)
     _check_mm("drop", drop, Ledge.MAX_DROP, zero_allowed=True)
-    data = _measure(design, as_json, "climbing flips from higher and higher ledges",
-                    None if drop is None else lambda: experiments.run_climb(design, drop / 1000.0, seed, terrain),
+    if drop is None and seeds > 1:
+        fail("--seeds: the search runs at one seed; give --drop MM to count climbs over seeds "
+             "(`flipwalker sweep climb --seeds N` searches per seed)")
+    hook, closers = _video(video, drop is not None and seeds == 1, "give --drop MM and leave out --seeds")
+
+    def tries(progress):
+        """The climb from --drop at --seed, or over --seeds."""
+        attempt, _ = experiments.harness.counted(
+            lambda s: experiments.run_climb(design, drop / 1000.0, s, terrain, frame_hook=hook), progress)
+        if seeds == 1:
+            return attempt(seed).as_dict()
+        return {"model": design.name, "segment_length_m": design.segment_length, "drop_m": drop / 1000.0,
+                **_over_seeds(attempt, range(seed, seed + seeds), "climbed")}
+
+    one = None if drop is None else tries
+    data = _measure(design, as_json, "climbing flips from higher and higher ledges", one,
                     lambda progress: experiments.measured_climbing_height(design, seed, progress=progress,
-                                                                          ground=terrain))
+                                                                          ground=terrain), closers)
     if data is None:
         return
-    if drop is not None:
+    if "tries" in data:
+        heights = [t["climb_height_m"] for t in data["tries"] if t["climb_height_m"] is not None]
+        _say(f"FlipWalker {design.name}, ledge {drop:g} mm: {'climbed' if data['climbed'] else 'did not climb'} "
+             f"({data['successes']} of {seeds} tries climbed), h = "
+             + (f"{mm(min(heights))}-{mm(max(heights))} mm" if heights else "—"), data, one)
+    elif drop is not None:
         hang = "—" if data["hang_deg"] is None else f"{data['hang_deg']:.1f}"
         _say(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {mm(data['climb_height_m'])} mm, hanging {hang} "
-             f"deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})", data, drop)
+             f"deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})", data, one)
     else:
         _say(f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm and fails at "
              f"{mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs", data)
@@ -115,7 +145,9 @@ def step(
     plain: Annotated[bool, typer.Option(
         "--plain", help="the plain 4-step cycle from a placed start (the paper's trials), not the maneuver")] = False,
     seed: SEED = 0,
-    seeds: Annotated[int, typer.Option(min=1, max=100, help="random approaches, seeds from --seed on")] = 5,
+    seeds: Annotated[Optional[int], typer.Option(
+        min=1, max=100, help="random approaches, seeds from --seed on; default 5 (1 with --video)")] = None,
+    video: VIDEO = None,
     as_json: AS_JSON = False,
 ) -> None:
     """Up a step from the floor by the climb_step maneuver: drive until the wheels stall against the face,
@@ -133,17 +165,23 @@ def step(
     _check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
     at = _approach(approach, plain, height)
     h = None if height is None else height / 1000.0
+    if seeds is None:
+        seeds = 1 if video is not None else experiments.harness.SEEDS
+    hook, closers = _video(video, h is not None and (plain or at is not None or seeds == 1),
+                           "give --height MM, and --seeds 1 or --approach MM")
     if plain:
-        one = None if h is None else lambda: experiments.run_step(design, h, at, seed, ground=terrain)
+        one = None if h is None else lambda progress: experiments.run_step(design, h, at, seed, ground=terrain,
+                                                                           frame_hook=hook).as_dict()
         search = lambda progress: experiments.highest_step(design, seed, progress=progress, ground=terrain)  # noqa: E731
     else:
         tries = range(seed, seed + seeds)
         one = None if h is None else (
-            (lambda: steps.step_from_anywhere(design, h, tries, terrain)) if at is None else
-            (lambda: experiments.run_step(design, h, at, seed, ground=terrain, maneuver=True)))
+            (lambda progress: steps.step_from_anywhere(design, h, tries, terrain, progress, hook).as_dict())
+            if at is None else (lambda progress: experiments.run_step(
+                design, h, at, seed, ground=terrain, maneuver=True, frame_hook=hook).as_dict()))
         search = lambda progress: steps.highest_step_from_anywhere(design, tries, ground=terrain,  # noqa: E731
                                                                    progress=progress)
-    data = _measure(design, as_json, "climbs higher and higher steps", one, search)
+    data = _measure(design, as_json, "climbs higher and higher steps", one, search, closers)
     if data is not None:
         _say(_step_line(design.name, data, height, at), data, one)
 
@@ -203,7 +241,8 @@ def gap(
     placement: Annotated[float, typer.Option(
         help="mm between the robot's front and the near edge, where the operator puts it (Fig. 5)")] = 20.0,
     seed: SEED = 0,
-    seeds: Annotated[int, typer.Option(min=1, max=100, help="tries, seeds from --seed on")] = 1,
+    seeds: Annotated[int, typer.Option(min=1, max=100, help=TRIES)] = 1,
+    video: VIDEO = None,
     as_json: AS_JSON = False,
 ) -> None:
     """Cross a gap (Fig. 5) by the cross_gap maneuver: flip a bridge, back up until its legs find the near
@@ -214,7 +253,6 @@ def gap(
     Without --width it also scans widths (100-220 mm) and placements (0-40 mm) at the paper's 180 mm.
     """
     from flipwalker import experiments
-    from flipwalker.experiments.harness import holds
     from flipwalker.sim.terrain import Gap
 
     _check_choice("mode", mode, MODES)
@@ -222,20 +260,20 @@ def gap(
     _check_mm("placement", placement, 0.2, zero_allowed=True)
     w, at = None if width is None else width / 1000.0, placement / 1000.0
     scans = width is None and mode == "flip"
+    hook, closers = _video(video, seeds == 1 and not scans, "give --width MM (the paper's: 180) and leave out --seeds")
 
     def work(progress):
-        attempt, _ = experiments.harness.counted(lambda s: experiments.run_gap(design, w, s, mode, at), progress)
-        tries = [attempt(s).as_dict() for s in range(seed, seed + seeds)]
-        wins = sum(t["crossed"] for t in tries)
-        data = {"model": design.name, "segment_length_m": design.segment_length, "width_m": tries[0]["width_m"],
-                "mode": mode, "placement_m": at, "crossed": holds(wins, len(tries)), "successes": wins,
-                "seeds": list(range(seed, seed + seeds)), "tries": tries}
+        attempt, _ = experiments.harness.counted(
+            lambda s: experiments.run_gap(design, w, s, mode, at, frame_hook=hook), progress)
+        tried = _over_seeds(attempt, range(seed, seed + seeds), "crossed")
+        data = {"model": design.name, "segment_length_m": design.segment_length,
+                "width_m": tried["tries"][0]["width_m"], "mode": mode, "placement_m": at, **tried}
         if scans:
             data["widths"] = experiments.gap_widths(design, seed=seed, progress=progress)
             data["placements"] = experiments.placements(design, seed=seed, progress=progress)
         return data
 
-    data = _spinning("crosses gaps", as_json, work)
+    data = spinning("crosses gaps", as_json, work, closers)
     if as_json:
         typer.echo(json.dumps(data))
     else:

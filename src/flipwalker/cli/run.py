@@ -24,6 +24,7 @@ MODES = ("flip", "drive")
 SEED = Annotated[int, typer.Option(min=0, help="seed of sensor noise and biases")]
 FLIP_ONLY = ("advance_per_cycle_m", "flips_ok", "flips_failed")  # rows that say nothing about a drive
 AS_JSON = Annotated[bool, typer.Option("--json", help="print one JSON object")]
+VIDEO = Annotated[Optional[Path], typer.Option(help="record one run's chase camera to this MP4")]
 
 run_app = typer.Typer(cls=Group, no_args_is_help=True,
                       help="Measured, seeded runs of the twin (the paper's Section IV trials).")
@@ -91,6 +92,8 @@ def one_line_failures(closers):
 
     try:
         yield
+    except typer.Exit:  # a RuntimeError too: already said
+        raise
     except SimulationError as e:
         fail(str(e))
     except (OSError, RuntimeError) as e:
@@ -98,6 +101,16 @@ def one_line_failures(closers):
     finally:
         for close in closers:
             close()
+
+
+def spinning(label: str, as_json: bool, work, closers=()):
+    """work(progress) under a spinner that counts its runs (none with `as_json`), in one_line_failures(closers)."""
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    with one_line_failures(closers), Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                                              disable=as_json, transient=True) as bar:
+        task = bar.add_task(label, total=None)
+        return work(lambda done, _: bar.update(task, description=f"{label}: {done} runs"))
 
 
 @run_app.command("flat", cls=Command)
@@ -170,15 +183,18 @@ def flat(
            [k for k in keys if mode == "flip" or k not in FLIP_ONLY])
 
 
+def span(results: list, key: str) -> list:
+    """[lowest, highest] of `key` over the runs."""
+    values = [r[key] for r in results]
+    return [min(values), max(values)]
+
+
 def spread(results: list) -> dict:
     """How a set of seeded runs came out: how many ended done, and the range of the figures that matter."""
-    def span(key):
-        values = [r[key] for r in results]
-        return [min(values), max(values)]
-
     return {"runs": len(results), "done": sum(r["outcome"] == "done" for r in results),
             "flips_failed": sum(r["flips_failed"] for r in results),
-            "advance_per_cycle_m": span("advance_per_cycle_m"), "speed_bl_per_s": span("speed_bl_per_s"),
+            "advance_per_cycle_m": span(results, "advance_per_cycle_m"),
+            "speed_bl_per_s": span(results, "speed_bl_per_s"),
             "max_joint_error_m": max(r["max_joint_error_m"] for r in results),
             "failures": {r["seed"]: r["outcome"] for r in results if r["outcome"] != "done"}}
 
@@ -200,19 +216,57 @@ def _print_spread(design, terrain, mode, results, as_json):
 
 @run_app.command("cot", cls=Command)
 @with_design
-def cot(design, seed: SEED = 0, as_json: AS_JSON = False) -> None:
+def cot(design, seed: SEED = 0,
+        seeds: Annotated[int, typer.Option(min=1, max=100, help="repeat over this many seeds from --seed and print "
+                                           "the mean and spread (--json: every run and the summary)")] = 1,
+        as_json: AS_JSON = False) -> None:
     """Predict the cost of transport over 2.5 m, flipping and driving, beside the paper's figures (which
-    are Model L's)."""
-    from flipwalker import experiments
-    from flipwalker.sim import SimulationError
+    are Model L's).
 
-    try:
-        data = experiments.cost_of_transport(design, seed=seed)
-    except SimulationError as e:
-        fail(str(e))
+    No --video: this is two runs, a flip-walk and a drive; `run flat --video` records either one
+    (`--distance 2500`, or `--mode drive`)."""
+    from flipwalker import experiments
+
+    def work(progress):
+        runs = []
+        for s in range(seed, seed + seeds):
+            runs.append(experiments.cost_of_transport(design, seed=s))
+            progress(2 * len(runs), None)  # a flip-walk and a drive per seed
+        return runs
+
+    runs = spinning("predicting the cost of transport, flipping and driving", as_json, work)
+    data = runs[0] if seeds == 1 else {"summary": cot_spread(runs), "runs": runs}
     if as_json:
         typer.echo(json.dumps(data))
-        return
+    elif seeds > 1:
+        typer.echo(f"Cost of transport, FlipWalker {design.name}, 2.5 m of floor, seeds {seed}-{seed + seeds - 1} "
+                   "(twin: prediction; mean, range):")
+        for mode, r in data["summary"].items():
+            typer.echo(f"  {mode}: {r['done']} of {r['runs']} done; CoT %.2f (%.2f-%.2f), the paper's %.2f: %+.0f %%; "
+                       "%.3f (%.3f-%.3f) BL/s, the paper's %.2f" % (
+                           r["mean_twin_cot"], *r["twin_cot"], r["paper_cot"], 100 * r["gap"],
+                           r["mean_speed_bl_per_s"], *r["twin_speed_bl_per_s"], r["paper_speed_bl_per_s"]))
+    else:
+        _cot_table(design, data)
+
+
+def cot_spread(runs: list) -> dict:
+    """Per mode over the seeds' cost_of_transport(): how many ran done, the mean and range of the CoT and the
+    speed, and the mean's gap to the paper."""
+    out = {}
+    for mode in runs[0]:
+        rows = [r[mode] for r in runs]
+        mean = sum(r["twin_cot"] for r in rows) / len(rows)
+        out[mode] = {"runs": len(rows), "done": sum(r["outcome"] == "done" for r in rows),
+                     "mean_twin_cot": mean, "twin_cot": span(rows, "twin_cot"), "paper_cot": rows[0]["paper_cot"],
+                     "gap": mean / rows[0]["paper_cot"] - 1.0,
+                     "mean_speed_bl_per_s": sum(r["twin_speed_bl_per_s"] for r in rows) / len(rows),
+                     "twin_speed_bl_per_s": span(rows, "twin_speed_bl_per_s"),
+                     "paper_speed_bl_per_s": rows[0]["paper_speed_bl_per_s"]}
+    return out
+
+
+def _cot_table(design, data: dict) -> None:
     from rich.console import Console
     from rich.table import Table
 

@@ -246,6 +246,8 @@ class SlottedFrame(Step):
             i += 1
         return out
 
+OBSTACLE_TOP = 1.4  # m of top on the stage and the coop frame: room for two robots, as experiments.coop's
+
 TERRAINS = {
     "floor": lambda seed: [_plane()],
     "grass": lambda seed: [_plane(ground="grass")],
@@ -255,6 +257,8 @@ TERRAINS = {
     "step": lambda seed: Step(0.08, START_FRONT, 0.4).geoms(seed),
     "gap": lambda seed: Gap().geoms(seed),
     "frame": lambda seed: _frame(),
+    "stage": lambda seed: Step(paper.STAGE.si, START_FRONT, OBSTACLE_TOP).geoms(seed),  # Fig. 7's stage
+    "coop_frame": lambda seed: SlottedFrame(paper.FRAME.si, START_FRONT, OBSTACLE_TOP).geoms(seed),  # Fig. 8's
     "course": _course,
 }
 
