@@ -22,7 +22,7 @@ def few_frames(monkeypatch):
     monkeypatch.setattr(views, "ChaseVideo", functools.partial(views.ChaseVideo, fps=2))
 
 
-@pytest.mark.parametrize("args", [["climb", "--drop", "30"], ["step", "--height", "30", "--approach", "0"],
+@pytest.mark.parametrize("args", [["climb", "--drop", "30"], ["step", "--height", "30"],  # (one seed's approach)
                                   ["gap", "--width", "100"]])
 def test_video_records_the_one_run(args, tmp_path, few_frames):
     out = tmp_path / "run.mp4"
@@ -30,7 +30,9 @@ def test_video_records_the_one_run(args, tmp_path, few_frames):
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)  # the bar stays off with --json: only the JSON is printed
     assert out.read_bytes()[4:8] == b"ftyp"  # an MP4
-    seconds = (data["tries"][0] if "tries" in data else data)["sim_seconds"]
+    run = data if "sim_seconds" in data else (data.get("tries") or data["runs"])[0]
+    assert len(data.get("tries") or data.get("runs") or [run]) == 1
+    seconds = run["sim_seconds"]
     frames = list(iio.imiter(out))
     assert len(frames) >= int(2 * seconds) and frames[-1].std() > 1.0  # the whole run, not a blank frame
 

@@ -19,7 +19,7 @@ from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _che
 from flipwalker.sim.terrain import SURFACES
 
 GROUND = Annotated[str, typer.Option("--terrain", help="the ground's surface: " + ", ".join(SURFACES))]
-TRIES = "tries, seeds from --seed on; at least 4 of 5 must succeed (all of fewer)"
+TRIES = "tries, seeds from --seed on; at least 80 % must succeed, rounded up (4 of 5, 2 of 2)"
 
 
 def _check_ground(terrain: str) -> None:
