@@ -29,6 +29,7 @@ from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, counted, highest
 from flipwalker.experiments.step import APPROACHES, run_step
+from flipwalker.sim.model import WHEEL_DROP
 
 OBSTACLES = ("stage", "frame")
 FACE = 0.6  # m: where the obstacle's face stands (the assistant starts ASSIST_GAP short of it)
@@ -39,12 +40,11 @@ PRESSED_S = 0.3  # s the assistant must lie still with its wheels on to count as
 DRIVE_LIMIT_S = 3.0  # s of driving to the face before the planner gives up
 MAX_FLIPS = 16  # per climb
 FOLLOW = "the assistant climbs alone"  # the phase after the climber's, where the assistant tries
-TOP = 1.4  # m of top beyond the face: the climber moves two segment lengths on to leave the assistant room
-WHEEL_DROP_TOP = 0.003  # m: a flat robot's top stands t plus its wheels' drop above the floor (sim.model)
 
 
 def obstacle(kind: str, height: float, face: float = FACE):
     """The terrain of `kind` ("stage": a Step with room on top for two robots; "frame": the slotted frame)."""
+    from flipwalker.sim.terrain import OBSTACLE_TOP as TOP  # the climber moves on, leaving the assistant room
     from flipwalker.sim.terrain import SlottedFrame, Step
 
     if kind not in OBSTACLES:
@@ -121,7 +121,7 @@ class Planner:
 
         self.crew, self.design, self.height = crew, design, height
         self.rear = [-a - 2 * design.segment_length for a in ahead]  # each robot's rear end, m past the face
-        flat_top = design.segment_thickness + WHEEL_DROP_TOP
+        flat_top = design.segment_thickness + WHEEL_DROP  # a flat robot's top: t plus its wheels' drop
         self.ramp = "flat" if height - flat_top <= climbing_height(design) else "stacked"
         self.phases, self.t0 = [], crew.world.now()
 

@@ -258,7 +258,8 @@ class SlottedFrame(Step):
             i += 1
         return out
 
-OBSTACLE_TOP = 1.4  # m of top on the stage and the coop frame: room for two robots, as experiments.coop's
+
+OBSTACLE_TOP = 1.4  # m of top on the stage and the coop frame: room for two robots (experiments.coop)
 
 TERRAINS = {
     "floor": lambda seed: [_plane()],
