@@ -6,6 +6,8 @@ Errors are one line on stderr with exit code 2.
 from __future__ import annotations
 
 import json
+import os
+import time
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -40,25 +42,53 @@ def register(app: typer.Typer) -> None:
         quick: Annotated[bool, typer.Option("--quick", help="0.5 m twin runs instead of the paper's 2.5 m")] = False,
         seed: Annotated[int, typer.Option(min=0, help="seed of the twin's sensor noise and biases")] = 0,
         as_json: Annotated[bool, typer.Option("--json", help="print one JSON object instead of Markdown")] = False,
+        html: Annotated[Optional[Path], typer.Option(
+            "--html", help="also write a page with figures into this folder (made if missing): index.html, "
+            "its PNGs, reproduction.md", metavar="DIR")] = None,
     ) -> None:
         """Regenerate every number of the paper this project can compute, beside the paper's value.
 
-        Table 1, Section III-B, Section IV-C, Table 2, and what the twin cannot reproduce yet.
+        Table 1, Section III-B, Section IV-C, Table 2, and what the twin cannot reproduce yet. With --html, a
+        self-contained page too: every table, and figures from real runs (trajectories, energy, key frames
+        from a chase camera, eq. (3)'s (d, L) surface with the twin's climbing heights). The full report with
+        --html took HTML_TIME on 2 shared cores (the tables alone TABLES_TIME).
         """
         from flipwalker import report as rep
+        from flipwalker.design.params import PRESETS
         from flipwalker.sim import SimulationError
 
         if out is not None and out.suffix.lower() != ".md":
             fail(f"--out {str(out)!r}: the report is Markdown, so the name must end in .md")
         if out is not None and not out.parent.is_dir():
             fail(f"--out {str(out)!r}: no folder {str(out.parent)!r}")
+        if html is not None:
+            _html_folder(html)
         bar, progress = _progress_bar(disable=as_json)
+        seconds, took = {}, {}
         try:
             with bar:
-                data = rep.reproduce(quick=quick, seed=seed, progress=progress)
+                t0 = time.perf_counter()
+                data = rep.reproduce(quick=quick, seed=seed, progress=progress, seconds=seconds)
+                took["tables"] = time.perf_counter() - t0
+                if html is not None:
+                    from flipwalker.report import figures
+
+                    t0 = time.perf_counter()
+                    shown = figures.build(html, PRESETS["L"], quick, seed, progress)
+                    took["figures"] = time.perf_counter() - t0
         except SimulationError as e:
             fail(f"twin run failed: {e}")
+        except OSError as e:  # a figure could not be written
+            fail(f"--html {str(html)!r}: cannot write: {e.strerror or e}")
         text = rep.markdown(data)
+        if html is not None:
+            from flipwalker.report import html as page
+
+            command = f"flipwalker report --html {html}" + (" --quick" if quick else "") + (f" --seed {seed}" if seed else "")
+            try:
+                index = page.write(html, data, command, seconds, shown, took, PRESETS["L"].name)
+            except OSError as e:
+                fail(f"--html {str(html)!r}: cannot write: {e.strerror or e}")
         if out is not None:
             try:
                 out.write_text(text + "\n")
@@ -66,7 +96,21 @@ def register(app: typer.Typer) -> None:
                 fail(f"--out {str(out)!r}: cannot write: {e.strerror or e}")
         if as_json:
             typer.echo(json.dumps(data))
-        elif out is None:
+        elif out is None and html is None:
             typer.echo(text)
-        else:
+        elif out is not None:
             typer.echo(f"wrote {out}")
+        if html is not None and not as_json:
+            typer.echo(f"wrote {index} in {sum(took.values()):.0f} s")
+
+
+def _html_folder(folder: Path) -> None:
+    """Make the --html folder if missing; one line and exit 2 where it is a file or cannot be written."""
+    if folder.exists() and not folder.is_dir():
+        fail(f"--html {str(folder)!r}: a file, not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        fail(f"--html {str(folder)!r}: cannot make the folder: {e.strerror or e}")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        fail(f"--html {str(folder)!r}: cannot write into it")

@@ -114,10 +114,12 @@ def solve_report(design: Design, target: float) -> dict:
 
 
 def surface_figure(path: Path | str, design: Design | None = None, d_range=climbing.D_RANGE,
-                   leg_range=climbing.L_RANGE, n: int = 61) -> Path:
+                   leg_range=climbing.L_RANGE, n: int = 61, measured=(), note: str = "") -> Path:
     """Fig. 3(b): h over (d, L) at theta_max = 135 deg, gamma_c = pi/2, Models S and L marked. Writes PNG.
 
     A custom `design` is marked too, at its own eq. (3) height (the surface itself is the paper's).
+    `measured`: [(d, L, h or None)] m, heights measured elsewhere (the twin's), drawn as black points
+    labelled in mm (x: nothing climbed); `note` says how in the title.
     """
     import matplotlib
 
@@ -148,6 +150,13 @@ def surface_figure(path: Path | str, design: Design | None = None, d_range=climb
         ax3.scatter([d], [leg], [model], color="tab:green", marker="D", s=40, depthshade=False, zorder=10,
                     label=label)
         ax2.plot([d], [leg], "D", color="tab:green", markeredgecolor="white", markersize=7, label=label)
+    for i, (d, leg, h) in enumerate(measured):
+        d, leg, label = d * 1e3, leg * 1e3, "measured (mm)" if i == 0 else None
+        ax2.plot([d], [leg], "kx" if h is None else "ks", markersize=9, markerfacecolor="none", label=label)
+        ax2.annotate("none" if h is None else f"{h * 1e3:.0f}", (d, leg), textcoords="offset points",
+                     xytext=(4, 3), fontsize=7)
+        if h is not None:
+            ax3.scatter([d], [leg], [h * 1e3], color="black", marker="s", s=14, depthshade=False, zorder=11)
     ax3.set_xlabel("servo offset d (mm)")
     ax3.set_ylabel("leg length L (mm)")
     ax3.set_zlabel("h (mm)")
@@ -158,6 +167,8 @@ def surface_figure(path: Path | str, design: Design | None = None, d_range=climb
     ax2.set_title("dashed: where eq. (3) equals each model's h_trial")
     ax2.legend(loc="lower right", fontsize=8)
     fig.suptitle("Eq. (3) at theta_max = 135 deg, gamma_c = 90 deg (Fig. 3(b))")
+    if note:
+        fig.text(0.5, 0.0, note, ha="center", va="top", fontsize=9)
     path = Path(path)
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)

@@ -35,8 +35,10 @@ class ClimbResult(Record):
     sim_seconds: float
 
 
-def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, ground: str = "floor") -> ClimbResult:
+def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, ground: str = "floor",
+              frame_hook=None) -> ClimbResult:
     """Eq. (3)'s climbing flip from a ledge `drop` m above the floor; climbed: it ended stacked on top.
+    `frame_hook(twin)` sees every gait tick (harness.Run).
 
     A pose the gait cannot read as lying (the hanging segment beyond the estimator's face-up tilt) or the
     robot pulled off the deck is reported as such, not as a failed climb.
@@ -49,7 +51,7 @@ def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, groun
 
     g = geometry(design)
     edge = -g.e - 0.25 * g.end_radius  # the leading segment's rounded rear end rests on the deck
-    run = Run(design, terrain=Ledge(drop, edge, ground), seed=seed)
+    run = Run(design, terrain=Ledge(drop, edge, ground), seed=seed, frame_hook=frame_hook)
     twin = run.twin
     t0 = twin.now()
     ida, idb = twin.model.body("a").id, twin.model.body("b").id
@@ -84,6 +86,8 @@ def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, groun
             seen["upright"] = hinge_height()
         if angle > seen["best"]:
             seen["best"], seen["h"] = angle, hinge_height()
+        if frame_hook is not None:
+            frame_hook(_twin)
 
     run.hook = watch
     outcome = run.command(STEP, timeout=STEP_TIMEOUT_S)

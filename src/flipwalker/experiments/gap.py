@@ -48,21 +48,24 @@ def _across(run: Run, gap) -> bool:
 
 
 def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0, mode: str = "flip",
-            placement: float = PLACEMENT, depth: float | None = None) -> GapResult:
+            placement: float = PLACEMENT, depth: float | None = None, frame_hook=None) -> GapResult:
     """Cross a gap `width` m wide (the paper's 180 mm by default) and `depth` m deep (Gap's by default) from
     `placement` m short of its near edge, by the maneuver (mode "flip") or by driving straight at full duty
-    (mode "drive"). Touching the gap's bottom is a failure: the robot did not cross over it."""
+    (mode "drive"). Touching the gap's bottom is a failure: the robot did not cross over it. `frame_hook(twin)`
+    sees every gait tick (harness.Run)."""
     from flipwalker.sim.terrain import Gap
 
     gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2 + placement,
               depth=Gap.depth if depth is None else depth)
-    run = Run(design, terrain=gap, seed=seed)
+    run = Run(design, terrain=gap, seed=seed, frame_hook=frame_hook)
     twin, t0, touched = run.twin, run.twin.now(), []
     bottom = twin.model.geom("floor").id
 
     def watch(twin):
         if not touched and any(bottom in (c.geom1, c.geom2) for c in twin.data.contact[:twin.data.ncon]):
             touched.append(twin.now())
+        if frame_hook is not None:
+            frame_hook(twin)
 
     run.hook = watch
     if mode == "drive":

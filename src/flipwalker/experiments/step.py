@@ -48,17 +48,19 @@ class StepResult(Record):
 
 
 def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0.08, seed: int = 0,
-             max_flips: int = 12, ground: str = "floor", maneuver: bool = False, obstacle=None) -> StepResult:
+             max_flips: int = 12, ground: str = "floor", maneuver: bool = False, obstacle=None,
+             frame_hook=None) -> StepResult:
     """At a step `height` m high whose face is `approach` m ahead of the robot: the `climb_step` maneuver
     (`maneuver`), or the plain cycle flip after flip until both segments lie on its top (climbed), a flip
     fails or `max_flips` flips have been made. Climbed is judged from the twin's state either way.
     `obstacle(height, face, ground=...)` builds another flat-topped obstacle than a terrain.Step (a
-    terrain.SlottedFrame)."""
+    terrain.SlottedFrame). `frame_hook(twin)` sees every gait tick (harness.Run)."""
     from flipwalker.sim.model import geometry
     from flipwalker.sim.terrain import Step
 
     shape = Step if obstacle is None else obstacle
-    run = Run(design, terrain=shape(height, design.segment_length / 2 + approach, ground=ground), seed=seed)
+    run = Run(design, terrain=shape(height, design.segment_length / 2 + approach, ground=ground), seed=seed,
+              frame_hook=frame_hook)
     twin, t0 = run.twin, run.twin.now()
     above = height + 0.5 * geometry(design).end_radius  # a segment lying on the top has its centre t/2 up
     if maneuver:

@@ -278,35 +278,57 @@ def terrains(runs: dict, cycles: int, segment_length: float) -> list[dict]:
     return rows
 
 
-def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, progress=None) -> dict:
+def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, progress=None,
+              seconds: dict | None = None) -> dict:
     """Every row, by section, as one JSON-ready dict. designs: {"S": Design, "L": Design} (default the presets).
 
     quick: 0.5 m runs instead of the paper's 2.5 m, one cycle on one seed per terrain instead of four cycles
     on five seeds, one seed per terrain trial instead of five, and a coarser climbing search (for tests; the
-    figures are then rougher).
+    figures are then rougher). seconds, a dict, gets each section's title: the wall seconds of the runs its
+    rows read (runs two sections read count in both); the rows carry no time, so a seed's rows stay the same.
     """
+    import time
+
+    took = {}
+
+    def timed(key, fn, *args):
+        t = time.perf_counter()
+        out = fn(*args)
+        took[key] = time.perf_counter() - t
+        return out
+
     designs = {**PRESETS, **(designs or {})}
     distance = QUICK if quick else FULL
-    runs = {key: twin_runs(designs[key], distance, seed, progress) for key in ("S", "L")}
+    runs = {key: timed(f"runs {key}", twin_runs, designs[key], distance, seed, progress) for key in ("S", "L")}
     cycles, tries = TERRAIN_TRIES[quick]
-    ground = terrain_runs(designs["L"], cycles, range(seed, seed + tries), progress)
+    ground = timed("ground", terrain_runs, designs["L"], cycles, range(seed, seed + tries), progress)
     from flipwalker.report import obstacles, trials
 
-    surfaces = trials.trial_runs(designs["L"], quick, seed, progress)
-    climbs = {key: twin_climb(designs[key], quick, seed, progress) for key in ("S", "L")}
+    surfaces = timed("surfaces", trials.trial_runs, designs["L"], quick, seed, progress)
+    climbs = {key: timed(f"climbs {key}", twin_climb, designs[key], quick, seed, progress) for key in ("S", "L")}
     flips = {key: flip_section(designs[key]) for key in ("S", "L")}
-    sections = {}
+    gaps = timed("gaps", obstacles.gap_runs, designs["L"], quick, seed)
+    coop = timed("coop", coop_runs, designs["L"], seed)
+    sections, reads = {}, {}
     for key in ("S", "L"):
         sections[f"Table 1, Model {key}"] = table_1(key, designs[key], runs[key], flips[key], climbs[key])
+        reads[f"Table 1, Model {key}"] = (f"runs {key}", f"climbs {key}")
     for key in ("S", "L"):
         sections[f"Section III-B, Model {key}"] = section_iii_b(key, flips[key])
     sections["Section IV-C, cost of transport, Model L"] = section_iv_c(designs["L"], runs["L"])
-    sections["Section IV-A, the gap, Model L"] = obstacles.section_iv_a(obstacles.gap_runs(designs["L"], quick, seed), _row)
-    sections["Section IV-B, two robots, Model L"] = section_iv_b(coop_runs(designs["L"], seed), _row)
+    sections["Section IV-A, the gap, Model L"] = obstacles.section_iv_a(gaps, _row)
+    sections["Section IV-B, two robots, Model L"] = section_iv_b(coop, _row)
     sections["Table 2, CoT and weight"] = table_2(designs["L"], runs["L"])
+    reads.update({"Section IV-C, cost of transport, Model L": ("runs L",), "Section IV-A, the gap, Model L": ("gaps",),
+                  "Section IV-B, two robots, Model L": ("coop",), "Table 2, CoT and weight": ("runs L",),
+                  "Terrains, plain flip-walk in the twin, Model L": ("ground",)})
     sections["Terrains, plain flip-walk in the twin, Model L"] = terrains(ground, cycles, designs["L"].segment_length)
-    sections.update(trials.trial_sections(surfaces, designs["L"].name))
+    trial = trials.trial_sections(surfaces, designs["L"].name)
+    sections.update(trial)
     sections["Not reproduced yet"] = trials.claims(surfaces)  # the rows that stood here, measured now
+    reads.update(dict.fromkeys([*trial, "Not reproduced yet"], ("surfaces",)))
+    if seconds is not None:  # Section III-B reads the design model only
+        seconds.update({t: sum(took[k] for k in reads.get(t, ())) for t in sections})
     command = COMMAND + (" --quick" if quick else "") + (f" --seed {seed}" if seed else "")
     return {"command": command, "quick": quick, "seed": seed,
             "distance_m": distance, "sections": [{"title": t, "rows": r} for t, r in sections.items()]}
