@@ -16,13 +16,6 @@ DOC = Path(__file__).resolve().parents[2] / "docs" / "reproduction.md"
 COMPUTED = ("input", "model", "twin")
 
 
-@pytest.fixture(scope="module")
-def quick():
-    result = CliRunner().invoke(app, ["report", "--quick", "--json"])
-    assert result.exit_code == 0, result.output
-    return json.loads(result.stdout)
-
-
 def rows(data):
     return {(r["section"], r["quantity"]): r for s in data["sections"] for r in s["rows"]}
 

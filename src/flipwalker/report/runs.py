@@ -44,7 +44,8 @@ class Trace:
 
 class KeyFrames(Trace):
     """A Trace that also renders the chase camera (sim.views.ChaseCamera, FRAME px) at the first tick at or
-    after each of `times` s, following robot `follow` of a World (a Twin: itself); .frames: [(t s, image)]."""
+    after each of `times` s, following robot `follow` of a World (a Twin: itself); .frames: [(the time asked
+    for s, image)], each taken less than a tick later."""
 
     def __init__(self, times, follow: int = 0):
         super().__init__()
@@ -62,7 +63,7 @@ class KeyFrames(Trace):
             self.camera = ChaseCamera(twin, *FRAME)
         image = self.camera.frame().copy()
         while len(self.frames) < len(self.times) and now >= self.times[len(self.frames)] - 1e-6:
-            self.frames.append((now, image))
+            self.frames.append((self.times[len(self.frames)], image))
 
     def close(self):
         if self.camera is not None:
