@@ -48,10 +48,13 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Regenerate every number of the paper this project can compute, beside the paper's value.
 
-        Table 1, Section III-B, Section IV-C, Table 2, and what the twin cannot reproduce yet. With --html, a
-        self-contained page too: every table, and figures from real runs (trajectories, energy, key frames
-        from a chase camera, eq. (3)'s (d, L) surface with the twin's climbing heights). The full report with
-        --html took HTML_TIME on 2 shared cores (the tables alone TABLES_TIME).
+        Table 1, Section III-B, Section IV-C, Table 2, and what the twin cannot reproduce yet.
+
+        --html DIR: a page too, every table and figures from runs: trajectories, energy, chase-camera frames.
+
+        It shows eq. (3)'s (d, L) surface with the twin's climbing heights; it opens offline (no script).
+
+        The full report with --html takes about a minute on 2 cores (tables 37 s, figures 21 s); --quick 25 s.
         """
         from flipwalker import report as rep
         from flipwalker.design.params import PRESETS
@@ -84,7 +87,8 @@ def register(app: typer.Typer) -> None:
         if html is not None:
             from flipwalker.report import html as page
 
-            command = f"flipwalker report --html {html}" + (" --quick" if quick else "") + (f" --seed {seed}" if seed else "")
+            command = (f"flipwalker report --html {html}" + (" --quick" if quick else "")
+                       + (f" --seed {seed}" if seed else ""))
             try:
                 index = page.write(html, data, command, seconds, shown, took, PRESETS["L"].name)
             except OSError as e:

@@ -133,9 +133,11 @@ def build(folder: Path, design, quick: bool = False, seed: int = 0, progress=Non
         t0 = time.perf_counter()
         trajectory(folder / f"{key}-trajectory.png", got["trace"], got["phases"], title)
         frames, captions = key_frames(folder, key, got["frames"], got["phases"])
-        numbered = "; ".join(f"{j + 1}: {name} ({start:g}-{end:g} s)" for j, (name, start, end) in enumerate(got["phases"]))
+        numbered = "; ".join(f"{j + 1}: {name} ({start:g}-{end:g} s)"
+                             for j, (name, start, end) in enumerate(got["phases"]))
         outcome = getattr(got["result"], "outcome", "")
-        shown.append({"title": title, "call": f"experiments.{call}", "seconds": got["seconds"] + time.perf_counter() - t0,
+        shown.append({"title": title, "call": f"experiments.{call}",
+                      "seconds": got["seconds"] + time.perf_counter() - t0,
                       "what": f"outcome: {outcome}" + (f"; phases {numbered}" if numbered else ""),
                       "files": [f"{key}-trajectory.png", *frames], "captions": ["x and z over time", *captions]})
     if progress is not None:
@@ -150,7 +152,7 @@ def build(folder: Path, design, quick: bool = False, seed: int = 0, progress=Non
     t0 = time.perf_counter()
     points = measured_surface(design, quick, seed, progress)
     scan, resolution = SURFACE_SEARCH[quick]
-    note = (f"black squares: the twin's climbing height (highest ledge climbed, {1e3 * scan:g} mm scan then "
+    note = (f"squares: the twin's climbing height (highest ledge climbed, {1e3 * scan:g} mm scan then "
             f"{1e3 * resolution:g} mm bisection, seed {seed}; on Model {design.name}'s segment, and Models S, L)")
     surface_figure(folder / "surface.png", measured=points, note=note)
     shown.append({"title": "Eq. (3)'s (d, L) surface with the twin's climbing heights",

@@ -59,7 +59,8 @@ def figure(shown: dict, design_name: str) -> list[str]:
     out = [f'<h3 id="{_anchor(shown["title"])}">{escape(shown["title"])}</h3>',
            f"<p class=\"made\">Made by <code>{escape(shown['call'])}</code> on Model {escape(design_name)} in "
            f"{shown['seconds']:.1f} s; {escape(shown['what'])}.</p>",
-           f'<figure><img src="{escape(main)}" alt="{escape(caption)}"><figcaption>{escape(caption)}</figcaption></figure>']
+           f'<figure><img src="{escape(main)}" alt="{escape(caption)}">'
+           f"<figcaption>{escape(caption)}</figcaption></figure>"]
     if frames:
         out.append('<div class="strip">' + "".join(
             f'<figure><img src="{escape(f)}" width="320" height="240" alt="{escape(c)}"><figcaption>{escape(c)}'
