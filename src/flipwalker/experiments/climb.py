@@ -38,7 +38,7 @@ class ClimbResult(Record):
 def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, ground: str = "floor",
               frame_hook=None) -> ClimbResult:
     """Eq. (3)'s climbing flip from a ledge `drop` m above the floor; climbed: it ended stacked on top.
-    `frame_hook(twin)` sees every tick (harness.Run), a video's say.
+    `frame_hook(twin)` sees every gait tick (harness.Run).
 
     A pose the gait cannot read as lying (the hanging segment beyond the estimator's face-up tilt) or the
     robot pulled off the deck is reported as such, not as a failed climb.
@@ -86,7 +86,7 @@ def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, groun
             seen["upright"] = hinge_height()
         if angle > seen["best"]:
             seen["best"], seen["h"] = angle, hinge_height()
-        if frame_hook is not None:  # the push is watched too
+        if frame_hook is not None:
             frame_hook(_twin)
 
     run.hook = watch

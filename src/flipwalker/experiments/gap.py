@@ -52,7 +52,7 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
     """Cross a gap `width` m wide (the paper's 180 mm by default) and `depth` m deep (Gap's by default) from
     `placement` m short of its near edge, by the maneuver (mode "flip") or by driving straight at full duty
     (mode "drive"). Touching the gap's bottom is a failure: the robot did not cross over it. `frame_hook(twin)`
-    sees every tick (harness.Run), a video's say."""
+    sees every gait tick (harness.Run)."""
     from flipwalker.sim.terrain import Gap
 
     gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2 + placement,
@@ -64,7 +64,7 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
     def watch(twin):
         if not touched and any(bottom in (c.geom1, c.geom2) for c in twin.data.contact[:twin.data.ncon]):
             touched.append(twin.now())
-        if frame_hook is not None:  # the crossing is watched too
+        if frame_hook is not None:
             frame_hook(twin)
 
     run.hook = watch

@@ -54,7 +54,7 @@ def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0
     (`maneuver`), or the plain cycle flip after flip until both segments lie on its top (climbed), a flip
     fails or `max_flips` flips have been made. Climbed is judged from the twin's state either way.
     `obstacle(height, face, ground=...)` builds another flat-topped obstacle than a terrain.Step (a
-    terrain.SlottedFrame). `frame_hook(twin)` sees every tick (harness.Run), a video's say."""
+    terrain.SlottedFrame). `frame_hook(twin)` sees every gait tick (harness.Run)."""
     from flipwalker.sim.model import geometry
     from flipwalker.sim.terrain import Step
 
