@@ -33,8 +33,12 @@ from flipwalker.sweeps.catalog import run_point, run_points
 MAX_DEATHS = 3  # a point whose worker died this often is lost (as Dask's allowed-failures)
 CONNECT_S = 5.0  # how long to wait for a Dask scheduler to answer
 TASK_S, MAX_BATCH = 0.25, 16  # a Dask task runs points for about this long, at most this many
-LOCAL_WORKERS = {"distributed.worker.profile.enabled": False}  # a LocalCluster's workers: no statistical
-# profiler taking the running point's stack every 10 ms (under the GIL, beside the run)
+LOCAL_WORKERS = {  # a LocalCluster's: no statistical profiler taking the running point's stack every 10 ms
+    "distributed.worker.profile.enabled": False,  # (under the GIL, beside the run), and the event loops'
+    "distributed.admin.tick.interval": "1s",  # own health check, system monitor and memory monitor wake
+    "distributed.admin.system-monitor.interval": "5s",  # 10-50 times less often than by default
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 class EngineError(RuntimeError):
