@@ -105,3 +105,12 @@ def test_gap_sweeps_the_width_in_mm_and_rows_say_which_widths_are_crossed():
     assert set(rows) == {0.18, 0.22} and all(r["placement_m"] == 0.02 for r in rows.values())
     assert rows[0.18]["crossed"] == 1.0 and rows[0.22]["crossed"] == 0.0  # the bridge has 30 mm left at 220
     assert rows[0.22]["outcome"].startswith("failed")
+
+
+def test_terrain_sweeps_the_way_of_moving_and_rows_carry_the_trials_verdict():
+    result = runner.invoke(app, ["sweep", "terrain", "--param", "surface=grass", "--param", "mode=flip,drive",
+                                 "--param", "distance=300", "--workers", "1", "--json"])
+    assert result.exit_code == 0, result.output
+    rows = {r["mode"]: r for r in json.loads(result.stdout)["rows"]}
+    assert set(rows) == {"flip", "drive"} and all(r["line_m"] == 0.3 for r in rows.values())
+    assert rows["flip"]["success"] == 1.0 and rows["flip"]["speed_bl_per_s"] > 3 * rows["drive"]["speed_bl_per_s"]

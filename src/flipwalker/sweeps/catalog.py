@@ -93,12 +93,14 @@ class Experiment:
 
 
 def _terrains():
+    from flipwalker.experiments.terrain import SURFACES as TRIALS
+    from flipwalker.experiments.terrain import WAYS
     from flipwalker.sim.terrain import SURFACES, TERRAINS
 
-    return tuple(TERRAINS), tuple(SURFACES)
+    return tuple(TERRAINS), tuple(SURFACES), TRIALS, WAYS
 
 
-TERRAINS, SURFACES = _terrains()
+TERRAINS, SURFACES, _TRIAL_SURFACES, _WAYS = _terrains()
 _RUN = (("distance_m", "float64"), ("advance_per_cycle_m", "float64"), ("speed_m_per_s", "float64"),
         ("speed_bl_per_s", "float64"), ("flips_ok", "int64"), ("flips_failed", "int64"), ("energy_j", "float64"),
         ("idle_energy_j", "float64"), ("cost_of_transport", "float64"), ("sim_seconds", "float64"),
@@ -148,6 +150,15 @@ EXPERIMENTS = {e.name: e for e in (
                low=0.0, high=0.2, closed=True)),
         (("crossed", "float64"), ("flips_ok", "int64"), ("flips_failed", "int64"), ("sim_seconds", "float64")),
         Measure("crossed", "share of seeds across", ""), "cross a gap by the cross_gap maneuver (run gap)"),
+    Experiment("terrain", "run_terrain", (
+        Option("surface", "surface", str, "grass", help="the trial's surface", choices=_TRIAL_SURFACES),
+        Option("mode", "mode", str, "flip", help="how it moves", choices=_WAYS),
+        Option("distance", "line_m", float, 2.0, "mm", MM, "the line ahead of the rear end", low=0.0, high=2.5)),
+        (("success", "float64"), ("time_to_line_s", "float64"), ("advance_m", "float64"),
+         ("speed_bl_per_s", "float64"), ("energy_j", "float64"), ("cost_of_transport", "float64"),
+         ("flips_ok", "int64"), ("flips_failed", "int64"), ("sim_seconds", "float64")),
+        Measure("speed_bl_per_s", "mean speed to the line", "BL/s"),
+        "to a line on a trial surface, flipping, driving or travelling (run terrain)"),
 )}
 
 
@@ -200,12 +211,19 @@ def _gap(design, o, seed):
     return {**r.as_dict(), "crossed": float(r.crossed)}, r.outcome
 
 
+def _terrain(design, o, seed):
+    from flipwalker.experiments import run_terrain
+
+    r = run_terrain(design, o["surface"], o["mode"], seed, distance=o["line_m"])
+    return {**r.as_dict(), "success": float(r.success)}, r.outcome
+
+
 def _search_outcome(found: dict, height: str) -> str:
     """A search for the highest: done where it found a height, else why the lowest try failed."""
     return DONE if found[height] is not None else (found["failure"] or "failed: climbed nothing")
 
 
-RUNNERS = {"walk": _walk, "drive": _drive, "cot": _cot, "climb": _climb, "step": _step, "gap": _gap}
+RUNNERS = {"walk": _walk, "drive": _drive, "cot": _cot, "climb": _climb, "step": _step, "gap": _gap, "terrain": _terrain}
 
 
 def version() -> str:
