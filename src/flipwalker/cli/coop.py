@@ -38,11 +38,12 @@ def coop(
         fail("--seeds: record one run at a time (leave out --video)")
     hook, closers = _frame_hooks(video, False)
     follow = None if hook is None else (lambda world: hook(world.robots[1]))  # the climber
+    from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     runs = []
     with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f}"),
-                  TimeElapsedColumn(), disable=as_json, transient=True) as bar:
+                  TimeElapsedColumn(), console=Console(stderr=True), disable=as_json, transient=True) as bar:
         for run_seed in range(seed, seed + seeds):
             task = bar.add_task(f"two robots at the {obstacle}, seed {run_seed}", total=1)
             try:

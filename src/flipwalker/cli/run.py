@@ -105,10 +105,11 @@ def one_line_failures(closers):
 
 def spinning(label: str, as_json: bool, work, closers=()):
     """work(progress) under a spinner that counts its runs (none with `as_json`), in one_line_failures(closers)."""
+    from rich.console import Console
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
     with one_line_failures(closers), Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                                              disable=as_json, transient=True) as bar:
+                                              console=Console(stderr=True), disable=as_json, transient=True) as bar:
         task = bar.add_task(label, total=None)
         return work(lambda done, _: bar.update(task, description=f"{label}: {done} runs"))
 
@@ -143,13 +144,14 @@ def flat(
     recorder = open_logs(log, csv, {"model": design.name, "terrain": terrain, "mode": mode, "seed": seed})
     if recorder is not None:
         closers.append(recorder.close)
+    from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from flipwalker import experiments
 
     results = []
     with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f}"),
-                  TimeElapsedColumn(), disable=as_json, transient=True) as bar:
+                  TimeElapsedColumn(), console=Console(stderr=True), disable=as_json, transient=True) as bar:
         for run_seed in range(seed, seed + seeds):
             what = "flip-walking" if mode == "flip" else "driving"
             task = bar.add_task(what if seeds == 1 else f"{what}, seed {run_seed}", total=1)

@@ -33,6 +33,7 @@ KEYS = ("success", "time_to_line_s", "advance_m", "line_m", "limit_s", "speed_bl
 
 def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json: bool, one) -> None:
     """one(seed, frame_hook, progress) per seed under a progress bar, then a table (one seed) or the summary."""
+    from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from flipwalker.experiments.terrain import summary
@@ -44,7 +45,7 @@ def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json
     results = []
     what = f"{DOING[mode]} on the {where}"
     with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f} mm"),
-                  TimeElapsedColumn(), disable=as_json, transient=True) as bar:
+                  TimeElapsedColumn(), console=Console(stderr=True), disable=as_json, transient=True) as bar:
         with one_line_failures(closers):
             for run_seed in range(seed, seed + seeds):
                 task = bar.add_task(what if seeds == 1 else f"{what}, seed {run_seed}", total=1)
@@ -110,7 +111,7 @@ def course(design, plate: PLATE = False, mode: MODE = "flip",
     from flipwalker.sim.terrain import LAYOUTS
 
     _check_choice("layout", layout, LAYOUTS)
-    _trials(design, layout, mode, seed, seeds, video, as_json,
+    _trials(design, "course" if layout == "course" else "patchy floor", mode, seed, seeds, video, as_json,
             lambda s, hook, progress: trials.run_course(design, trials.MOVES[mode], s, plate, hook, progress, layout))
 
 
