@@ -6,6 +6,8 @@ from pathlib import Path
 
 import typer
 
+from flipwalker import paper
+
 from flipwalker.cli.errors import Command, fail, preset
 
 
@@ -20,9 +22,9 @@ def register(app: typer.Typer) -> None:
                                   help="API token; a fresh one is generated and printed if not given"),
         speed: float = typer.Option(1.0, help="simulated seconds per wall second (0 < speed <= 100)"),
         terrain: str = typer.Option("floor", help="the twin's world, e.g. floor, grass, rocks, snow, step (80 mm), "
-                                    "gap (180 mm), frame (slots to walk over), stage (Fig. 7's 80 mm), coop_frame "
-                                    "(Fig. 8's 138.7 mm slotted frame); the obstacles begin 75 mm ahead of Model L's front "
-                                    "(a wrong name lists them)"),
+                                    f"gap ({paper.GAP.value:g} mm), frame (slots to walk over), stage (Fig. 7's "
+                                    f"{paper.STAGE.value:g} mm), coop_frame (Fig. 8's {paper.FRAME.value:g} mm slotted "
+                                    "frame); the obstacles begin 75 mm ahead of Model L's front (a wrong name lists them)"),
         model: str = typer.Option("L", help="the robot: S (short legs) or L (long legs), Table 1"),
         seed: int = typer.Option(0, help="seed of the twin's world (terrain, sensor noise)"),
         robots: int = typer.Option(1, min=1, max=3, help="robots in the twin's world, side by side 400 mm apart: "
