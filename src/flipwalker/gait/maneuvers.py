@@ -87,7 +87,8 @@ def climb_step(seq, command):
     run, body, est = seq.timeline.run, seq.body, seq.estimator
     stall = Stall(body.now())
     seconds = command["max_distance"] / seq.settings["drive_speed"]
-    found = yield from run("find the face", drive(seq, 1.0, seconds, lambda: stall.update(body.now(), body.battery()[1])))
+    stalled = lambda: stall.update(body.now(), body.battery()[1])  # noqa: E731
+    found = yield from run("find the face", drive(seq, 1.0, seconds, stalled))
     if found != "sensed":
         yield _ended(found, "no step face within %.2f m (the wheels never stalled: they drive onto a step "
                             "lower than about their radius)" % command["max_distance"])
@@ -118,12 +119,12 @@ def probe(seq):
     pusher = other(est.lead)
     start = est.pitch[pusher]
     body.set_leg(pusher, PROBE_ANGLE)
-    tilted, until = 0, None
-    while tilted < PROBE_READS and (until is None or body.now() < until):
+    tilted, until = 0, body.now() + g["retract_timeout"]  # (a leg that never gets there: held that long)
+    while tilted < PROBE_READS and body.now() < until:
         yield None
         tilted = tilted + 1 if abs(est.pitch[pusher] - start) > PROBE_TILT else 0
-        if until is None and abs(body.leg_angle(pusher) - PROBE_ANGLE) <= g["leg_tolerance"]:
-            until = body.now() + PROBE_HOLD_S
+        if abs(body.leg_angle(pusher) - PROBE_ANGLE) <= g["leg_tolerance"]:
+            until = min(until, body.now() + PROBE_HOLD_S)
     yield from seq.fold(pusher)
     return tilted >= PROBE_READS
 
