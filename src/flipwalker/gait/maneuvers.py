@@ -30,10 +30,11 @@ NUDGES = 8  # probes after the first before the search for ground gives up
 # Where the probe meets ground, it may end a few mm on: the push's tips plant there and slide back as they
 # lift the segment, off an edge just behind them. So once ground is found the robot moves its tips this much
 # further onto it: the bridge's back onto the near side, a trailing segment's on, away from the far edge.
-# (Model L, seed 0: with both, 180 mm from 5-30 mm short of the edge and 100-160 mm; without them, 180 mm
-# only from 20-30 mm and not 100 mm; with the first alone, 180 mm from none. docs/paper-errata.md, E9.)
+# (A scan, seed 0, then seeds 0-4. With these: Model L crosses 100-180 mm from 5-30 mm short of the edge
+# and Model S 100-160 mm, 5 of 5 each. With 60 mm on: the same for L, S only 120 and 140 mm; with 40 mm on,
+# L not 180 mm; with neither margin, L 180 mm only from 20-30 mm short and not 100 mm. paper-errata.md E9.)
 BACK_ONTO_M = 0.03
-ON_FROM_EDGE_M = 0.06
+ON_FROM_EDGE_M = 0.08
 
 
 class Timeline:
