@@ -39,7 +39,7 @@ GAIT_RANGES = {  # Sequencer geometry: what a setting may be (rad, s, m; retries
     "leg_tolerance": (0.001, 0.5), "flip_timeout": (0.5, 30.0), "settle_time": (0.01, 5.0),
     "retract_timeout": (0.1, 10.0), "retries": (0, 5), "stall_rate": (0.0, 10.0), "fold_at": (0.0, 1.0),
     "coast_at": (0.0, 1.0), "drive_speed": (0.01, 2.0), "step_start": (0.0, 0.5),
-    "cycle_advance": (0.01, 2.0),
+    "cycle_advance": (0.01, 2.0), "gap_placement": (0.0, 0.2),
 }
 
 

@@ -32,6 +32,8 @@ LEASE_MAX_CHARS = 64  # a 'lease' argument longer than this is malformed
 MAX_DRIVE_S = 2.0  # longest duration one drive/turn command may ask for
 MAX_SEARCH_M = 5.0  # farthest a maneuver may drive looking for what it needs (a step's face), m
 MAX_TRAVEL_M = 50.0  # farthest one travel command goes, m
+MAX_APPROACH_M = 0.4  # farthest cross_gap drives to the edge, m: dead reckoning (drive_speed) stays within the
+# placement window that far (Model L, 180 mm: crossed from 0.1-0.4 m, not from 0.5 m)
 LOW_BATTERY_V = 3.3  # below this cell voltage all motion stops (18650 cut-off with margin)
 BATTERY_RESUME_V = 3.5  # ...and motion is allowed again only once the cell reads this much (hysteresis)
 WRONG_TOKENS = 10  # this many wrong tokens from one address within WRONG_TOKEN_WINDOW_S ...
@@ -63,7 +65,7 @@ COMMANDS = {
     "turn": {"speed": ("float", -1.0, 1.0, None),  # > 0 turns left (counter-clockwise seen from above)
              "duration": ("float", 0.0, MAX_DRIVE_S, 0.5)},
     "climb_step": {"max_distance": ("float", 0.0, MAX_SEARCH_M, 2.0)},
-    "cross_gap": {"flips_after": ("int", 0, 8, 2)},
+    "cross_gap": {"flips_after": ("int", 0, 8, 2), "approach": ("float", 0.0, MAX_APPROACH_M, 0.0)},
     "travel": {"distance": ("float", 0.0, MAX_TRAVEL_M, None)},
     "stop": {},
     "estop": {},
@@ -92,9 +94,9 @@ COMMAND_HELP = {
     "turn": "turn on the spot at `speed` in -1..1 (> 0 left) for `duration` s",
     "climb_step": "drive forward until the wheels stall against a step's face (at most `max_distance` m), "
                   "back off to the start distance that climbs, and flip-walk up onto it",
-    "cross_gap": "from just short of a gap's edge (10-30 mm for 180 mm: placed by the operator, as in Fig. 5): "
-                 "flip a bridge, back up until its legs find the near side, flip over onto the far side and "
-                 "walk `flips_after` flips on",
+    "cross_gap": "drive up to a gap's edge (`approach` m away, as the operator reads it off the camera: Fig. 5) "
+                 "to 20 mm short, flip a bridge, back up until its legs find the near side, flip over onto the "
+                 "far side and walk `flips_after` flips on",
     "travel": "go `distance` m: drive while the wheels carry the robot (the cell current and the tilt say so), "
               "flip-walk a cycle where they do not, then try the wheels again",
     "stop": "stop all motion, cancel the queue (needs no lease)",

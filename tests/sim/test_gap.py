@@ -52,3 +52,9 @@ def test_run_gap_prints_the_timeline_and_exits_1_when_it_does_not_cross():
     assert fell.exit_code == 1 and not data["crossed"] and data["successes"] == 0 and "widths" not in data
     bad = runner.invoke(app, ["run", "gap", "--width", "900"])
     assert bad.exit_code == 2 and len(bad.output.strip().splitlines()) == 1
+
+
+def test_told_how_far_the_edge_is_the_maneuver_drives_up_to_it_and_crosses():
+    r = experiments.run_gap(MODEL_L, approach=0.3)
+    assert r.crossed and r.placement_m == 0.3 and r.phases[0][0] == "drive to the edge", r
+    assert 0.9 < r.phases[0][2] < 1.3  # 280 mm at about 0.28 m/s, from rest

@@ -12,6 +12,8 @@ from typing import Annotated, Optional
 
 import typer
 
+from flipwalker import protocol
+
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
 from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _check_mm, _frame_hooks, mm, run_app,
@@ -240,6 +242,9 @@ def gap(
     mode: Annotated[str, typer.Option(help="flip (the cross_gap maneuver) or drive (the wheels alone)")] = "flip",
     placement: Annotated[float, typer.Option(
         help="mm between the robot's front and the near edge, where the operator puts it (Fig. 5)")] = 20.0,
+    approach: Annotated[Optional[float], typer.Option(
+        help="start this many mm short instead (up to 400), and tell the maneuver, as an operator reading the "
+             "camera would: it drives up to 20 mm short itself")] = None,
     seed: SEED = 0,
     seeds: Annotated[int, typer.Option(min=1, max=100, help=TRIES)] = 1,
     video: VIDEO = None,
@@ -248,8 +253,8 @@ def gap(
     """Cross a gap (Fig. 5) by the cross_gap maneuver: flip a bridge, back up until its legs find the near
     side, flip onto the far side and walk on; or drive, which falls in.
 
-    The robot starts where the paper's operator put it, --placement short of the edge (it cannot sense an
-    edge ahead). It crosses where 4 of 5 tries do (all of fewer); otherwise it exits 1 after printing.
+    The robot starts where the paper's operator put it, --placement short of the edge, or --approach short
+    and told so (it cannot sense an edge ahead). It crosses where 4 of 5 tries do (all of fewer); otherwise it exits 1 after printing.
     Without --width it also scans widths (100-220 mm) and placements (0-40 mm) at the paper's 180 mm.
     """
     from flipwalker import experiments
@@ -258,16 +263,18 @@ def gap(
     _check_choice("mode", mode, MODES)
     _check_mm("width", width, Gap.MAX_WIDTH, zero_allowed=False)
     _check_mm("placement", placement, 0.2, zero_allowed=True)
+    _check_mm("approach", approach, protocol.MAX_APPROACH_M, zero_allowed=True)
     w, at = None if width is None else width / 1000.0, placement / 1000.0
+    told = 0.0 if approach is None else approach / 1000.0
     scans = width is None and mode == "flip"
     hook, closers = _video(video, seeds == 1 and not scans, "give --width MM (the paper's: 180) and leave out --seeds")
 
     def work(progress):
         attempt, _ = experiments.harness.counted(
-            lambda s: experiments.run_gap(design, w, s, mode, at, frame_hook=hook), progress)
+            lambda s: experiments.run_gap(design, w, s, mode, at, frame_hook=hook, approach=told), progress)
         tried = _over_seeds(attempt, range(seed, seed + seeds), "crossed")
         data = {"model": design.name, "segment_length_m": design.segment_length,
-                "width_m": tried["tries"][0]["width_m"], "mode": mode, "placement_m": at, **tried}
+                "width_m": tried["tries"][0]["width_m"], "mode": mode, "placement_m": told or at, **tried}
         if scans:
             data["widths"] = experiments.gap_widths(design, seed=seed, progress=progress)
             data["placements"] = experiments.placements(design, seed=seed, progress=progress)
@@ -278,7 +285,8 @@ def gap(
         typer.echo(json.dumps(data))
     else:
         first = data["tries"][0]
-        typer.echo(f"FlipWalker {design.name}, {1e3 * data['width_m']:g} mm gap from {placement:g} mm short, {mode}: "
+        typer.echo(f"FlipWalker {design.name}, {1e3 * data['width_m']:g} mm gap from {1e3 * data['placement_m']:g} mm "
+                   f"short{' (told)' if approach else ''}, {mode}: "
                    f"{'crossed' if data['crossed'] else 'did not cross'} ({data['successes']} of {seeds} tries); "
                    f"seed {seed}: {first['outcome']} in {first['sim_seconds']:.1f} s")
         typer.echo(_timeline(first["phases"]))

@@ -16,9 +16,10 @@ from dataclasses import dataclass, field
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments.harness import Record, Run, counted
+from flipwalker.gait.sequencer import DEFAULTS
 
-PLACEMENT = 0.02  # m between the robot's front and the near edge: the middle of the placements that cross
-# 180 mm (5 to 30 mm, `placements`)
+PLACEMENT = DEFAULTS["gap_placement"]  # m between the robot's front and the near edge, where cross_gap bridges:
+# the middle of the placements that cross 180 mm (5 to 30 mm, `placements`)
 MANEUVER_TIMEOUT_S = 90.0  # body time the maneuver may take
 
 
@@ -48,14 +49,16 @@ def _across(run: Run, gap) -> bool:
 
 
 def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0, mode: str = "flip",
-            placement: float = PLACEMENT, depth: float | None = None, frame_hook=None) -> GapResult:
+            placement: float = PLACEMENT, depth: float | None = None, frame_hook=None,
+            approach: float = 0.0) -> GapResult:
     """Cross a gap `width` m wide (the paper's 180 mm by default) and `depth` m deep (Gap's by default) from
-    `placement` m short of its near edge, by the maneuver (mode "flip") or by driving straight at full duty
-    (mode "drive"). Touching the gap's bottom is a failure: the robot did not cross over it. `frame_hook(twin)`
+    `placement` m short of its near edge, or from `approach` m short, told to the maneuver as the operator's
+    reading of the distance (it drives up to PLACEMENT short itself), by the maneuver (mode "flip") or by
+    driving straight at full duty (mode "drive"). Touching the gap's bottom is a failure: the robot did not cross over it. `frame_hook(twin)`
     sees every gait tick (harness.Run)."""
     from flipwalker.sim.terrain import Gap
 
-    gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2 + placement,
+    gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2 + (approach or placement),
               depth=Gap.depth if depth is None else depth)
     run = Run(design, terrain=gap, seed=seed, frame_hook=frame_hook)
     twin, t0, touched = run.twin, run.twin.now(), []
@@ -73,7 +76,7 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
         phases = [["drive across", 0.0, round(twin.now() - t0, 2), outcome]]
         run.settle()  # where it comes to rest
     else:
-        outcome = run.command({"cmd": "cross_gap"}, MANEUVER_TIMEOUT_S)
+        outcome = run.command({"cmd": "cross_gap", "approach": approach}, MANEUVER_TIMEOUT_S)
         phases = run.sequencer.timeline.phases
     crossed = _across(run, gap) and not touched
     if touched:
@@ -81,7 +84,7 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
     elif not crossed:
         outcome = outcome if outcome != protocol.DONE else "failed: ended short of the far platform"
     seq = run.sequencer
-    return GapResult(design.name, design.segment_length, gap.width, gap.depth, placement, mode, crossed,
+    return GapResult(design.name, design.segment_length, gap.width, gap.depth, approach or placement, mode, crossed,
                      seq.flips_ok, seq.flips_failed, outcome, twin.now() - t0, phases)
 
 

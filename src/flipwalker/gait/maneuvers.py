@@ -153,11 +153,13 @@ def flips(seq, count):
 
 
 def cross_gap(seq, command):
-    """Fig. 5 from a start just short of the edge: flip a bridge over the gap, back up until the bridge's
-    legs find the near side, flip onto the far segment, flip ahead, and walk on, finding ground for every
-    push (driving on where the legs meet nothing)."""
-    run = seq.timeline.run
-    parts = (("flip to a bridge", lambda: flips(seq, 4)),
+    """Fig. 5: drive all but the settings' gap_placement of the `approach` m the operator reads between the
+    front and the edge (the camera's job: no sensor of this robot sees an edge ahead in time), flip a
+    bridge over the gap, back up until the bridge's legs find the near side, flip onto the far segment,
+    flip ahead, and walk on, finding ground for every push (driving on where the legs meet nothing)."""
+    run, to_go = seq.timeline.run, command["approach"] - seq.settings["gap_placement"]
+    drive_up = (("drive to the edge", lambda: drive_distance(seq, 1.0, to_go)),) if to_go > 0 else ()
+    parts = drive_up + (("flip to a bridge", lambda: flips(seq, 4)),
              ("reposition: back until the bridge's legs find the near side",
               lambda: find_ground(seq, -1.0, BACK_ONTO_M)),
              ("flip onto the far segment", lambda: seq.flip(True)),

@@ -43,6 +43,8 @@ DEFAULTS = {
     # the maneuvers' dead reckoning over short distances
     "cycle_advance": 0.49,  # m a flip-walking cycle carries the robot on the level: two segment lengths,
     # less about 1.3 % (`run flat --seeds 10`: Model L 0.493, S 0.435); gait_settings sets 2 x its segment
+    "gap_placement": 0.02,  # m short of a gap's edge from where cross_gap bridges it (Model L crosses 180 mm
+    # from 5-30 mm short: experiments.gap.placements)
     "step_start": 0.10,  # m between the front and a step's face from where the cycle climbs highest
     # (`flipwalker run step`: 80 to 120 mm are best for both models)
 }
