@@ -307,8 +307,8 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     surfaces = timed("surfaces", trials.trial_runs, designs["L"], quick, seed, progress)
     climbs = {key: timed(f"climbs {key}", twin_climb, designs[key], quick, seed, progress) for key in ("S", "L")}
     flips = {key: flip_section(designs[key]) for key in ("S", "L")}
-    gaps = timed("gaps", obstacles.gap_runs, designs["L"], quick, seed)
-    coop = timed("coop", coop_runs, designs["L"], seed)
+    gaps = timed("gaps", obstacles.gap_runs, designs["L"], quick, seed, progress)
+    coop = timed("coop", coop_runs, designs["L"], seed, progress)
     sections, reads = {}, {}
     for key in ("S", "L"):
         sections[f"Table 1, Model {key}"] = table_1(key, designs[key], runs[key], flips[key], climbs[key])

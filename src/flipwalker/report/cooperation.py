@@ -5,11 +5,14 @@ from __future__ import annotations
 from flipwalker import paper
 
 
-def coop_runs(design, seed: int = 0) -> dict:
-    """experiments.coop.coop_trial at the paper's stage and frame: {"stage": dict, "frame": dict}."""
+def coop_runs(design, seed: int = 0, progress=None) -> dict:
+    """experiments.coop.coop_trial at the paper's stage and frame: {"stage": dict, "frame": dict};
+    progress(label, done, total) as coop_trial reports it."""
     from flipwalker.experiments.coop import coop_trial
+    from flipwalker.report import _labelled
 
-    return {kind: coop_trial(design, kind, seed=seed) for kind in ("stage", "frame")}
+    return {kind: coop_trial(design, kind, seed=seed, progress=_labelled(progress, f"{design.name}: two robots, {kind}"))
+            for kind in ("stage", "frame")}
 
 
 def alone(single: list) -> str:

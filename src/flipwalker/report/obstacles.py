@@ -12,15 +12,20 @@ GAP_SEEDS = {False: 5, True: 1}  # tries at the paper's 180 mm: full report, --q
 STEP_FROM_ANYWHERE = {False: (5, 0.01, 0.001), True: (2, 0.02, 0.005)}  # seeds, scan and resolution (m)
 
 
-def gap_runs(design: Design, quick: bool, seed: int = 0) -> dict:
+def gap_runs(design: Design, quick: bool, seed: int = 0, progress=None) -> dict:
     """Fig. 5 for `design`: {"tries": cross_gap at the paper's width per seed, "drive": the wheels alone,
-    "widths": the maneuver over widths, "placements": over placements at the paper's width}."""
+    "widths": the maneuver over widths, "placements": over placements at the paper's width};
+    progress(label, done, None) after each try."""
     from flipwalker import experiments
+    from flipwalker.experiments.harness import counted
+    from flipwalker.report import _labelled
 
-    return {"tries": [experiments.run_gap(design, seed=s) for s in range(seed, seed + GAP_SEEDS[quick])],
-            "drive": experiments.run_gap(design, seed=seed, mode="drive"),
-            "widths": experiments.gap_widths(design, seed=seed),
-            "placements": experiments.placements(design, seed=seed)}
+    tick = _labelled(progress, f"{design.name}: cross_gap")
+    attempt, _ = counted(lambda s, mode: experiments.run_gap(design, seed=s, mode=mode), tick)
+    return {"tries": [attempt(s, "flip") for s in range(seed, seed + GAP_SEEDS[quick])],
+            "drive": attempt(seed, "drive"),
+            "widths": experiments.gap_widths(design, seed=seed, progress=tick),
+            "placements": experiments.placements(design, seed=seed, progress=tick)}
 
 
 def section_iv_a(gaps: dict, row) -> list[dict]:
