@@ -139,10 +139,8 @@ class Controller:
         running = self._current
         if running is None or self._lease.alive(running.lease) or running.stopping:
             return
-        if running.command["cmd"] in protocol.FLIP_COMMANDS:
-            running.stopping = why  # the flip in the air lands first; _step_done then ends the sequence
-        elif running.command["cmd"] in protocol.MANEUVER_COMMANDS:
-            running.stopping = why  # the maneuver ends after its current part (tick)
+        if running.command["cmd"] in protocol.FLIP_COMMANDS + protocol.MANEUVER_COMMANDS:
+            running.stopping = why  # the flip in the air lands first, then the motion ends 'stopped' (tick)
             self.sequencer.wind_down(why)
         else:
             self._halt()
@@ -182,8 +180,6 @@ class Controller:
         """Hand `motion` (its next flip, for a flip sequence) to the sequencer; True if it runs. A body that
         refuses fails the command."""
         command = motion.command
-        if command["cmd"] in ("flip_forward", "flip_backward"):
-            command = {"cmd": command["cmd"], "steps": 1}  # one flip at a time: the deadman can end it there
         try:
             self.sequencer.start(command)
         except Exception as error:  # the hardware edge may refuse (ValueError, OSError): never crash
@@ -194,22 +190,6 @@ class Controller:
             motion.record["phases"] = self.sequencer.timeline.phases  # filled in as it goes
         self._current = motion
         return True
-
-    def _step_done(self, motion):
-        """The sequencer finished one part of `motion` fine: start its next flip, or finish it."""
-        motion.flips += 1
-        steps = motion.command.get("steps", 1) if motion.command["cmd"] != "step" else 1
-        if motion.command["cmd"] in protocol.FLIP_COMMANDS and motion.flips < steps:
-            if motion.stopping:
-                self._current = None
-                self._finish(motion.record, protocol.CANCELLED, "%s; stopped after flip %d/%d"
-                             % (motion.stopping, motion.flips, steps))
-                return
-            self._current = None
-            self._start(motion)
-            return
-        self._current = None
-        self._finish(motion.record, protocol.DONE)
 
     def outcome(self, command_id):
         """A copy of the latest record for `command_id`, or None if unknown or forgotten."""
@@ -246,11 +226,12 @@ class Controller:
             return
         if running and result is not None:
             self._drive_until = None
-            if running.stopping and result != protocol.DONE and running.command["cmd"] in protocol.MANEUVER_COMMANDS:
+            if running.stopping and result.startswith("stopped"):
                 self._current = None
                 self._finish(running.record, protocol.CANCELLED, "%s; %s" % (running.stopping, result))
             elif result == protocol.DONE:
-                self._step_done(running)
+                self._current = None
+                self._finish(running.record, protocol.DONE)
             else:
                 self._current = None
                 self._fail(running.record, protocol.failure_reason(str(result)))
@@ -356,11 +337,10 @@ class Controller:
 
 class _Motion:
     """A motion command in the queue or running: its record, the parsed command, the lease it was sent
-    under, the flips done so far, and why it is stopping at the end of its flip (or None)."""
+    under, and why it is winding down after its flip or part in progress (or None)."""
 
     def __init__(self, record, command, lease):
         self.record, self.command, self.lease = record, command, lease
-        self.flips = 0
         self.stopping = None
 
 

@@ -58,28 +58,9 @@ class Timeline:
         return outcome
 
 
-def drive(seq, duty, seconds, sensed=None):
-    """Drive straight at `duty` for `seconds` s, or until `sensed()` is true; a generator returning
-    "sensed", protocol.DONE (the time ran out) or "stopped" (wound down). The wheels stop either way."""
-    body = seq.body
-    body.set_wheels(duty, duty)
-    end = body.now() + seconds
-    outcome = protocol.DONE
-    while body.now() < end - 1e-9:
-        if seq.stopping:
-            outcome = "stopped"
-            break
-        if sensed is not None and sensed():
-            outcome = "sensed"
-            break
-        yield None
-    body.set_wheels(0.0, 0.0)
-    return outcome
-
-
 def drive_distance(seq, duty, distance):
-    """Drive `distance` m by dead reckoning from rest (the settings' drive_speed, after SPIN_UP_S)."""
-    return drive(seq, duty, SPIN_UP_S + distance / (abs(duty) * seq.settings["drive_speed"]))
+    """Drive `distance` m straight by dead reckoning from rest (the settings' drive_speed, after SPIN_UP_S)."""
+    return seq.drive(duty, duty, SPIN_UP_S + distance / (abs(duty) * seq.settings["drive_speed"]))
 
 
 def climb_step(seq, command):
@@ -89,7 +70,7 @@ def climb_step(seq, command):
     stall = Stall(body.now())
     seconds = command["max_distance"] / seq.settings["drive_speed"]
     stalled = lambda: stall.update(body.now(), body.battery()[1])  # noqa: E731
-    found = yield from run("find the face", drive(seq, 1.0, seconds, stalled))
+    found = yield from run("find the face", seq.drive(1.0, 1.0, seconds, stalled))
     if found != "sensed":
         yield _ended(found, "no step face within %.2f m (the wheels never stalled: they drive onto a step "
                             "lower than about their radius)" % command["max_distance"])
@@ -100,7 +81,7 @@ def climb_step(seq, command):
         return
     across = False
     for n in range(CLIMB_FLIPS):
-        outcome = yield from run("climb: flip %d" % (n + 1), seq.flip(True))
+        outcome = yield from run("climb: flip %d" % (n + 1), seq.flips(True, 1))
         if outcome != protocol.DONE:
             yield outcome
             return
@@ -143,15 +124,6 @@ def find_ground(seq, duty, margin):
     return "failed: no ground under segment %s's legs within %.2f m" % (other(seq.estimator.lead), NUDGES * NUDGE_M)
 
 
-def flips(seq, count):
-    """`count` flips forward, one after another; a generator returning the first that did not succeed."""
-    for _ in range(count):
-        outcome = yield from seq.flip(True)
-        if outcome != protocol.DONE:
-            return outcome
-    return protocol.DONE
-
-
 def cross_gap(seq, command):
     """Fig. 5: drive all but the settings' gap_placement of the `approach` m the operator reads between the
     front and the edge (the camera's job: no sensor of this robot sees an edge ahead in time), flip a
@@ -159,11 +131,11 @@ def cross_gap(seq, command):
     flip ahead, and walk on, finding ground for every push (driving on where the legs meet nothing)."""
     run, to_go = seq.timeline.run, command["approach"] - seq.settings["gap_placement"]
     drive_up = (("drive to the edge", lambda: drive_distance(seq, 1.0, to_go)),) if to_go > 0 else ()
-    parts = drive_up + (("flip to a bridge", lambda: flips(seq, 4)),
+    parts = drive_up + (("flip to a bridge", lambda: seq.flips(True, 4)),
              ("reposition: back until the bridge's legs find the near side",
               lambda: find_ground(seq, -1.0, BACK_ONTO_M)),
-             ("flip onto the far segment", lambda: seq.flip(True)),
-             ("flip ahead onto the far side", lambda: seq.flip(True)))
+             ("flip onto the far segment", lambda: seq.flips(True, 1)),
+             ("flip ahead onto the far side", lambda: seq.flips(True, 1)))
     walk = [("find ground, then flip on", lambda: _grounded_flip(seq))] * command["flips_after"]
     for name, part in parts + tuple(walk):
         outcome = yield from run(name, part())
@@ -180,7 +152,7 @@ def _grounded_flip(seq):
         found = yield from find_ground(seq, 1.0, ON_FROM_EDGE_M)
         if found != protocol.DONE:
             return found
-    return (yield from seq.flip(True))
+    return (yield from seq.flips(True, 1))
 
 
 class Odometer:
@@ -229,7 +201,7 @@ def travel(seq, command):
         if rolled.startswith("stopped"):
             yield rolled
             return
-        walked = yield from run("flip-walk a cycle (wheels %s)" % rolled, flips(seq, 4))
+        walked = yield from run("flip-walk a cycle (wheels %s)" % rolled, seq.flips(True, 4))
         if walked != protocol.DONE:
             yield _ended(walked)
             return

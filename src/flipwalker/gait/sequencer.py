@@ -107,19 +107,20 @@ class Sequencer:
         if reason:
             raise ValueError(reason)
         name = command["cmd"]
-        if name == "drive":
-            task = self._drive(command["left"], command["right"], command["duration"])
-        elif name == "turn":
-            speed = command["speed"]
-            task = self._drive(-speed, speed, command["duration"])
+        self.stopping = None
+        if name in ("drive", "turn"):
+            left, right = ((command["left"], command["right"]) if name == "drive" else
+                           (-command["speed"], command["speed"]))
+            self._phase = "driving %.2f %.2f" % (left, right)
+            self.body.set_wheels(left, right)  # now: a drive replaces the one running at once, not a tick on
+            task = _task(self.drive(left, right, command["duration"]))
         elif name in ("flip_forward", "flip_backward"):
-            task = self._flips(name == "flip_forward", command["steps"])
+            task = _task(self.flips(name == "flip_forward", command["steps"]))
         elif name == "step":
-            task = self._flips(command["direction"] == "forward", 1)
+            task = _task(self.flips(command["direction"] == "forward", 1))
         elif name == "leg":
             task = self._leg(command["segment"], math.radians(command["angle"]))
         elif name in maneuvers.MANEUVERS:
-            self.stopping = None
             self.timeline = maneuvers.Timeline(self)
             task = maneuvers.MANEUVERS[name](self, command)
         else:
@@ -145,7 +146,8 @@ class Sequencer:
         self._phase = text
 
     def wind_down(self, why):
-        """End the running maneuver after its current part: a flip lands first, a drive stops now."""
+        """End the running flips or maneuver after the part in progress: a flip lands first, a drive stops
+        now; its outcome is then 'stopped ...'."""
         self.stopping = why
 
     def halt(self):
@@ -162,16 +164,23 @@ class Sequencer:
     # The steps inside a motion are generators too: they yield None per tick and `return` their result,
     # so `x = yield from step` waits for it and carries on in the same tick.
 
-    def _drive(self, left, right, duration):
-        self.body.set_wheels(left, right)
-        self._phase = "driving %.2f %.2f" % (left, right)
-        return self._drive_until(self.body.now() + duration)
-
-    def _drive_until(self, until):
-        while self.body.now() < until - 1e-9:
+    def drive(self, left, right, seconds, sensed=None):
+        """Wheel duties `left`, `right` for `seconds` s, or until `sensed()` is true; a generator returning
+        protocol.DONE (the time ran out), "sensed" or "stopped" (wound down). The wheels stop either way."""
+        body = self.body
+        body.set_wheels(left, right)
+        end = body.now() + seconds
+        outcome = protocol.DONE
+        while body.now() < end - 1e-9:
+            if self.stopping:
+                outcome = "stopped"
+                break
+            if sensed is not None and sensed():
+                outcome = "sensed"
+                break
             yield None
-        self.body.set_wheels(0.0, 0.0)
-        yield protocol.DONE
+        body.set_wheels(0.0, 0.0)
+        return outcome
 
     def _leg(self, segment, angle):
         self.body.set_leg(segment, angle)
@@ -194,21 +203,20 @@ class Sequencer:
                 return
             yield None
 
-    def flip(self, forward=True):
-        """One flip (with its retries), for a maneuver: a generator returning protocol.DONE or 'failed: ...'."""
-        return self._flip(forward, 1, 1)
-
     def fold(self, segment):
         """Fold `segment`'s legs and wait for them, for a maneuver: a generator."""
         return self._fold(segment)
 
-    def _flips(self, forward, steps):
+    def flips(self, forward, steps):
+        """`steps` flips one after another (each with its retries); a generator returning protocol.DONE, the
+        first that did not succeed ('failed: ...'), or 'stopped after flip i/steps' once wound down."""
         for i in range(steps):
+            if self.stopping:
+                return "stopped after flip %d/%d" % (i, steps)
             outcome = yield from self._flip(forward, i + 1, steps)
             if outcome != protocol.DONE:
-                yield outcome
-                return
-        yield protocol.DONE
+                return outcome
+        return protocol.DONE
 
     def _wait_settled(self, timeout):
         """Wait until the estimator sees the robot flat or stacked; returns False if `timeout` s pass first."""
@@ -345,6 +353,12 @@ class Sequencer:
             if now - t0 > g["flip_timeout"]:
                 return "segment %s did not land within %.1f s" % (flipper, g["flip_timeout"])
             yield None
+
+
+def _task(part):
+    """A motion from a part: None while `part` (a generator that returns its outcome) runs, then the outcome."""
+    outcome = yield from part
+    yield outcome
 
 
 def _since(condition, since, now):
