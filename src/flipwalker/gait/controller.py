@@ -177,8 +177,7 @@ class Controller:
         self._drive_until = self.body.now() + motion.command["duration"]
 
     def _start(self, motion):
-        """Hand `motion` (its next flip, for a flip sequence) to the sequencer; True if it runs. A body that
-        refuses fails the command."""
+        """Hand `motion` to the sequencer; True if it runs. A body that refuses fails the command."""
         command = motion.command
         try:
             self.sequencer.start(command)
