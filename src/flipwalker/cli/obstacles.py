@@ -13,11 +13,11 @@ from typing import Annotated, Optional
 import typer
 
 from flipwalker import protocol
-
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
 from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _check_mm, _frame_hooks, mm, run_app,
                                 spinning)
+from flipwalker.experiments.harness import over_seeds
 from flipwalker.sim.terrain import SURFACES
 
 GROUND = Annotated[str, typer.Option("--terrain", help="the ground's surface: " + ", ".join(SURFACES))]
@@ -52,16 +52,6 @@ def _video(video, one_run: bool, how: str):
     if video is not None and not one_run:
         fail(f"--video: record one run at a time: {how}")
     return _frame_hooks(video, False)
-
-
-def _over_seeds(attempt, seeds, key: str) -> dict:
-    """attempt(seed) for each of `seeds`, as dicts under "tries", with how many succeeded by `key` and
-    whether that carries the claim (harness.holds: 4 of 5) as `key`."""
-    from flipwalker.experiments.harness import holds
-
-    tries = [attempt(s).as_dict() for s in seeds]
-    wins = sum(t[key] for t in tries)
-    return {key: holds(wins, len(tries)), "successes": wins, "seeds": list(seeds), "tries": tries}
 
 
 def _exit_if_failed(one, data) -> None:
@@ -112,7 +102,7 @@ def climb(
         if seeds == 1:
             return attempt(seed).as_dict()
         return {"model": design.name, "segment_length_m": design.segment_length, "drop_m": drop / 1000.0,
-                **_over_seeds(attempt, range(seed, seed + seeds), "climbed")}
+                **over_seeds(attempt, range(seed, seed + seeds), "climbed")}
 
     one = None if drop is None else tries
     data = _measure(design, as_json, "climbing flips from higher and higher ledges", one,
@@ -272,7 +262,7 @@ def gap(
     def work(progress):
         attempt, _ = experiments.harness.counted(
             lambda s: experiments.run_gap(design, w, s, mode, at, frame_hook=hook, approach=told), progress)
-        tried = _over_seeds(attempt, range(seed, seed + seeds), "crossed")
+        tried = over_seeds(attempt, range(seed, seed + seeds), "crossed")
         data = {"model": design.name, "segment_length_m": design.segment_length,
                 "width_m": tried["tries"][0]["width_m"], "mode": mode, "placement_m": told or at, **tried}
         if scans:

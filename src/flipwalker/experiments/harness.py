@@ -29,6 +29,14 @@ def holds(successes: int, tries: int) -> bool:
     """Whether `successes` of `tries` seeded tries carry a claim: at least CLAIM_SHARE of them."""
     return tries > 0 and successes >= math.ceil(CLAIM_SHARE * tries - 1e-9)
 
+
+def over_seeds(attempt, seeds, key: str) -> dict:
+    """attempt(seed) (a Record) for each of `seeds`, as dicts under "tries", with how many succeeded by their
+    `key` and whether that carries the claim (holds) as `key`."""
+    tries = [attempt(s).as_dict() for s in seeds]
+    wins = sum(t[key] for t in tries)
+    return {key: holds(wins, len(tries)), "successes": wins, "seeds": list(seeds), "tries": tries}
+
 _kept = threading.local()  # .on, and the last Run's .twin and the .world it shows (in this thread)
 
 

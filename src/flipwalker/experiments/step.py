@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
-from flipwalker.experiments.harness import SEEDS, STEP, STEP_TIMEOUT_S, Record, Run, counted, highest, holds
+from flipwalker.experiments.harness import SEEDS, STEP, STEP_TIMEOUT_S, Record, Run, counted, highest, over_seeds
 
 APPROACHES = (0.0, 0.04, 0.08, 0.12)  # m between the robot's front and the step's face, searched
 FARTHEST = 0.6  # m: a random approach lies up to this far from the face (more than two segments)
@@ -129,12 +129,11 @@ class StepTries(Record):
 def step_from_anywhere(design: Design = MODEL_L, height: float = 0.05, seeds=range(SEEDS),
                        ground: str = "floor", progress=None, frame_hook=None) -> StepTries:
     """`climb_step` at a step `height` m high from random_approach(seed) for each seed (`frame_hook`: run_step's)."""
-    attempt, runs = counted(lambda seed: run_step(design, height, random_approach(seed), seed, ground=ground,
-                                                  maneuver=True, frame_hook=frame_hook), progress)
-    results = [attempt(seed) for seed in seeds]
-    wins = sum(r.climbed for r in results)
-    return StepTries(design.name, design.segment_length, height, holds(wins, len(results)), wins, list(seeds),
-                     [r.approach_m for r in results], [r.as_dict() for r in runs])
+    attempt, _ = counted(lambda seed: run_step(design, height, random_approach(seed), seed, ground=ground,
+                                               maneuver=True, frame_hook=frame_hook), progress)
+    t = over_seeds(attempt, seeds, "climbed")
+    return StepTries(design.name, design.segment_length, height, t["climbed"], t["successes"], t["seeds"],
+                     [r["approach_m"] for r in t["tries"]], t["tries"])
 
 
 def highest_step_from_anywhere(design: Design = MODEL_L, seeds=range(SEEDS), scan: float = 0.01,
