@@ -180,6 +180,8 @@ def step(
 
 def _approach(text, plain: bool, height) -> float | None:
     """--approach in m (None: random), checked against --plain and a search."""
+    from flipwalker.experiments.step import FARTHEST
+
     if text is None or text == "random":
         if plain and text == "random":
             fail("--approach random: the plain cycle starts where it is put; give --approach in mm")
@@ -188,7 +190,7 @@ def _approach(text, plain: bool, height) -> float | None:
         value = float(text)
     except ValueError:
         fail(f"--approach {text!r}: a distance in mm, or 'random'")
-    _check_mm("approach", value, 0.6, zero_allowed=True)
+    _check_mm("approach", value, FARTHEST, zero_allowed=True)
     if height is None and not plain:
         fail("--approach: the maneuver's search draws random approaches; give --height for one approach")
     return value / 1000.0
