@@ -11,7 +11,7 @@ import typer
 
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
-from flipwalker.cli.run import AS_JSON, SEED, _check_choice, _check_mm, _frame_hooks, mm, run_app
+from flipwalker.cli.run import AS_JSON, SEED, _check_choice, _check_mm, _frame_hooks, mm, run_app, seeded_bars
 
 
 def coop(
@@ -38,18 +38,13 @@ def coop(
         fail("--seeds: record one run at a time (leave out --video)")
     hook, closers = _frame_hooks(video, False)
     follow = None if hook is None else (lambda world: hook(world.robots[1]))  # the climber
-    from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
     runs = []
-    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f}"),
-                  TimeElapsedColumn(), console=Console(stderr=True), disable=as_json, transient=True) as bar:
+    with seeded_bars(as_json) as track:
         for run_seed in range(seed, seed + seeds):
-            task = bar.add_task(f"two robots at the {obstacle}, seed {run_seed}", total=1)
             try:
                 runs.append(experiment.coop_trial(
                     design, obstacle, None if height is None else height / 1000.0, run_seed, follow,
-                    lambda done, total, task=task: bar.update(task, completed=done, total=total)))
+                    track(f"two robots at the {obstacle}, seed {run_seed}")))
             except SimulationError as e:
                 fail(str(e))
             finally:

@@ -103,6 +103,24 @@ def one_line_failures(closers):
             close()
 
 
+@contextlib.contextmanager
+def seeded_bars(as_json: bool, unit: str = ""):
+    """Progress bars on stderr, one per run (none with `as_json`): yields track(label, scale=1), which adds
+    a bar and returns its progress(done, total) (total None: done + 1, a run going on until a distance)."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(TextColumn("{task.description}"), BarColumn(),
+                  TextColumn("{task.completed:.0f}/{task.total:.0f}" + unit), TimeElapsedColumn(),
+                  console=Console(stderr=True), disable=as_json, transient=True) as bar:
+        def track(label: str, scale: float = 1.0):
+            task = bar.add_task(label, total=1)
+            return lambda done, total: bar.update(task, completed=scale * done,
+                                                  total=scale * total if total else scale * done + 1)
+
+        yield track
+
+
 def spinning(label: str, as_json: bool, work, closers=()):
     """work(progress) under a spinner that counts its runs (none with `as_json`), in one_line_failures(closers)."""
     from rich.console import Console
@@ -144,24 +162,13 @@ def flat(
     recorder = open_logs(log, csv, {"model": design.name, "terrain": terrain, "mode": mode, "seed": seed})
     if recorder is not None:
         closers.append(recorder.close)
-    from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
     from flipwalker import experiments
 
     results = []
-    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f}"),
-                  TimeElapsedColumn(), console=Console(stderr=True), disable=as_json, transient=True) as bar:
+    with seeded_bars(as_json) as track:
         for run_seed in range(seed, seed + seeds):
             what = "flip-walking" if mode == "flip" else "driving"
-            task = bar.add_task(what if seeds == 1 else f"{what}, seed {run_seed}", total=1)
-
-            def progress(done, total, task=task):
-                if mode == "drive":
-                    bar.update(task, completed=done * 1000, total=total * 1000)
-                else:
-                    bar.update(task, completed=done, total=total or done + 1)
-
+            progress = track(what if seeds == 1 else f"{what}, seed {run_seed}", 1000.0 if mode == "drive" else 1.0)
             with one_line_failures(closers):
                 if mode == "drive":
                     result = experiments.run_drive(design, distance=(distance or 2500.0) / 1000.0, seed=run_seed,

@@ -16,7 +16,7 @@ import typer
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
 from flipwalker.cli.run import (AS_JSON, SEED, _check_choice, _check_mm, _frame_hooks, _table, one_line_failures,
-                                run_app)
+                                run_app, seeded_bars)
 from flipwalker.experiments.terrain import SURFACES, WAYS  # MuJoCo loads only when a run builds its twin
 MODE = Annotated[str, typer.Option(help="flip (the flip-walk cycle), drive (the wheels at full duty) or travel "
                                            "(the maneuver: wheels where they carry it, flips elsewhere)")]
@@ -33,9 +33,6 @@ KEYS = ("success", "time_to_line_s", "advance_m", "line_m", "limit_s", "speed_bl
 
 def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json: bool, one) -> None:
     """one(seed, frame_hook, progress) per seed under a progress bar, then a table (one seed) or the summary."""
-    from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
     from flipwalker.experiments.terrain import summary
 
     _check_choice("mode", mode, WAYS)
@@ -44,13 +41,9 @@ def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json
     hook, closers = _frame_hooks(video, False)
     results = []
     what = f"{DOING[mode]} on the {where}"
-    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed:.0f}/{task.total:.0f} mm"),
-                  TimeElapsedColumn(), console=Console(stderr=True), disable=as_json, transient=True) as bar:
-        with one_line_failures(closers):
-            for run_seed in range(seed, seed + seeds):
-                task = bar.add_task(what if seeds == 1 else f"{what}, seed {run_seed}", total=1)
-                results.append(one(run_seed, hook, lambda done, total, task=task: bar.update(
-                    task, completed=1e3 * done, total=1e3 * total)))
+    with seeded_bars(as_json, " mm") as track, one_line_failures(closers):
+        for run_seed in range(seed, seed + seeds):
+            results.append(one(run_seed, hook, track(what if seeds == 1 else f"{what}, seed {run_seed}", 1e3)))
     title = f"FlipWalker {results[0].model} on the {where}{' with the plate' if results[0].plate else ''}, {mode}"
     if seeds == 1:
         data = results[0].as_dict()
