@@ -3,7 +3,10 @@
 
 Every request passes gate.Gate first, as on the server (Host/Origin 403, token 401, 429 after repeated
 wrong tokens); a command must be application/json (415). GuardedMicrodot gives each request READ_TIMEOUT_S
-to arrive whole (408) and serves at most MAX_CONNECTIONS at once (503): an ESP32 has a handful of sockets.
+to arrive whole (408) and serves at most MAX_CONNECTIONS at once: an ESP32 has a handful of sockets. A new
+connection is always served: when every place is taken, the least recently active connection without the
+token is dropped (gate.victim, esp_http_server's LRU purge), so a stranger's idle sockets or panel fetches
+can never keep the e-stop out; only when all hold the token is the newcomer refused (503).
 """
 
 import asyncio
@@ -11,7 +14,7 @@ import os
 
 import clock
 from flipwalker import protocol
-from flipwalker.gate import Gate, content_type_refused
+from flipwalker.gate import ANSWERING, RECEIVING, SILENT, Gate, content_type_refused, victim
 from flipwalker.gait.controller import http_outcome
 from microdot import Microdot, Request, Response, redirect
 from microdot.sse import sse_response
@@ -19,6 +22,7 @@ from microdot.sse import sse_response
 EVENT_PERIOD_S = 0.5
 FRAME_PERIOD_S = 0.05
 MAX_CONNECTIONS = 6  # lwIP on the ESP32 has about 10 sockets; the camera and the system need some too
+PER_ADDRESS = 3  # connections without the token one address may hold before its own oldest go
 
 
 def _error(code, message):
@@ -29,11 +33,44 @@ class _TimedOut(Exception):
     pass
 
 
-class _Deadline:
-    """A stream whose reads must all be done by `seconds` from now (the request's line, headers and body)."""
+# CPython's asyncio.timeout reads what is already buffered without a task per read, so a request that came
+# whole is read (and its token seen) in one go, before a newer connection can push it out; MicroPython's
+# asyncio has only wait_for.
+_timeout = getattr(asyncio, "timeout", None)
 
-    def __init__(self, stream, seconds):
-        self.stream = stream
+
+class _Seat:
+    """One connection as gate.victim sees it; drop() closes it (its reading task then ends by itself). It
+    is `fresh` until the loop has twice gone round (so has polled its socket at least once): a burst of
+    accepts cannot push out an e-stop whose bytes are there but not yet read."""
+
+    def __init__(self, writer, address):
+        self.writer, self.address = writer, address
+        self.trusted = self.dropped = False
+        self.fresh = True
+        self.stage = SILENT
+        self.active = clock.ticks_ms()
+        asyncio.create_task(self._settle())
+
+    async def _settle(self):
+        await asyncio.sleep(0)
+        await asyncio.sleep(0)
+        self.fresh = False
+
+    def drop(self):
+        self.dropped = True
+        try:
+            self.writer.close()
+        except OSError:
+            pass
+
+
+class _Deadline:
+    """A stream whose reads must all be done by `seconds` from now (the request's line, headers and body);
+    each read done marks `seat` active."""
+
+    def __init__(self, stream, seconds, seat):
+        self.stream, self.seat = stream, seat
         self.end = clock.ticks_ms() + int(seconds * 1000)
 
     async def _within(self, read):
@@ -41,9 +78,17 @@ class _Deadline:
         if left <= 0:
             raise _TimedOut()
         try:
-            return await asyncio.wait_for(read, left)
+            if _timeout is None:
+                data = await asyncio.wait_for(read, left)
+            else:
+                async with _timeout(left):
+                    data = await read
         except asyncio.TimeoutError:
             raise _TimedOut()
+        self.seat.active = clock.ticks_ms()
+        if self.seat.stage == SILENT:
+            self.seat.stage = RECEIVING
+        return data
 
     async def readline(self):
         return await self._within(self.stream.readline())
@@ -56,38 +101,59 @@ class _Deadline:
 
 
 class GuardedMicrodot(Microdot):
-    """Microdot with a read timeout per request and a cap on the connections served at once. Its own
-    handle_request (microdot's, plus the limits) also answers a malformed request with a JSON 400."""
+    """Microdot with a read timeout per request and a cap on the connections served at once (the oldest
+    without the token make room for a newcomer). Its own handle_request (microdot's, plus the limits) also
+    answers a malformed request with a JSON 400. `gate`: whose token marks a connection trusted (None: none)."""
 
     read_timeout_s = protocol.READ_TIMEOUT_S
     max_connections = MAX_CONNECTIONS
-    open_connections = 0
+    per_address = PER_ADDRESS
+    share = None  # gate.victim's: half the places
+    gate = None
+
+    def __init__(self):
+        super().__init__()
+        self.seats = []  # the connections open now
 
     async def handle_request(self, reader, writer):
-        if GuardedMicrodot.open_connections >= self.max_connections:
-            await _send(writer, Response({"error": "too many connections (at most %d): try again later"
-                                          % self.max_connections}, 503))
-            return
-        GuardedMicrodot.open_connections += 1
+        peer = writer.get_extra_info("peername")
+        seat = _Seat(writer, peer[0] if peer else None)
+        self.seats.append(seat)
         try:
-            try:
-                req = await Request.create(self, _Deadline(reader, self.read_timeout_s), writer,
-                                           writer.get_extra_info("peername"))
-            except _TimedOut:
-                req, res = None, Response({"error": "the request did not arrive whole within %g s"
-                                           % self.read_timeout_s}, 408)
-            except OSError:
-                req, res = None, None  # the client went away
-            except Exception as error:  # a malformed request line or header, a line too long
-                req, res = None, Response({"error": "malformed request: %s" % (error,)}, 400)
-            else:
-                res = await self.dispatch_request(req) if req is not None else None
-            if res is not None:
-                await _send(writer, res)
-            else:
-                await _close(writer)
+            while True:  # over the cap after a burst of fresh ones: as many as it takes
+                chosen = victim(self.seats, seat, self.max_connections, self.per_address, self.share)
+                if chosen is seat:
+                    await _send(writer, Response({"error": "too many connections (at most %d, all with the "
+                                                  "token): try again later" % self.max_connections}, 503))
+                    return
+                if chosen is None:
+                    break
+                chosen.drop()
+            await self._serve(reader, writer, peer, seat)
         finally:
-            GuardedMicrodot.open_connections -= 1
+            self.seats.remove(seat)
+
+    async def _serve(self, reader, writer, peer, seat):
+        """Read one request within the read timeout, answer it, close."""
+        try:
+            req = await Request.create(self, _Deadline(reader, self.read_timeout_s, seat), writer, peer)
+        except _TimedOut:
+            req, res = None, Response({"error": "the request did not arrive whole within %g s"
+                                       % self.read_timeout_s}, 408)
+        except OSError:
+            req, res = None, None  # the client went away
+        except Exception as error:  # a malformed request line or header, a line too long
+            req, res = None, Response({"error": "malformed request: %s" % (error,)}, 400)
+        else:
+            if req is not None and self.gate is not None:
+                seat.trusted = self.gate.admits(req.headers.get(protocol.TOKEN_HEADER),
+                                                req.args.get(protocol.TOKEN_QUERY))
+            seat.stage = ANSWERING
+            res = await self.dispatch_request(req) if req is not None else None
+        if res is not None and not seat.dropped:
+            await _send(writer, res)
+        else:
+            await _close(writer)
 
 
 async def _send(writer, res):
@@ -134,6 +200,7 @@ def create_app(controller, token, panel_dir="panel", capture=None, camera_url=""
     Request.max_content_length = protocol.MAX_BODY_BYTES
     Request.max_body_length = protocol.MAX_BODY_BYTES
     app = GuardedMicrodot()
+    app.gate = _robot["gate"]
     app.before_request(check_gate)
     for code, handler in ((400, bad_request), (404, not_found), (405, wrong_method), (413, too_large),
                           (500, internal)):

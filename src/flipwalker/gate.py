@@ -1,7 +1,9 @@
 """The gate every request passes before its route, the same on `flipwalker serve` and the firmware.
 
 Host and Origin allow-lists (403: DNS rebinding and cross-site pages), the token check in constant time
-(401) with a lockout after repeated wrong tokens (429), and the media type a command must come as (415).
+(401) with a lockout after repeated wrong tokens (429), the media type a command must come as (415), and
+which connection to drop when a new one finds every place taken (`victim`: so a stranger's idle or
+panel-fetching connections can never keep the e-stop out).
 The limits and names are the protocol's (protocol.TOKEN_HEADER, WRONG_TOKENS, LOCKOUT_S, JSON_TYPE...);
 this module applies them. MicroPython-safe, like protocol.py: no typing, dataclasses, enum or numpy.
 """
@@ -74,6 +76,46 @@ def host_allowed(netloc, names=()):
     return name == "localhost" or _ip_literal(name) or name in names
 
 
+ANSWERING, SILENT, RECEIVING = 0, 1, 2  # a connection's stage, in the order they are dropped (gate.victim)
+
+
+def victim(seats, newcomer, limit, per_address, share=None):
+    """The connection to drop so that `newcomer` (already one of `seats`) may be served; None when there is
+    room, or when the only ones that could go are `fresh` (opened so lately that what they sent may not have
+    been read yet: the next newcomer looks again); `newcomer` itself when every other connection presented
+    the token (then it is refused).
+
+    A seat has `address`, `trusted` (it presented the right token: never dropped for a newcomer), `stage`
+    (ANSWERING a request; SILENT: nothing received since it opened or since its last answer; RECEIVING a
+    request), `active` (when it last received or sent), and `dropped` once dropped. The least recently
+    active one goes (esp_http_server's LRU purge), first of those being answered (a stranger's panel file:
+    it can fetch it again), then of the silent ones (one just opened may be an e-stop still on its way),
+    then of those whose request is arriving, from the
+    newcomer's own address once that address holds more than `per_address` untrusted connections, else from
+    anyone's once all untrusted ones are more than `share` (default: half of `limit`) or all are more than
+    `limit`. A newcomer is always served at once, so an e-stop sent over a fresh connection is read before
+    `limit` newer connections (or `per_address` from its address) could push it out; and a stranger who
+    floods from one address takes at most `per_address` places from the others."""
+    live = [s for s in seats if not s.dropped]
+    strangers = [s for s in live if not s.trusted]
+    same = [s for s in strangers if s.address == newcomer.address]
+    if len(same) > per_address:
+        pool = same
+    elif len(live) > limit or len(strangers) > (limit // 2 if share is None else share):
+        pool = strangers
+    else:
+        return None
+    best, waiting = None, False
+    for seat in pool:
+        if seat is newcomer:
+            continue
+        if seat.fresh:
+            waiting = True
+        elif best is None or (seat.stage, seat.active) < (best.stage, best.active):
+            best = seat
+    return best if best is not None or waiting else newcomer
+
+
 class Gate:
     """The checks every request passes before its route, the same on both servers: Host and Origin
     (403), then, for /api/* and /stream, the token (401) with a lockout after repeated wrong ones (429).
@@ -109,6 +151,12 @@ class Gate:
         if given is not None:
             self._count(client, now)
         return 401, token_refused(given)
+
+    def admits(self, header, query):
+        """Whether the token a request presents (`header`, `query` as for `refused`) is the right one. No
+        count, no lockout: for telling the operator's connections from a stranger's, not for letting in."""
+        given = presented_token(header, query)
+        return given is not None and same(given, self.token)
 
     def _same_origin(self, origin, host):
         for scheme in ("http://", "https://"):

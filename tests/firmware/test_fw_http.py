@@ -20,6 +20,7 @@ from live_server import final_record, kill, killable
 from polling import wait_for
 
 IMUS = {"a": 0x68, "b": 0x69}
+SERVED = {}  # the app the robot fixture serves, for a test that sets its limits back to the shipped ones
 
 
 def world(body, flips, stop):
@@ -41,6 +42,7 @@ def robot():
     cfg = settings()
     app, controller = main.build(cfg, PANEL)
     app.read_timeout_s, app.max_connections = 0.5, 4  # short, for the test of the limits
+    SERVED["app"] = app
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
@@ -142,7 +144,7 @@ def test_the_watchdog_is_fed_by_the_running_loop(robot):
     assert wdt.feeds - fed >= 5 and not wdt.expired() and wdt.timeout == main.WDT_MS
 
 
-def test_half_sent_requests_are_cut_after_the_read_timeout_and_connections_are_capped(robot):
+def test_half_sent_requests_are_cut_after_the_read_timeout_and_the_oldest_makes_room(robot):
     url = robot[0]
     port = int(url.rsplit(":", 1)[1])
     slow = []
@@ -150,10 +152,11 @@ def test_half_sent_requests_are_cut_after_the_read_timeout_and_connections_are_c
         sock = socket.create_connection(("127.0.0.1", port))
         sock.sendall(b"GET /api/status HTTP/1.1\r\nHost: 127.0.0.1\r\n")  # never the blank line
         slow.append(sock)
+        time.sleep(0.02)
     time.sleep(0.1)
-    full = httpx.get(url + "/", timeout=2)
-    assert full.status_code == 503 and "too many connections" in full.json()["error"]
+    assert httpx.get(url + "/", timeout=2).status_code == 200  # every place was taken: the oldest made room
     started = time.monotonic()
+    answers = []
     for sock in slow:
         sock.settimeout(3)
         answer = b""
@@ -162,10 +165,57 @@ def test_half_sent_requests_are_cut_after_the_read_timeout_and_connections_are_c
             if not chunk:
                 break
             answer += chunk
-        assert answer.startswith(b"HTTP/1.0 408") and b"did not arrive whole" in answer, answer
+        answers.append(answer)
         sock.close()
+    # connections without the token hold at most half the places (2 of 4 here): the third dropped the first,
+    # the fourth the second, the panel's request the third, each unanswered; the last one times out
+    assert answers[:3] == [b"", b"", b""], answers
+    for answer in answers[3:]:
+        assert answer.startswith(b"HTTP/1.0 408") and b"did not arrive whole" in answer, answer
     assert time.monotonic() - started < 1.0
     assert httpx.get(url + "/", timeout=2).status_code == 200
+
+
+def test_a_newcomer_is_refused_only_when_every_place_holds_the_token(robot):
+    url = robot[0]
+    streams = [httpx.stream("GET", url + "/api/events", params={"token": TOKEN}, timeout=5) for _ in range(4)]
+    try:
+        for stream in streams:
+            assert stream.__enter__().status_code == 200
+        full = httpx.get(url + "/", timeout=2)
+        assert full.status_code == 503 and "all with the token" in full.json()["error"]
+    finally:
+        for stream in streams:
+            stream.__exit__(None, None, None)
+    assert wait_for(lambda: httpx.get(url + "/", timeout=2).status_code == 200, 3)
+
+
+def test_an_estop_over_a_new_connection_latches_under_400_connections_without_the_token(robot):
+    """The shipped cap (6 connections): a stranger's 200 idle sockets and 200 `GET /panel.js` loops, and
+    each e-stop still latches within 1 s, the clear after it too."""
+    import app as firmware_app
+    from flood import TRIES, WITHIN_S, command, estop, flood
+
+    url, _, controller, _ = robot
+    port = int(url.rsplit(":", 1)[1])
+    served = SERVED["app"]
+    limits = served.read_timeout_s, served.max_connections
+    served.read_timeout_s, served.max_connections = protocol.READ_TIMEOUT_S, firmware_app.MAX_CONNECTIONS
+    results = []
+    try:
+        with flood(port, 200, 200) as attack:
+            for _ in range(TRIES):
+                code, seconds = estop(port, TOKEN)
+                latched = controller.telemetry()["estop"]
+                cleared, _, record = command(port, TOKEN, {"cmd": "clear"})
+                if record and "lease" in record:
+                    command(port, TOKEN, {"cmd": "release", "lease": record["lease"]})
+                results.append((code, latched, round(seconds, 3), cleared))
+    finally:
+        served.read_timeout_s, served.max_connections = limits
+    print("e-stops under the flood (code, latched, s, clear's code):", results, "flood connections:", attack.opened)
+    assert all(code == 200 and latched and s < WITHIN_S and cleared == 200 for code, latched, s, cleared in results), results
+    assert attack.opened > 400 and not controller.telemetry()["estop"]
 
 
 def test_serve_with_robot_forwards_the_same_api(robot):

@@ -143,6 +143,7 @@ def create_app(backend, token, names=(), gate=None, robots=None):
                   "forwarded to the real robot. /api/* and /stream need the token: header "
                   "`Authorization: Bearer <token>` or query `?token=<token>`.")
     app.state.closing = closing
+    app.state.token_ok = lambda given: gate.admits(None, given)  # serving: whose connections stay
     app.add_middleware(Gatekeeper, gate=gate)
 
     @app.exception_handler(HTTPException)

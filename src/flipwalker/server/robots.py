@@ -43,7 +43,8 @@ class Robots:
         self.backends = backends
         self.apps = {name: create_app(b, token, names, gate, robots=(robots, name)) for name, b in zip(robots, backends)}
         self.first = self.apps[robots[0]]
-        self.state = SimpleNamespace(closing=Closing([a.state.closing for a in self.apps.values()]))
+        self.state = SimpleNamespace(closing=Closing([a.state.closing for a in self.apps.values()]),
+                                     token_ok=self.first.state.token_ok)
 
     async def __call__(self, scope, receive, send):
         if scope["type"] == "lifespan":
