@@ -12,7 +12,20 @@ HOST = "127.0.0.1"
 PANEL = b"GET /panel.js HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n" * 4
 
 
-async def idle(port, count):
+async def idle(reader, writer):
+    await reader.read()  # until the server closes it
+
+
+async def pipelined(reader, writer):
+    while True:
+        writer.write(PANEL)
+        await writer.drain()
+        if not await reader.read(65536):
+            return
+
+
+async def again(port, count, talk):
+    """Open a connection, `talk` over it until the server closes it, and open the next at once."""
     while True:
         try:
             reader, writer = await asyncio.open_connection(HOST, port)
@@ -21,26 +34,7 @@ async def idle(port, count):
             continue
         count[0] += 1
         try:
-            await reader.read()  # until the server closes it
-        except OSError:
-            pass
-        writer.close()
-
-
-async def pipelined(port, count):
-    while True:
-        try:
-            reader, writer = await asyncio.open_connection(HOST, port)
-        except OSError:
-            await asyncio.sleep(0.01)
-            continue
-        count[0] += 1
-        try:
-            while True:
-                writer.write(PANEL)
-                await writer.drain()
-                if not await reader.read(65536):
-                    break
+            await talk(reader, writer)
         except OSError:
             pass
         writer.close()
@@ -49,8 +43,8 @@ async def pipelined(port, count):
 async def main(port, idle_n, pipelined_n, seconds):
     assert idle_n + pipelined_n <= 500 and seconds <= 60, "bounded: at most 500 connections, 60 s"
     count = [0]
-    tasks = [asyncio.create_task(idle(port, count)) for _ in range(idle_n)]
-    tasks += [asyncio.create_task(pipelined(port, count)) for _ in range(pipelined_n)]
+    tasks = [asyncio.create_task(again(port, count, idle)) for _ in range(idle_n)]
+    tasks += [asyncio.create_task(again(port, count, pipelined)) for _ in range(pipelined_n)]
     while count[0] < idle_n + pipelined_n:
         await asyncio.sleep(0.01)
     print("ready", flush=True)
