@@ -79,6 +79,8 @@ def test_every_topic_with_its_schema_and_one_message_per_tick(recorded):
     shots = [m.log_time for _, m in messages["/camera/onboard"]]
     assert all(abs(b - a - 1e9 / CAMERA_HZ) <= 1 for a, b in zip(shots, shots[1:]))
     assert recorded["metadata"]["flipwalker"]["model"] == "L"
+    from flipwalker.versions import versions
+    assert recorded["metadata"]["versions"] == {k: str(v) for k, v in versions().items()}  # what it ran on
 
 
 def test_time_stamps_rise_by_one_gait_tick_from_the_start(recorded):

@@ -101,6 +101,8 @@ def test_ours_follows_the_design(quick):
 def test_markdown_has_the_command_and_one_table_per_section(quick):
     text = report.markdown(quick)
     assert "`flipwalker report --out docs/reproduction.md --quick`" in text.splitlines()[2]
+    import mujoco
+    assert f"MuJoCo {mujoco.__version__}" in text.splitlines()[2] and quick["versions"]["mujoco"] == mujoco.__version__
     assert text.count("\n## ") == len(quick["sections"])
     assert sum(line.startswith("| ") and not line.startswith("| quantity") for line in text.splitlines()) == \
         len(rows(quick))

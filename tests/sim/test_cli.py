@@ -39,6 +39,11 @@ def test_run_flat_prints_the_figures_as_json():
                 "energy_j", "sim_seconds", "wall_seconds"):
         assert key in data
     assert data["flips_ok"] == 4 and data["flips_failed"] == 0
+    import mujoco
+    import numpy
+
+    from flipwalker import __version__
+    assert data["versions"] == {"flipwalker": __version__, "mujoco": mujoco.__version__, "numpy": numpy.__version__}
 
 
 def test_bad_options_give_one_line_and_exit_code_2(monkeypatch):

@@ -3,12 +3,12 @@ one robot alone on the same obstacle (flipwalker.experiments.coop). Millimetres 
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
 
+from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
 from flipwalker.cli.run import AS_JSON, SEED, _check_choice, _check_mm, _frame_hooks, mm, run_app, seeded_bars
@@ -53,9 +53,9 @@ def coop(
     ok = all(r["success"] for r in runs) and all(r["lowest_failed"] is None or r["lowest_failed"]["coop"]["success"]
                                                  for r in runs)
     if as_json:
-        typer.echo(json.dumps(runs[0] if seeds == 1 else {
+        echo_json(runs[0] if seeds == 1 else {
             "success": all(r["success"] for r in runs), "single_robot_success": any(r["single_robot_success"] for r in runs),
-            "successes": sum(r["success"] for r in runs), "runs": runs}))
+            "successes": sum(r["success"] for r in runs), "runs": runs})
     else:
         for r in runs:
             _say(r)

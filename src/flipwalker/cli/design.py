@@ -5,7 +5,6 @@ Millimetres, degrees and grams at this edge; the design model inside works in SI
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Annotated
 
@@ -13,6 +12,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import MM, design_error, edge_units, with_design
 from flipwalker.cli.errors import Command, Group, fail
 from flipwalker.design.params import DesignError
@@ -45,7 +45,7 @@ def report(
     except DesignError as e:
         fail(design_error(e, design_options))
     if as_json:
-        typer.echo(json.dumps(data))
+        echo_json(data)
     else:
         print_report(data)
 
@@ -126,7 +126,7 @@ def solve_cmd(
         fail(f"--height {height:g} mm: allowed {edge_units(e.allowed)}" if e.field == "height"
              else f"--rom (theta_max = rom / 2): allowed {edge_units(e.allowed)}")
     if as_json:
-        typer.echo(json.dumps(data))
+        echo_json(data)
         return
     out.print(f"target climbing height {data['height_mm']:g} mm (eq. 3 at theta_max, gamma_c = 90 deg):")
     out.print(f"  with the design's d = {data['offset_mm']:g} mm: "

@@ -1,10 +1,10 @@
 """`flipwalker firmware`: bundle the ESP32 firmware (MicroPython) for copying onto the robot with mpremote."""
 
-import json
 from pathlib import Path
 
 import typer
 
+from flipwalker.cli.kit import echo_json
 from flipwalker.cli.errors import Command, Group, fail
 
 firmware_app = typer.Typer(cls=Group, no_args_is_help=True,
@@ -38,7 +38,7 @@ def build(
     except (BuildError, OSError) as error:
         fail(str(error))
     if as_json:
-        typer.echo(json.dumps(report))
+        echo_json(report)
         return
     _print(report)
 

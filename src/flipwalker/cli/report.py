@@ -5,7 +5,6 @@ Errors are one line on stderr with exit code 2.
 
 from __future__ import annotations
 
-import json
 import os
 import time
 from pathlib import Path
@@ -13,6 +12,7 @@ from typing import Annotated, Optional
 
 import typer
 
+from flipwalker.cli.kit import echo_json
 from flipwalker.cli.errors import Command, fail
 
 
@@ -99,7 +99,7 @@ def register(app: typer.Typer) -> None:
             except OSError as e:
                 fail(f"--out {str(out)!r}: cannot write: {e.strerror or e}")
         if as_json:
-            typer.echo(json.dumps(data))
+            echo_json(data)
         elif out is None and html is None:
             typer.echo(text)
         elif out is not None:

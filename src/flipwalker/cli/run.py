@@ -9,12 +9,12 @@ with exit code 2.
 from __future__ import annotations
 
 import contextlib
-import json
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
 
+from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, Group, fail
 from flipwalker.cli.logs import open_logs
@@ -184,7 +184,7 @@ def flat(
         return
     data = results[0]
     if as_json:
-        typer.echo(json.dumps(data))
+        echo_json(data)
         return
     keys = ("segment_length_m", "speed_bl_per_s", "advance_per_cycle_m", "distance_m", "flips_ok", "flips_failed",
             "cost_of_transport", "energy_j", "sim_seconds", "wall_seconds", "max_joint_error_m", "outcome")
@@ -211,7 +211,7 @@ def spread(results: list) -> dict:
 def _print_spread(design, terrain, mode, results, as_json):
     summary = spread(results)
     if as_json:
-        typer.echo(json.dumps({"summary": summary, "runs": results}))
+        echo_json({"summary": summary, "runs": results})
         return
     seeds = f"seeds {results[0]['seed']}-{results[-1]['seed']}"
     lines = [f"FlipWalker {design.name} on the {terrain}, {mode}, {seeds}: {summary['done']} of {summary['runs']} "
@@ -246,7 +246,7 @@ def cot(design, seed: SEED = 0,
     runs = spinning("predicting the cost of transport, flipping and driving", as_json, work)
     data = runs[0] if seeds == 1 else {"summary": cot_spread(runs), "runs": runs}
     if as_json:
-        typer.echo(json.dumps(data))
+        echo_json(data)
     elif seeds > 1:
         typer.echo(f"Cost of transport, FlipWalker {design.name}, 2.5 m of floor, seeds {seed}-{seed + seeds - 1} "
                    "(twin: prediction; mean, range):")

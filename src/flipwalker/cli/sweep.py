@@ -6,7 +6,6 @@ mm, g, deg), the Design field it sets (leg_length, servo_offset ...) or an optio
 is a list A,B,C, a range START:STOP:STEP (STOP included) or one value (which fixes it). SI inside.
 """
 
-import json
 import math
 import os
 from pathlib import Path
@@ -14,6 +13,7 @@ from typing import Annotated, List, Optional
 
 import typer
 
+from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import FIELDS, OPTION_OF_FIELD
 from flipwalker.cli.errors import Command, Group, err, fail, preset
 from flipwalker.sweeps.catalog import EXPERIMENTS, Axis, Measure
@@ -192,9 +192,9 @@ def sweep_command(experiment: str):
         swept = spec.swept()
         rows = result.rows
         if as_json:
-            typer.echo(json.dumps({"experiment": experiment, "model": base.name, "out": None if out is None else
-                                   str(out), "ran": result.ran, "kept": result.kept, "lost": len(result.lost),
-                                   "rows": [_json_safe(r) for r in rows]}))
+            echo_json({"experiment": experiment, "model": base.name, "out": None if out is None else str(out),
+                       "ran": result.ran, "kept": result.kept, "lost": len(result.lost),
+                       "rows": [_json_safe(r) for r in rows]})
         else:
             _summary(f"{experiment}, FlipWalker {base.name}: {len(rows)} runs", rows, swept, axes, what)
             counts = ", ".join(f"{sum(r['status'] == s for r in rows)} {s}" for s in sweeps.catalog.STATUSES)

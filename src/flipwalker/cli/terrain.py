@@ -7,12 +7,12 @@ at this edge; SI inside.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
 
+from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
 from flipwalker.cli.run import (AS_JSON, SEED, _check_choice, _check_mm, _frame_hooks, _table, one_line_failures,
@@ -48,7 +48,7 @@ def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json
     if seeds == 1:
         data = results[0].as_dict()
         if as_json:
-            typer.echo(json.dumps(data))
+            echo_json(data)
         else:
             _table(f"{title}, seed {seed}", data, KEYS)
         if not data["success"]:
@@ -56,7 +56,7 @@ def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json
         return
     s = summary(results)
     if as_json:
-        typer.echo(json.dumps({"summary": s, "runs": [r.as_dict() for r in results]}))
+        echo_json({"summary": s, "runs": [r.as_dict() for r in results]})
         return
     typer.echo(f"{title}, seeds {seed}-{seed + seeds - 1}: {s['successes']} of {s['runs']} reached the line "
                f"{results[0].line_m:.2f} m ahead within {results[0].limit_s:.0f} s")

@@ -20,8 +20,11 @@ class McapLog:
         self.path = Path(path)
         self._context = foxglove.Context()
         self._writer = foxglove.open_mcap(str(self.path), allow_overwrite=True, context=self._context)
+        from flipwalker.versions import versions
+
         if metadata:
             self._writer.write_metadata("flipwalker", {k: str(v) for k, v in metadata.items()})
+        self._writer.write_metadata("versions", {k: str(v) for k, v in versions().items()})  # what it ran on
         self._topics = Topics(self._context)
 
     def publish(self, frame: Frame) -> None:
