@@ -8,7 +8,8 @@ pytest-free and MicroPython-safe: tests/micropython runs this module inside Micr
 import math
 
 from flipwalker import protocol
-from flipwalker.gait.maneuvers import CLIMB_FLIPS, Stall
+from flipwalker.gait.maneuvers import CLIMB_FLIPS
+from flipwalker.gait.wheels import Face, Stall
 from test_controller import DT, bare, make, run, status, ticks_until
 
 
@@ -47,20 +48,46 @@ def test_wheels_that_never_got_going_are_stalled_once_the_start_has_passed():
     assert t is not None and t <= Stall.SETTLE_S + Stall.HOLD_S + DT + 1e-9, t
 
 
-def test_climb_step_keeps_its_timeline_and_fails_with_the_reason_where_no_edge_is_ever_sensed():
+def face_at(trace, seconds):
+    """(the first body time at which Face sees a face in the current `trace(t)` (A), or None, its `why`)."""
+    watch = Face(0.0)
+    for k in range(int(round(seconds / DT))):
+        t = k * DT
+        if watch.update(t, trace(t), 0.0):
+            return t, watch.why
+    return None, watch.why
+
+
+def test_a_face_is_a_stall_or_wheels_that_rolled_and_stopped_carrying_the_robot():
+    hits_face = lambda t: starting(t) if t < 1.5 else 3.2  # noqa: E731
+    t, why = face_at(hits_face, 3.0)
+    assert why == "stalled" and t <= 1.5 + Stall.HOLD_S + 0.1, (t, why)
+    # a face lower than the wheels' radius: the nose rides onto its corner and the wheels spin free
+    rides_up = lambda t: starting(t) if t < 1.5 else 1.1  # noqa: E731
+    t, why = face_at(rides_up, 3.0)
+    assert why == "spinning free" and 1.5 < t < 1.5 + 0.4, (t, why)
+    assert face_at(starting, 5.0) == (None, None)  # open floor: rolling all the way
+    # wheels that spin free from the start (snow) never rolled: no face, whatever the current does
+    assert face_at(lambda t: 1.1 + 2.0 * math.exp(-t / 0.05), 3.0) == (None, None)
+
+
+def test_climb_step_keeps_its_timeline_and_ends_once_its_flips_reckon_the_rear_past_the_face():
     # the kinematic body's current never falls (it never gets going: a face at once) and its segments
-    # always land level: the maneuver finds the face, backs off, flips, and never meets an edge
+    # always land level: the maneuver finds the face, backs off, and flips until the cycle's reckoning
+    # carries the rear past the face (a step too low to tilt a segment), then ends level
     controller, body = make()
     record = controller.submit({"cmd": "climb_step", "max_distance": 1.0})
     while status(controller, record) not in protocol.FINAL:  # read before the keepalives' records push it out
         assert body.t < 60.0, "still running after 60 s"
         run(controller, body, 0.2)
     out = controller.outcome(record["id"])
-    assert out["status"] == protocol.FAILED, out
-    assert out["reason"] == "not over the step's edge after %d flips" % CLIMB_FLIPS, out
+    assert out["status"] == protocol.DONE, out
+    g = controller.controller.sequencer.settings
+    flips = math.ceil((g["step_start"] + g["cycle_advance"]) / (g["cycle_advance"] / 4) - 1e-9)
+    flips += flips % 2  # and lying flat
     names = [p[0] for p in out["phases"]]
     assert names[:3] == ["find the face", "back off to the start", "climb: flip 1"], names
-    assert len(names) == 2 + CLIMB_FLIPS and body.flips.flips == CLIMB_FLIPS
+    assert len(names) == 2 + flips and body.flips.flips == flips < CLIMB_FLIPS, (names, flips)
     assert out["phases"][0][3] == "sensed" and out["phases"][1][3] == protocol.DONE
     assert all(p[1] <= p[2] for p in out["phases"]) and out["phases"][1][1] == out["phases"][0][2]
 

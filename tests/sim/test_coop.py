@@ -27,7 +27,8 @@ def test_two_robots_climb_the_frame_that_one_robot_alone_does_not():
 def test_the_planner_lies_flat_where_the_step_left_is_within_eq_3_and_the_assistant_follows():
     one = coop.run_coop(MODEL_L, "stage", 0.06, seed=1)
     assert one.ramp == "flat" and one.success and one.assistant_up and one.single_robot_success
-    assert [p[0] for p in one.phases] == [0, 1, 0, 0]  # drive, climb, back off, the assistant climbs
+    assert [p[0] for p in one.phases] == [0, 1, 0]  # drive, climb, the assistant climbs (climb_step)
+    assert one.phases[-1][1] == coop.FOLLOW and one.phases[-1][4] == "done", one.phases
     assert coop.run_coop(MODEL_L, "stage", 0.06, seed=1) == one  # deterministic for a seed
 
 

@@ -101,3 +101,17 @@ def test_serve_terrain_stage_is_the_papers_80_mm_stage_ahead_of_the_robot():
     frame = TwinRunner.build(MODEL_L, terrain="coop_frame").twin.model.geom("beam0")
     assert 2 * frame.size[2] == pytest.approx(paper.FRAME.si, abs=2e-4)  # (the MJCF's 0.1 mm)
     assert frame.pos[0] - frame.size[0] == pytest.approx(START_FRONT)
+
+
+def test_a_search_that_finds_nothing_says_so_in_one_line_and_exits_1():
+    from flipwalker.sim.terrain import Ledge
+
+    weak = ["run", "climb", "--servo-torque", "0.1"]  # a servo that lifts no segment off any ledge
+    said = CliRunner().invoke(app, weak)
+    assert said.exit_code == 1 and said.output.strip().splitlines() == [
+        "nothing found: no ledge from 0 mm up was climbed"], said.output
+    as_json = CliRunner().invoke(app, weak + ["--json"])
+    assert as_json.exit_code == 1, as_json.output
+    data = json.loads(as_json.output)
+    assert data["climb_height_m"] is None and data["scan"][0]["drop_m"] == 0.0
+    assert len(data["scan"]) == round(Ledge.MAX_DROP / 0.01) + 1 and not any(r["climbed"] for r in data["scan"])

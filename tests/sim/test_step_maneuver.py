@@ -50,3 +50,29 @@ def test_run_step_reports_random_approaches_as_json_and_a_bad_approach_in_one_li
     bad = runner.invoke(app, ["run", "step", "--approach", "near"])
     assert bad.exit_code == 2 and bad.output.strip().splitlines() == [
         "error: --approach 'near': a distance in mm, or 'random'"], bad.output
+
+
+def test_a_step_too_low_to_stall_the_wheels_is_sensed_where_they_spin_free_and_climbed_from_the_face():
+    # 12 mm: the shell's nose rides onto the corner and unloads the wheels (Traction: spinning free); the
+    # robot climbs from where it stands, and the flips' reckoning ends it (a 12 mm step tilts a segment ~3 deg)
+    for design, height in ((MODEL_L, 0.012), (MODEL_S, 0.010)):
+        tries = step_from_anywhere(design, height)
+        assert tries.climbed and tries.successes >= 4, (design.name, tries.runs)
+        ran = next(r for r in tries.runs if r["climbed"])
+        assert [p[0] for p in ran["phases"]][:2] == ["find the face", "climb: flip 1"], ran["phases"]
+
+
+def test_a_step_that_stalls_the_wheels_but_barely_tilts_a_segment_is_climbed_by_the_flips_reckoning():
+    for design in (MODEL_L, MODEL_S):
+        tries = step_from_anywhere(design, 0.016)
+        assert tries.climbed and tries.successes >= 4, (design.name, tries.runs)
+
+
+def test_the_step_search_starts_at_10_mm_lists_every_height_it_tried_and_finds_a_height(tmp_path):
+    from flipwalker.experiments.step import highest_step_from_anywhere
+
+    found = highest_step_from_anywhere(MODEL_S, seeds=range(2), scan=0.03, resolution=0.01)
+    heights = [row["height_m"] for row in found["scan"]]
+    assert heights[0] == 0.01 and heights == sorted(heights) and found["height_m"] is not None
+    assert all(row["successes"] <= 2 for row in found["scan"])
+    assert found["failed_height_m"] > found["height_m"]

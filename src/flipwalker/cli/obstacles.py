@@ -7,14 +7,15 @@ can tell. `--video` records one run's chase camera. Millimetres at this edge.
 
 from __future__ import annotations
 
-import json
 from typing import Annotated, Optional
 
 import typer
+from rich.markup import escape
 
 from flipwalker import protocol
+from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
-from flipwalker.cli.errors import Command, fail
+from flipwalker.cli.errors import Command, err, fail
 from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _check_mm, _frame_hooks, mm, run_app,
                                 spinning)
 from flipwalker.experiments.harness import over_seeds
@@ -40,10 +41,17 @@ def _measure(design, as_json: bool, label: str, one, search, closers=()):
     data["model_h_m"] = climbing_height(design)
     data["trial_h_m"] = design.trial.h_trial if design.trial else None
     if as_json:
-        typer.echo(json.dumps(data))
+        echo_json(data)
         _exit_if_failed(one, data)
+        if one is None and _found(data) is None:
+            raise typer.Exit(1)
         return None
     return data
+
+
+def _found(data: dict):
+    """What a search found: the highest step's or ledge's height, m, or None."""
+    return data.get("height_m", data.get("climb_height_m"))
 
 
 def _video(video, one_run: bool, how: str):
@@ -120,8 +128,11 @@ def climb(
         _say(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {mm(data['climb_height_m'])} mm, hanging {hang} "
              f"deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})", data, one)
     else:
+        _found_or_exit(data, "no ledge from 0 mm up was climbed")
         _say(f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm and fails at "
-             f"{mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs", data)
+             f"{mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs\n"
+             + _scan_line("ledges (drop: h)", [(r["drop_m"], f"{mm(r['climb_height_m'])} mm" if r["climbed"]
+                                                else "failed") for r in data["scan"]]), data)
 
 
 @run_app.command("step", cls=Command)
@@ -175,6 +186,8 @@ def step(
                                                                    progress=progress)
     data = _measure(design, as_json, "climbs higher and higher steps", one, search, closers)
     if data is not None:
+        if one is None:
+            _found_or_exit(data, "no step from %g mm up was climbed" % (1e3 * data["scan"][0]["height_m"]))
         _say(_step_line(design.name, data, height, at), data, one)
 
 
@@ -199,10 +212,14 @@ def _approach(text, plain: bool, height) -> float | None:
 def _step_line(name: str, data: dict, height, at) -> str:
     """The one-line result of `run step`, for a try, the tries at one height, or a search."""
     if "tries" in data:
+        n = len(data["seeds"])
+        window = data["lower_failures"]
         return (f"FlipWalker {name}: climb_step climbs a {mm(data['height_m'])} mm step from "
-                f"{data['successes']} of {len(data['seeds'])} random approaches and fails at "
-                f"{mm(data['failed_height_m'])} mm ({data['failed_successes']} of {len(data['seeds'])}); "
-                f"{sum(len(t['runs']) for t in data['tries'])} runs")
+                f"{data['successes']} of {n} random approaches and fails at "
+                f"{mm(data['failed_height_m'])} mm ({data['failed_successes']} of {n}); "
+                f"{sum(len(t['runs']) for t in data['tries'])} runs"
+                + (f"; below it, not climbed at {', '.join(mm(h) for h in window)} mm" if window else "") + "\n"
+                + _scan_line("steps", [(r["height_m"], f"{r['successes']} of {n}") for r in data["scan"]]))
     if "successes" in data:
         where = ", ".join(f"{1e3 * a:.0f}" for a in data["approaches_m"])
         return (f"FlipWalker {name}, step {height:g} mm, climb_step from {where} mm ahead: "
@@ -211,13 +228,28 @@ def _step_line(name: str, data: dict, height, at) -> str:
     if "by_approach" in data:
         tries = ", ".join(f"{1e3 * a:g} mm: {mm(h)}" for a, h in data["by_approach"].items())
         approach_mm = "—" if data["approach_m"] is None else f"{1e3 * data['approach_m']:g}"
+        best = [(r["height_m"], "climbed" if r["climbed"] else "failed") for r in data["scan"]
+                if r["approach_m"] == data["approach_m"]]
         return (f"FlipWalker {name}: the plain cycle walks onto a {mm(data['height_m'])} mm step from "
                 f"{approach_mm} mm ahead and fails at {mm(data['failed_height_m'])} mm ({data['failure']}); "
-                f"highest by approach: {tries}; {len(data['runs'])} runs")
+                f"highest by approach: {tries}; {len(data['runs'])} runs\n"
+                + _scan_line(f"steps from {approach_mm} mm ahead", best))
     how = "climb_step" if data["how"] == "climb_step" else "the plain cycle"
     return (f"FlipWalker {name}, step {height:g} mm, {1e3 * at:g} mm ahead, {how}: "
             f"{'climbed' if data['climbed'] else 'did not climb'} in {data['flips_ok']} flips ({data['outcome']})"
             + ("\n" + _timeline(data["phases"]) if data["phases"] else ""))
+
+
+def _scan_line(what: str, tried: list) -> str:
+    """A search's every value, lowest first: '  tried, steps: 10 mm 0 of 5, 20 mm 5 of 5, ...'."""
+    return f"  tried, {what}: " + ", ".join(f"{mm(x)} mm {outcome}" for x, outcome in tried)
+
+
+def _found_or_exit(data: dict, why: str) -> None:
+    """A search that found nothing: one line saying so, exit 1 (scripts can tell)."""
+    if _found(data) is None:
+        err.print(f"[bold red]nothing found:[/bold red] {escape(why)}")
+        raise typer.Exit(1)
 
 
 def _timeline(phases: list) -> str:
@@ -274,7 +306,7 @@ def gap(
 
     data = spinning("crosses gaps", as_json, work, closers)
     if as_json:
-        typer.echo(json.dumps(data))
+        echo_json(data)
     else:
         first = data["tries"][0]
         typer.echo(f"FlipWalker {design.name}, {1e3 * data['width_m']:g} mm gap from {1e3 * data['placement_m']:g} mm "

@@ -107,11 +107,14 @@ def measured_climbing_height(design: Design = MODEL_L, seed: int = 0, scan: floa
     from flipwalker.sim.terrain import Ledge
 
     attempt, runs = counted(lambda drop: run_climb(design, drop, seed, ground), progress)
-    best, worst = highest(attempt, scan, resolution, Ledge.MAX_DROP)
+    found = highest(attempt, 0.0, Ledge.MAX_DROP, scan, resolution)
+    best, worst = found.best, found.failed
     return {"model": design.name, "segment_length_m": design.segment_length,
             "climb_height_m": best[1].climb_height_m if best else None,
             "failed_height_m": worst[1].climb_height_m if worst else None,
             "failure": worst[1].outcome if worst else None,
+            "scan": sorted(({"drop_m": r.drop_m, "climb_height_m": r.climb_height_m, "climbed": r.climbed}
+                            for r in runs), key=lambda row: row["drop_m"]),
             "runs": [r.as_dict() for r in runs]}
 
 

@@ -13,8 +13,8 @@ decision; the simulator only measures the outcome.
 2. The climber flip-walks forward onto the ramp and from it onto the obstacle. Its position is dead
    reckoned: every flip that ends stacked moves its rear end one segment length on. It stops lying flat
    with its rear end past the face.
-3. Over a flat ramp, the assistant then backs off and flip-walks up after it, alone: on a stage one robot
-   climbs, both end on top; above that it stays below. No help up is built: whichever robot goes last
+3. Over a flat ramp, the assistant then climbs after it, alone, by the climb_step maneuver: on a stage one
+   robot climbs, both end on top; above that it stays below. No help up is built: whichever robot goes last
    must make the climbing flip from the floor with nobody under it (CHANGELOG: what was tried).
 
 `run_coop` also tries one robot alone on the same obstacle (experiments.step.run_step from each of its
@@ -28,14 +28,13 @@ from dataclasses import dataclass, field
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, counted, highest
-from flipwalker.experiments.step import APPROACHES, run_step
+from flipwalker.experiments.step import APPROACHES, MANEUVER_TIMEOUT_S, on_top_above, run_step
 from flipwalker.sim.model import WHEEL_DROP
 
 OBSTACLES = ("stage", "frame")
 FACE = 0.6  # m: where the obstacle's face stands (the assistant starts ASSIST_GAP short of it)
 ASSIST_GAP = 0.05  # m between the assistant's front and the face at the start
 CLIMB_GAP = 0.08  # m between the climber's front and the assistant's rear at the start (step.py's default)
-BACK_OFF = 0.08  # m the assistant backs off from the face before it climbs alone (the same start)
 PRESSED_S = 0.3  # s the assistant must lie still with its wheels on to count as pressed against the face
 DRIVE_LIMIT_S = 3.0  # s of driving to the face before the planner gives up
 MAX_FLIPS = 16  # per climb
@@ -161,15 +160,13 @@ class Planner:
             return protocol.DONE
         return self._phase(robot, "stack: a ramp two segments high", lambda: self.crew.command(robot, STEP))
 
-    def back_off(self, robot, distance):
-        """Drive back `distance` m by the wheels' estimated speed (no encoders: duty times no-load speed)."""
-        from flipwalker.gait.open_loop import wheel_speed
-        from flipwalker.sim.power import tt_motor
-
-        seconds = distance / (wheel_speed(1.0, tt_motor()[1]) * self.design.wheel_radius)
-        self.rear[robot] -= distance
-        drive = {"cmd": "drive", "left": -1.0, "right": -1.0, "duration": seconds}
-        return self._phase(robot, "back off %.0f mm" % (1e3 * distance), lambda: self.crew.command(robot, drive))
+    def follow(self, robot):
+        """The assistant climbs alone by the climb_step maneuver, from where it lies pressed against the face:
+        the maneuver senses the face itself (the wheels stall), backs off by the gait's own drive speed and
+        climbs until both segments lie level past the edge. (A back-off timed by the wheels' no-load speed
+        and a dead-reckoned plain climb left the start to chance: at MuJoCo 4.2 a flip landed behind.)"""
+        command = {"cmd": "climb_step", "max_distance": DRIVE_LIMIT_S * self.crew.sequencers[robot].settings["drive_speed"]}
+        return self._phase(robot, FOLLOW, lambda: self.crew.command(robot, command, MANEUVER_TIMEOUT_S))
 
     def climb(self, robot, name, past=0.0):
         """Flip-walk until lying flat with the dead-reckoned rear end `past` m past the face (or a flip fails)."""
@@ -189,11 +186,9 @@ class Planner:
 
 
 def _on_top(robot, height: float, face: float) -> bool:
-    """Measured, not sensed: both segments lie on the obstacle's top (centres beyond the face and above its
-    top by half a rounded end, as experiments.step counts a climb)."""
-    from flipwalker.sim.model import geometry
-
-    above = height + 0.5 * geometry(robot.design).end_radius
+    """Measured, not sensed: both segments lie on the obstacle's top (centres beyond the face and high enough,
+    as experiments.step counts a climb)."""
+    above = on_top_above(robot.design, height)
     return all(robot.segment_pose(s)[0][2] > above and robot.segment_pose(s)[0][0] > face for s in "ab")
 
 
@@ -227,8 +222,7 @@ def run_coop(design: Design = MODEL_L, kind: str = "stage", height: float | None
     up = outcome == protocol.DONE and _on_top(climber, height, FACE)
     heights = [climber.segment_pose(s)[0][2] for s in "ab"]
     if up and planner.ramp == "flat":  # a stacked ramp lies at the face, no room to back off and climb
-        if planner.back_off(0, BACK_OFF) == protocol.DONE:
-            planner.climb(0, FOLLOW)
+        planner.follow(0)
     if progress is not None:
         progress(len(steps) + 1, len(steps) + 2)
     alone = single_try(design, kind, height, seed)
@@ -244,13 +238,14 @@ def run_coop(design: Design = MODEL_L, kind: str = "stage", height: float | None
 
 def lowest_single_failure(design: Design, kind: str, start: float, seed: int = 0, scan: float = 0.005,
                           resolution: float = 0.001, progress=None):
-    """The lowest height from `start` up at which one robot alone fails from every approach (harness.highest:
-    `scan` apart, then bisection to `resolution`); (that height m, its tries) or None up to Step.MAX_HEIGHT."""
+    """The lowest height one robot alone fails from every approach above the highest it climbs from `start`
+    up (harness.highest: `scan` apart, then bisection to `resolution`); (that height m, its tries) or None
+    up to Step.MAX_HEIGHT."""
     from flipwalker.sim.terrain import Step
 
     attempt, _ = counted(lambda h: _Climbed(single_try(design, kind, h, seed)), progress)
-    _, worst = highest(lambda x: attempt(start + x), scan, resolution, Step.MAX_HEIGHT - start)
-    return None if worst is None else (start + worst[0], worst[1].tries)
+    worst = highest(attempt, start, Step.MAX_HEIGHT, scan, resolution).failed
+    return None if worst is None else (worst[0], worst[1].tries)
 
 
 class _Climbed:

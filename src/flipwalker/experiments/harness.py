@@ -199,27 +199,43 @@ class Measured:
             max_joint_error_m=twin.max_joint_error, outcome=outcome)
 
 
-def highest(attempt, scan, resolution, limit):
-    """Raise x from 0 by `scan` until attempt(x).climbed fails (or x passes `limit`), then bisect to
-    `resolution`; returns ((x, result) of the highest success or None, (x, result) of the failure above
-    it or None)."""
-    best, worst, x = None, None, 0.0
-    while x <= limit + 1e-9:
-        r = attempt(x)
-        if not r.climbed:
-            worst = (x, r)
-            break
-        best, x = (x, r), x + scan
-    if best is not None and worst is not None:
-        lo, hi = best[0], worst[0]
-        while hi - lo > resolution:
-            mid = 0.5 * (lo + hi)
-            r = attempt(mid)
-            if r.climbed:
-                lo, best = mid, (mid, r)
-            else:
-                hi, worst = mid, (mid, r)
-    return best, worst
+PATIENCE = 2  # grid values in a row that must fail above a success before a search's scan stops
+
+
+@dataclass
+class Search:
+    """What a search for the highest value a run still manages found: `best`, (x, result) of the highest
+    success; `failed`, (x, result) of the lowest failure above it (of all, where nothing succeeded); either
+    None where there is none; and every value `tried`, [(x, result)] in the order tried."""
+
+    best: tuple | None
+    failed: tuple | None
+    tried: list
+
+
+def highest(attempt, lo, hi, scan, resolution, patience=PATIENCE) -> Search:
+    """The highest x from `lo` to `hi` at which attempt(x).climbed holds. A grid `scan` apart goes on past
+    failures until `patience` values in a row have failed above a success (to `hi` while none has), so one
+    failing low value cannot end it; then bisection between the highest success and the grid value above
+    it, to `resolution`."""
+    tried = []
+
+    def one(x):
+        tried.append((x, attempt(x)))
+        return tried[-1]
+
+    best, failed, misses, k = None, None, 0, 0
+    while lo + k * scan <= hi + 1e-9 and not (best is not None and misses >= patience):
+        x, r = one(lo + k * scan)
+        if r.climbed:
+            best, failed, misses = (x, r), None, 0
+        else:
+            failed, misses = failed or (x, r), misses + 1
+        k += 1
+    while best is not None and failed is not None and failed[0] - best[0] > resolution + 1e-12:
+        x, r = one(0.5 * (best[0] + failed[0]))
+        best, failed = ((x, r), failed) if r.climbed else (best, (x, r))
+    return Search(best, failed, tried)
 
 
 def counted(run_one, progress):

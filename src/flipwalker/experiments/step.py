@@ -20,8 +20,10 @@ APPROACHES = (0.0, 0.04, 0.08, 0.12)  # m between the robot's front and the step
 FARTHEST = 0.6  # m: a random approach lies up to this far from the face (more than two segments)
 SEARCH_M = 1.0  # m the maneuver may drive looking for the face: past FARTHEST, with room for its slow start
 MANEUVER_TIMEOUT_S = 60.0  # body time the maneuver may take
-LOWEST = 0.02  # m, the lowest step searched: a lower one does not stall the wheels, which push the robot
-# along it instead (the maneuver then reports that it found no face)
+LOWEST = 0.01  # m, the lowest step searched: a lower one the wheels drive over (the maneuver then reports
+# that it found no face)
+TOP = 1.2  # m of the step's top: room for the robot (0.5 m) wherever its quarter-metre flips land it. On a
+# 0.6 m top a 20 mm step, which costs the flips little advance, carried the robot over the far edge
 
 
 def random_approach(seed: int) -> float:
@@ -47,6 +49,15 @@ class StepResult(Record):
     phases: list = field(default_factory=list)  # the maneuver's: [name, start s, end s, outcome]
 
 
+def on_top_above(design: Design, height: float) -> float:
+    """The height, m, above which a segment's centre lies on the top of an obstacle `height` m high. One on
+    the floor has its centre rho (the end radius) up, one across the edge about rho + h/2 and one on the top
+    rho + h: three quarters of the way up tells the top apart, however low the step."""
+    from flipwalker.sim.model import geometry
+
+    return geometry(design).end_radius + 0.75 * height
+
+
 def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0.08, seed: int = 0,
              max_flips: int = 12, ground: str = "floor", maneuver: bool = False, obstacle=None,
              frame_hook=None) -> StepResult:
@@ -55,21 +66,21 @@ def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0
     fails or `max_flips` flips have been made. Climbed is judged from the twin's state either way.
     `obstacle(height, face, ground=...)` builds another flat-topped obstacle than a terrain.Step (a
     terrain.SlottedFrame). `frame_hook(twin)` sees every gait tick (harness.Run)."""
-    from flipwalker.sim.model import geometry
     from flipwalker.sim.terrain import Step
 
-    shape = Step if obstacle is None else obstacle
-    run = Run(design, terrain=shape(height, design.segment_length / 2 + approach, ground=ground), seed=seed,
-              frame_hook=frame_hook)
+    face = design.segment_length / 2 + approach
+    terrain = Step(height, face, TOP, ground=ground) if obstacle is None else obstacle(height, face, ground=ground)
+    run = Run(design, terrain=terrain, seed=seed, frame_hook=frame_hook)
     twin, t0 = run.twin, run.twin.now()
-    above = height + 0.5 * geometry(design).end_radius  # a segment lying on the top has its centre t/2 up
+    above = on_top_above(design, height)
     if maneuver:
         outcome = run.command({"cmd": "climb_step", "max_distance": SEARCH_M}, MANEUVER_TIMEOUT_S)
-        on_top = all(twin.segment_pose(s)[0][2] > above for s in "ab")  # (a low step is driven onto)
+        on_top = all(twin.segment_pose(s)[0][2] > above for s in "ab")
         if outcome == protocol.DONE and not on_top:
             outcome = "failed: the maneuver ended, but not on the step's top"
         seq = run.sequencer
-        return StepResult(design.name, design.segment_length, height, approach, on_top, seq.flips_ok,
+        climbed = on_top and outcome == protocol.DONE  # (on top of a failed flip is not a climb)
+        return StepResult(design.name, design.segment_length, height, approach, climbed, seq.flips_ok,
                           seq.flips_failed, outcome, twin.now() - t0, "climb_step", seq.timeline.phases)
     outcome, on_top = protocol.DONE, False
     for _ in range(max_flips):
@@ -89,26 +100,27 @@ def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0
 
 def highest_step(design: Design = MODEL_L, seed: int = 0, approaches=APPROACHES, scan: float = 0.01,
                  resolution: float = 0.001, progress=None, ground: str = "floor") -> dict:
-    """The highest step the robot flip-walks onto, from the best of `approaches` (m short of the face):
-    for each, steps from `scan` m up `scan` apart until one fails, then bisection to `resolution` m.
+    """The highest step the robot flip-walks onto, from the best of `approaches` (m short of the face): for
+    each, harness.highest over heights from `scan` m up, `scan` apart, bisected to `resolution` m.
 
     Returns {"height_m", "approach_m", "failed_height_m", "failure" of the best approach (None where no
-    step was climbed), "by_approach": {approach: its height or None}, "runs": [StepResult.as_dict()]}.
+    step was climbed), "by_approach": {approach: its height or None}, "scan": [{"approach_m", "height_m",
+    "climbed"}] of every height tried, lowest first, "runs": [StepResult.as_dict()]}.
     """
     from flipwalker.sim.terrain import Step
 
     attempt, runs = counted(lambda h, approach: run_step(design, h, approach, seed, ground=ground), progress)
-    found = {}
-    for approach in approaches:  # heights from `scan` up: a step must have a height
-        found[approach] = highest(lambda x: attempt(scan + x, approach), scan, resolution, Step.MAX_HEIGHT - scan)
-    climbed = {a: best[1].height_m for a, (best, _) in found.items() if best is not None}
+    found = {a: highest(lambda h: attempt(h, a), scan, Step.MAX_HEIGHT, scan, resolution) for a in approaches}
+    climbed = {a: s.best[1].height_m for a, s in found.items() if s.best is not None}
     top = max(climbed, key=climbed.get) if climbed else None
-    worst = found[top][1] if top is not None else None
+    worst = found[top].failed if top is not None else None
     return {"model": design.name, "segment_length_m": design.segment_length,
             "height_m": climbed.get(top), "approach_m": top,
             "failed_height_m": worst[1].height_m if worst else None,
             "failure": worst[1].outcome if worst else None,
             "by_approach": {a: climbed.get(a) for a in approaches},
+            "scan": sorted(({"approach_m": r.approach_m, "height_m": r.height_m, "climbed": r.climbed}
+                            for r in runs), key=lambda row: (row["approach_m"], row["height_m"])),
             "runs": [r.as_dict() for r in runs]}
 
 
@@ -138,10 +150,12 @@ def step_from_anywhere(design: Design = MODEL_L, height: float = 0.05, seeds=ran
 
 def highest_step_from_anywhere(design: Design = MODEL_L, seeds=range(SEEDS), scan: float = 0.01,
                                resolution: float = 0.001, ground: str = "floor", progress=None) -> dict:
-    """The highest step `climb_step` climbs from enough of the seeds' random approaches (holds): heights from
-    LOWEST m up `scan` apart until one fails, then bisection to `resolution` m.
+    """The highest step `climb_step` climbs from enough of the seeds' random approaches (holds):
+    harness.highest over heights from LOWEST m up, `scan` apart, bisected to `resolution` m.
 
-    Returns {"height_m", "failed_height_m", "successes" at each (of len(seeds)), "tries": [StepTries]}."""
+    Returns {"height_m", "failed_height_m", "successes" at each (of len(seeds)), "scan": [{"height_m",
+    "climbed", "successes"}] of every height tried, lowest first, "lower_failures": the heights below
+    height_m that did not hold (a window the search stepped over), "tries": [StepTries]}."""
     from flipwalker.sim.terrain import Step
 
     done = [0]
@@ -151,17 +165,16 @@ def highest_step_from_anywhere(design: Design = MODEL_L, seeds=range(SEEDS), sca
         if progress is not None:
             progress(done[0], None)
 
-    tries = []
-
-    def attempt(x):
-        tries.append(step_from_anywhere(design, LOWEST + x, seeds, ground, tick))
-        return tries[-1]
-
-    best, worst = highest(attempt, scan, resolution, Step.MAX_HEIGHT - LOWEST)
+    found = highest(lambda h: step_from_anywhere(design, h, seeds, ground, tick), LOWEST, Step.MAX_HEIGHT, scan,
+                    resolution)
+    best, worst = found.best, found.failed
+    tries = [t for _, t in sorted(found.tried, key=lambda xt: xt[0])]
     return {"model": design.name, "segment_length_m": design.segment_length, "how": "climb_step",
             "seeds": list(seeds),
             "height_m": best[1].height_m if best else None,
             "successes": best[1].successes if best else None,
             "failed_height_m": worst[1].height_m if worst else None,
             "failed_successes": worst[1].successes if worst else None,
+            "scan": [{"height_m": t.height_m, "climbed": t.climbed, "successes": t.successes} for t in tries],
+            "lower_failures": [t.height_m for t in tries if best and not t.climbed and t.height_m < best[0]],
             "tries": [t.as_dict() for t in tries]}

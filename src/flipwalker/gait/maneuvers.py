@@ -13,7 +13,7 @@ import math
 
 from flipwalker import protocol
 from flipwalker.gait.estimator import other
-from flipwalker.gait.wheels import Stall, Traction
+from flipwalker.gait.wheels import Face, Traction
 
 LEVEL = math.radians(3.0)  # a segment at rest within this of level lies on level ground
 TILTED = math.radians(5.0)  # and beyond it, rests across an edge (a step's, between floor and top)
@@ -64,22 +64,29 @@ def drive_distance(seq, duty, distance):
 
 
 def climb_step(seq, command):
-    """Drive to a step's face (the wheels stall against it), back off to the settings' step_start, and
-    flip-walk until both segments lie level again after one rested across the step's edge."""
-    run, body, est = seq.timeline.run, seq.body, seq.estimator
-    stall = Stall(body.now())
-    seconds = command["max_distance"] / seq.settings["drive_speed"]
-    stalled = lambda: stall.update(body.now(), body.battery()[1])  # noqa: E731
-    found = yield from run("find the face", seq.drive(1.0, 1.0, seconds, stalled))
+    """Drive to a step's face (wheels.Face), back off to the settings' step_start, and flip-walk until both
+    segments lie level again past the edge: after one rested across it (a step high enough to tilt a segment
+    past TILTED), or once the flips have carried the rear past the face by the cycle's reckoning (a step too
+    low to: at 20 mm about 5 degrees, at 10 mm under 3, within the noise of a segment that has just landed).
+    Where the wheels spin free, a low face has lifted the shell's nose onto its corner and unloaded them:
+    backing off there moves the robot about 20 mm, not 100, and leaves its nose where the next flip lands
+    badly (Model S then fails 10-12 mm steps; it climbs them from the face), so the climb starts there."""
+    run, body, est, g = seq.timeline.run, seq.body, seq.estimator, seq.settings
+    face = Face(body.now())
+    seconds = command["max_distance"] / g["drive_speed"]
+    met = lambda: face.update(body.now(), body.battery()[1], est.pitch["a"])  # noqa: E731
+    found = yield from run("find the face", seq.drive(1.0, 1.0, seconds, met))
     if found != "sensed":
-        yield _ended(found, "no step face within %.2f m (the wheels never stalled: they drive onto a step "
-                            "lower than about their radius)" % command["max_distance"])
+        yield _ended(found, "no step face within %.2f m (the wheels neither stalled nor stopped rolling: a step "
+                            "lower than about 10 mm is driven over, and a low one the robot starts against "
+                            "goes unseen)" % command["max_distance"])
         return
-    backed = yield from run("back off to the start", drive_distance(seq, -1.0, seq.settings["step_start"]))
-    if backed != protocol.DONE:
-        yield _ended(backed)
-        return
-    across = False
+    if face.why != "spinning free":
+        backed = yield from run("back off to the start", drive_distance(seq, -1.0, g["step_start"]))
+        if backed != protocol.DONE:
+            yield _ended(backed)
+            return
+    across, past = False, g["step_start"] + g["cycle_advance"]  # m the rear goes to pass the face (or more)
     for n in range(CLIMB_FLIPS):
         outcome = yield from run("climb: flip %d" % (n + 1), seq.flips(True, 1))
         if outcome != protocol.DONE:
@@ -88,7 +95,8 @@ def climb_step(seq, command):
         if est.pose == "flat":
             tilt = max(abs(est.pitch["a"]), abs(est.pitch["b"]))
             across = across or tilt > TILTED
-            if across and tilt < LEVEL:
+            reckoned = (n + 1) * g["cycle_advance"] / 4 >= past
+            if (across or reckoned) and tilt < LEVEL:
                 yield protocol.DONE
                 return
     yield "failed: not over the step's edge after %d flips" % CLIMB_FLIPS

@@ -88,3 +88,25 @@ class Traction(_Watch):
             self.since = None
             return "rolling"
         return why if self._held(True, now, self.HOLD_S) else None
+
+
+class Face:
+    """The wheels driving into a step's face: they stall (Stall), or, having rolled, stop carrying the robot
+    (Traction turns from "rolling" to anything else). A face lower than the wheels' radius does not stall
+    them: the shell's nose rides onto its corner, the wheels unload and spin free or labour, and the robot
+    stays where it is (measured in the twin, Model L: every 10-18 mm step from seeded approaches turned
+    Traction within 0.4 s of the contact, where Stall saw 3 of 15; a metre of open floor never did). A drive
+    that never rolled (started against the face, or on turf or snow) is left to Stall. `why` says what saw
+    the face: "stalled", or Traction's verdict ("spinning free": a low face has unloaded the wheels)."""
+
+    def __init__(self, now):
+        self.stall, self.traction, self.rolled, self.why = Stall(now), Traction(now), False, None
+
+    def update(self, now, amps, pitch):
+        """Feed one cell current reading (A) and segment a's pitch (rad); True once a face holds the robot."""
+        stalled = self.stall.update(now, amps)
+        verdict = self.traction.update(now, amps, pitch)
+        self.rolled = self.rolled or verdict == "rolling"
+        if stalled or (self.rolled and verdict not in (None, "rolling")):
+            self.why = "stalled" if stalled else verdict
+        return self.why is not None
