@@ -97,13 +97,14 @@ def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, groun
 
 def measured_climbing_height(design: Design = MODEL_L, seed: int = 0, scan: float = 0.01,
                              resolution: float = 0.0005, progress=None, ground: str = "floor") -> dict:
-    """The highest h the twin's climbing flip reaches: ledges `scan` m apart up to the first that fails,
-    then bisection to `resolution` m. progress(done, None) after each run.
+    """The highest h the twin's climbing flip reaches: harness.highest over ledges from 0 m down, `scan` m
+    apart, bisected to `resolution` m. progress(done, None) after each run.
 
     Returns {"climb_height_m": h of the highest climb, "failed_height_m": h of the lowest failure above it,
-    "failure": its outcome, "runs": [ClimbResult.as_dict(), ...]} (heights None where nothing climbed or
-    nothing failed up to the deepest ledge).
-    """
+    "failure": its outcome, "lower_failures": the ledges' drops, m, that failed below the highest climb (a
+    window), "scan": [{"drop_m", "climb_height_m", "climbed"}] of every ledge tried, lowest first, "runs":
+    [ClimbResult.as_dict(), ...]} (heights None where nothing climbed or nothing failed up to the deepest
+    ledge)."""
     from flipwalker.sim.terrain import Ledge
 
     attempt, runs = counted(lambda drop: run_climb(design, drop, seed, ground), progress)
@@ -113,6 +114,7 @@ def measured_climbing_height(design: Design = MODEL_L, seed: int = 0, scan: floa
             "climb_height_m": best[1].climb_height_m if best else None,
             "failed_height_m": worst[1].climb_height_m if worst else None,
             "failure": worst[1].outcome if worst else None,
+            "lower_failures": found.below(),
             "scan": sorted(({"drop_m": r.drop_m, "climb_height_m": r.climb_height_m, "climbed": r.climbed}
                             for r in runs), key=lambda row: row["drop_m"]),
             "runs": [r.as_dict() for r in runs]}

@@ -212,6 +212,10 @@ class Search:
     failed: tuple | None
     tried: list
 
+    def below(self) -> list:
+        """The values under the best that failed, lowest first: windows the scan stepped over."""
+        return sorted(x for x, r in self.tried if self.best is not None and x < self.best[0] and not r.climbed)
+
 
 def highest(attempt, lo, hi, scan, resolution, patience=PATIENCE) -> Search:
     """The highest x from `lo` to `hi` at which attempt(x).climbed holds. A grid `scan` apart goes on past

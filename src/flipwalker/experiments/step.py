@@ -103,8 +103,9 @@ def highest_step(design: Design = MODEL_L, seed: int = 0, approaches=APPROACHES,
     """The highest step the robot flip-walks onto, from the best of `approaches` (m short of the face): for
     each, harness.highest over heights from `scan` m up, `scan` apart, bisected to `resolution` m.
 
-    Returns {"height_m", "approach_m", "failed_height_m", "failure" of the best approach (None where no
-    step was climbed), "by_approach": {approach: its height or None}, "scan": [{"approach_m", "height_m",
+    Returns {"height_m", "approach_m", "failed_height_m", "failure", "lower_failures" (the heights, m, it
+    failed below height_m) of the best approach (None, [] where no step was climbed), "by_approach":
+    {approach: its height or None}, "scan": [{"approach_m", "height_m",
     "climbed"}] of every height tried, lowest first, "runs": [StepResult.as_dict()]}.
     """
     from flipwalker.sim.terrain import Step
@@ -116,6 +117,7 @@ def highest_step(design: Design = MODEL_L, seed: int = 0, approaches=APPROACHES,
     worst = found[top].failed if top is not None else None
     return {"model": design.name, "segment_length_m": design.segment_length,
             "height_m": climbed.get(top), "approach_m": top,
+            "lower_failures": found[top].below() if top is not None else [],
             "failed_height_m": worst[1].height_m if worst else None,
             "failure": worst[1].outcome if worst else None,
             "by_approach": {a: climbed.get(a) for a in approaches},
@@ -154,7 +156,7 @@ def highest_step_from_anywhere(design: Design = MODEL_L, seeds=range(SEEDS), sca
     harness.highest over heights from LOWEST m up, `scan` apart, bisected to `resolution` m.
 
     Returns {"height_m", "failed_height_m", "successes" at each (of len(seeds)), "scan": [{"height_m",
-    "climbed", "successes"}] of every height tried, lowest first, "lower_failures": the heights below
+    "climbed", "successes"}] of every height tried, lowest first, "lower_failures": the heights, m, below
     height_m that did not hold (a window the search stepped over), "tries": [StepTries]}."""
     from flipwalker.sim.terrain import Step
 
@@ -176,5 +178,5 @@ def highest_step_from_anywhere(design: Design = MODEL_L, seeds=range(SEEDS), sca
             "failed_height_m": worst[1].height_m if worst else None,
             "failed_successes": worst[1].successes if worst else None,
             "scan": [{"height_m": t.height_m, "climbed": t.climbed, "successes": t.successes} for t in tries],
-            "lower_failures": [t.height_m for t in tries if best and not t.climbed and t.height_m < best[0]],
+            "lower_failures": found.below(),
             "tries": [t.as_dict() for t in tries]}

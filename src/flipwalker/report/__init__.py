@@ -18,7 +18,7 @@ from flipwalker.design import transport
 from flipwalker.design.params import PRESETS, Design
 from flipwalker.design.report import EXPLANATION, climbing_section, flip_section
 from flipwalker.report.cooperation import coop_runs, section_iv_b
-from flipwalker.report.markdown import markdown, stale  # noqa: F401 (the report's public face)
+from flipwalker.report.markdown import markdown, stale, windows  # noqa: F401 (the report's public face)
 
 COMMAND = "flipwalker report --out docs/reproduction.md"
 
@@ -90,6 +90,7 @@ def _ledge_row(section: str, paper_h: float, ledge: dict, reach: dict, model_h_m
         return _row(section, quantity, "mm", paper_h, None, "missing",
                     f"the twin's climbing flip fails even from a flush ledge ({why}; {runs})")
     limit = "no failure up to the deepest ledge" if failed is None else f"fails at {1e3 * failed:.1f} mm ({why})"
+    limit += windows(ledge["lower_failures"], "ledges of ")
     at_upright = "" if upright is None else f"; the hinge stood at {1e3 * upright:.1f} mm as the segment passed upright"
     from flipwalker.experiments.climb import SLOW_SERVO
 
@@ -114,6 +115,7 @@ def _step_row(section: str, paper_h: float, step: dict) -> dict:
         return _row(section, quantity, "mm", paper_h, None, "missing", f"the plain cycle walks onto no step ({runs})")
     fails = "" if step["failed_height_m"] is None else \
         f", fails at {1e3 * step['failed_height_m']:.1f} mm ({protocol.failure_reason(step['failure'])})"
+    fails += windows(step["lower_failures"])
     return _row(section, quantity, "mm", paper_h, 1e3 * step["height_m"], "twin",
                 f"twin: the plain 4-step cycle from {1e3 * step['approach_m']:g} mm short of the face{fails}; "
                 f"the paper does not say whether h_trial is the step or the hinge height ({runs})")

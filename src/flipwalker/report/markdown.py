@@ -40,6 +40,11 @@ def stale(committed: str, fresh: str) -> list[str]:
     return changed
 
 
+def windows(lower: list, what: str = "") -> str:
+    """'; below it, not at 10.0, 11.0 mm': the values (m) a search failed under its highest success."""
+    return f"; below it, not at {what}" + ", ".join(f"{1e3 * x:.1f}" for x in lower) + " mm" if lower else ""
+
+
 def ran_on(versions: dict) -> str:
     """"flipwalker 0.1.0, MuJoCo 4.2.0, numpy 2.4.6": what a report's runs ran on, for its header."""
     names = {"mujoco": "MuJoCo"}

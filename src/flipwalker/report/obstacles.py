@@ -7,6 +7,7 @@ makes one or two tries and coarser searches, so its figures are rougher.
 
 from flipwalker import paper, protocol
 from flipwalker.design.params import Design
+from flipwalker.report.markdown import windows
 
 GAP_SEEDS = {False: 5, True: 1}  # tries at the paper's 180 mm: full report, --quick
 STEP_FROM_ANYWHERE = {False: (5, 0.01, 0.001), True: (2, 0.02, 0.005)}  # seeds, scan and resolution (m)
@@ -86,6 +87,7 @@ def step_row(section: str, paper_h: float, found: dict, model_h_mm: float, row) 
                                           if not r["climbed"]), "")
     fails = "" if failed is None else (f", fails at {1e3 * found['failed_height_m']:.1f} mm "
                                        f"({found['failed_successes']} of {n}: {why})")
+    fails += windows(found["lower_failures"])
     return row(section, quantity, "mm", paper_h, 1e3 * found["height_m"], "twin",
                f"twin: {found['successes']} of {n} seeded tries from {approaches} mm short of the face find it "
                f"(the wheels stall), back off and climb{fails}; eq. (3) gives {model_h_mm:.1f} mm ({runs} runs)")
