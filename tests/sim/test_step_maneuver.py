@@ -52,14 +52,16 @@ def test_run_step_reports_random_approaches_as_json_and_a_bad_approach_in_one_li
         "error: --approach 'near': a distance in mm, or 'random'"], bad.output
 
 
-def test_a_step_too_low_to_stall_the_wheels_is_sensed_where_they_spin_free_and_climbed_from_the_face():
-    # 12 mm: the shell's nose rides onto the corner and unloads the wheels (Traction: spinning free); the
-    # robot climbs from where it stands, and the flips' reckoning ends it (a 12 mm step tilts a segment ~3 deg)
-    for design, height in ((MODEL_L, 0.012), (MODEL_S, 0.010)):
-        tries = step_from_anywhere(design, height)
+def test_a_step_too_low_to_stall_the_wheels_is_sensed_where_they_spin_free_and_climbed_from_the_stack():
+    # 10 mm: the shell's nose rides onto the corner and unloads the wheels (Traction: spinning free); the
+    # robot stacks first and backs off with that weight on its wheels, and the flips' reckoning ends the
+    # climb (a 10 mm step tilts a segment under 3 degrees)
+    for design in (MODEL_L, MODEL_S):
+        tries = step_from_anywhere(design, 0.010)
         assert tries.climbed and tries.successes >= 4, (design.name, tries.runs)
         ran = next(r for r in tries.runs if r["climbed"])
-        assert [p[0] for p in ran["phases"]][:2] == ["find the face", "climb: flip 1"], ran["phases"]
+        assert [p[0] for p in ran["phases"]][:4] == ["find the face", "climb: flip 1", "back off to the start",
+                                                     "climb: flip 2"], ran["phases"]
 
 
 def test_a_step_that_stalls_the_wheels_but_barely_tilts_a_segment_is_climbed_by_the_flips_reckoning():

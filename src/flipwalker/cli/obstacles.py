@@ -90,8 +90,9 @@ def climb(
 
     h: the leading segment's hinge interface centre above the floor, measured on the settled pose.
 
-    The search raises the ledge 10 mm at a time until a climb fails, then bisects to 0.5 mm, at one seed
-    (`flipwalker sweep climb --seeds N` searches per seed).
+    The search scans ledges from 0 mm, 10 mm apart, past failures until two in a row fail above a climb,
+    then bisects to 0.5 mm above the highest climb, at one seed (`flipwalker sweep climb --seeds N` searches
+    per seed); it prints every ledge it tried, and exits 1 with one line where none climbed.
     """
     from flipwalker import experiments
     from flipwalker.sim.terrain import Ledge
@@ -157,7 +158,9 @@ def step(
     back off to the start distance that climbs, flip-walk up.
 
     From random approaches a height counts as climbed where at least 4 of 5 tries climb it (all of fewer);
-    the search raises the step from 20 mm, 10 mm at a time, until a height fails, then bisects to 1 mm.
+    the search scans steps from 10 mm, 10 mm apart, past failures until two in a row fail above a climb,
+    then bisects to 1 mm above the highest climb; it prints every height it tried (and any it failed below
+    the highest), and exits 1 with one line where none climbed.
     With --plain the cycle starts where it is put, and the search tries 0, 40, 80 and 120 mm ahead.
     """
     from flipwalker import experiments

@@ -68,9 +68,10 @@ def climb_step(seq, command):
     segments lie level again past the edge: after one rested across it (a step high enough to tilt a segment
     past TILTED), or once the flips have carried the rear past the face by the cycle's reckoning (a step too
     low to: at 20 mm about 5 degrees, at 10 mm under 3, within the noise of a segment that has just landed).
-    Where the wheels spin free, a low face has lifted the shell's nose onto its corner and unloaded them:
-    backing off there moves the robot about 20 mm, not 100, and leaves its nose where the next flip lands
-    badly (Model S then fails 10-12 mm steps; it climbs them from the face), so the climb starts there."""
+    Where the wheels spin free, a low face has lifted the shell's nose onto its corner and unloaded them: a
+    back-off there moves the robot about 20 mm, not 100, and the climb from there fails (Model L 10-11 mm,
+    Model S 10-12 mm). So the first flip comes first, stacking the trailing segment onto a, and the robot
+    backs off with that weight on its wheels."""
     run, body, est, g = seq.timeline.run, seq.body, seq.estimator, seq.settings
     face = Face(body.now())
     seconds = command["max_distance"] / g["drive_speed"]
@@ -81,13 +82,14 @@ def climb_step(seq, command):
                             "lower than about 10 mm is driven over, and a low one the robot starts against "
                             "goes unseen)" % command["max_distance"])
         return
-    if face.why != "spinning free":
-        backed = yield from run("back off to the start", drive_distance(seq, -1.0, g["step_start"]))
-        if backed != protocol.DONE:
-            yield _ended(backed)
-            return
+    back_after = 1 if face.why == "spinning free" else 0  # flips before the back-off
     across, past = False, g["step_start"] + g["cycle_advance"]  # m the rear goes to pass the face (or more)
     for n in range(CLIMB_FLIPS):
+        if n == back_after:
+            backed = yield from run("back off to the start", drive_distance(seq, -1.0, g["step_start"]))
+            if backed != protocol.DONE:
+                yield _ended(backed)
+                return
         outcome = yield from run("climb: flip %d" % (n + 1), seq.flips(True, 1))
         if outcome != protocol.DONE:
             yield outcome

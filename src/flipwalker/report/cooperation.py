@@ -56,7 +56,7 @@ def section_iv_b(runs: dict, row) -> list[dict]:
         rows.append(row(s, "lowest stage one robot alone fails, climbed by two (twin; 0: not climbed)", "mm",
                         paper.STAGE.value, 1e3 * low["height_m"] if low["coop"]["success"] else 0.0, "twin",
                         f"the paper's 80 mm is just above Model L's 78 mm trial, and one twin robot climbs it: "
-                        f"found by raising the stage 5 mm at a time, then bisecting to 1 mm; "
+                        f"found by stages 5 mm apart, past failures until two in a row fail, then bisecting to 1 mm; "
                         f"{alone(low['single_robot'])}; {_how(low['coop'])}"))
     rows.append(row(s, "slotted wood frame climbed by two robots (twin; 0: not climbed)", "mm", paper.FRAME.value,
                     1e3 * frame["height_m"] if frame["success"] else 0.0, "twin",
