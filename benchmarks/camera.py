@@ -13,6 +13,8 @@ import os
 import subprocess
 import sys
 
+from flipwalker.versions import stamped
+
 RENDER = """
 import json, os, sys, time
 if hasattr(os, "sched_setaffinity"):
@@ -50,7 +52,7 @@ def main():
     args = parser.parse_args()
     results = {backend: measure(backend, args.frames, args.repeats) for backend in ("egl", "osmesa")}
     if args.json:
-        print(json.dumps(results))
+        print(json.dumps(stamped(results)))
         return
     print("onboard camera, 320 x 240, no shadows or reflections, one core, best of %d x %d frames"
           % (args.repeats, args.frames))

@@ -21,6 +21,7 @@ import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
 import flipwalker.envs  # noqa: E402, F401  (registers FlipWalker-v0)
+from flipwalker.versions import stamped  # noqa: E402
 
 ENVS = ("FlipWalker-v0", "Hopper-v5")
 
@@ -73,6 +74,6 @@ if __name__ == "__main__":
     args = parser.parse_args()
     result = measure(args.steps, args.repeats)
     if args.json:
-        print(json.dumps(result))
+        print(json.dumps(stamped(result)))
     else:
         report(result)

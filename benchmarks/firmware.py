@@ -26,6 +26,7 @@ from importlib import metadata
 from pathlib import Path
 
 from flipwalker.firmware_build import build
+from flipwalker.versions import stamped
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests" / "micropython"))
@@ -120,7 +121,7 @@ def main() -> None:
     except RuntimeError as error:
         raise SystemExit("error: %s" % error)
     if args.json:
-        print(json.dumps(figures))
+        print(json.dumps(stamped(figures)))
     else:
         show(figures)
 

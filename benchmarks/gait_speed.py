@@ -13,6 +13,7 @@ import json
 
 from flipwalker import experiments
 from flipwalker.design.params import MODEL_L
+from flipwalker.versions import stamped
 
 
 def measure(settle):
@@ -35,7 +36,7 @@ def main():
     args = parser.parse_args()
     rows = [measure(s) for s in args.settle]
     if args.json:
-        print(json.dumps(rows))
+        print(json.dumps(stamped({"rows": rows})))
         return
     print("Model L, 4 cycles; floor: seeds 0-3 (slowest of them); rough: rocks and marble, seeds 0-4")
     for r in rows:

@@ -17,6 +17,7 @@ import time
 import httpx
 
 from flipwalker.server import launch
+from flipwalker.versions import stamped
 
 TOKEN = "benchmark-token"
 
@@ -136,7 +137,7 @@ def main():
         figures["%s_ms_p50" % name] = round(statistics.median(values), 2)
         figures["%s_ms_p99" % name] = round(percentile(values, 99), 2)
     if args.json:
-        print(json.dumps(figures))
+        print(json.dumps(stamped(figures)))
         return
     print("flipwalker serve benchmark (model %s, %d CPUs, loopback)" % (args.model, figures["cpus"]))
     for name in results:

@@ -24,6 +24,7 @@ from twin import reference_step
 
 from flipwalker import sweeps
 from flipwalker.design.params import MODEL_S
+from flipwalker.versions import stamped
 
 TARGET_SCALING = 1.8
 
@@ -159,6 +160,6 @@ if __name__ == "__main__":
     args = parser.parse_args()
     result = measure(args.points, args.cycles, args.repeats, tuple(args.engines.split(",")), args.bare_runs)
     if args.json:
-        print(json.dumps(result))
+        print(json.dumps(stamped(result)))
     else:
         report(result)

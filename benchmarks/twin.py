@@ -24,6 +24,7 @@ import mujoco  # noqa: E402
 
 from flipwalker import experiments  # noqa: E402
 from flipwalker.design.params import MODEL_L  # noqa: E402
+from flipwalker.versions import stamped  # noqa: E402
 
 STEP = {"cmd": "step", "direction": "forward"}
 
@@ -139,6 +140,6 @@ if __name__ == "__main__":
     args = parser.parse_args()
     result = measure(args.cycles, args.seed, args.repeats)
     if args.json:
-        print(json.dumps(result))
+        print(json.dumps(stamped(result)))
     else:
         report(result)

@@ -1,12 +1,15 @@
 """Every benchmark still runs (with its smallest arguments) and prints its figures. No speed is asserted
 here: the figures are for docs/performance.md, and a shared test machine's timings would only be noise."""
 
+import json
 import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+
+from flipwalker.versions import versions
 
 BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
 
@@ -35,6 +38,15 @@ def test_the_benchmark_runs_and_prints_its_figures(script):
     assert done.returncode == 0, done.stderr[-2000:]
     assert expected in done.stdout, done.stdout[-2000:]
     assert "Traceback" not in done.stderr, done.stderr[-2000:]
+
+
+@pytest.mark.parametrize("script", ["design.py", "twin.py"])
+def test_a_benchmark_s_json_says_what_it_ran_on(script):
+    args, _ = RUNS[script]
+    done = subprocess.run([sys.executable, str(BENCHMARKS / script), *args, "--json"], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert json.loads(done.stdout)["versions"] == versions()
 
 
 def test_the_firmware_benchmark_without_node_prints_the_sizes_and_says_why_not_the_heap_in_one_line(tmp_path):

@@ -17,3 +17,8 @@ def versions() -> dict:
             return __version__ if name == "flipwalker" else None
 
     return {name: installed(name) for name in PACKAGES}
+
+
+def stamped(data: dict) -> dict:
+    """`data` with "versions" added: what every --json output (CLI and benchmarks) prints."""
+    return {**data, "versions": versions()}

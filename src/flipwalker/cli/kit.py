@@ -4,9 +4,9 @@ import json
 
 import typer
 
-from flipwalker.versions import versions
+from flipwalker.versions import stamped
 
 
 def echo_json(data: dict) -> None:
     """Print `data` as one line of JSON with "versions" (flipwalker, mujoco, numpy) added."""
-    typer.echo(json.dumps({**data, "versions": versions()}))
+    typer.echo(json.dumps(stamped(data)))
