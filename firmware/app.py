@@ -23,6 +23,7 @@ EVENT_PERIOD_S = 0.5
 FRAME_PERIOD_S = 0.05
 MAX_CONNECTIONS = 6  # lwIP on the ESP32 has about 10 sockets; the camera and the system need some too
 PER_ADDRESS = 3  # connections without the token one address may hold before its own oldest go
+BACKLOG = 2048  # connections the kernel queues for accept (CPython, the fakes); see start_server
 
 
 def _error(code, message):
@@ -115,6 +116,31 @@ class GuardedMicrodot(Microdot):
         super().__init__()
         self.seats = []  # the connections open now
 
+    async def start_server(self, host="0.0.0.0", port=5000, debug=False, ssl=None):
+        """microdot's, with the listening socket tuned where it can be reached (CPython; _tune_listener)."""
+        started = asyncio.create_task(self._tune_listener())
+        try:
+            await super().start_server(host, port, debug, ssl)
+        finally:
+            started.cancel()
+
+    async def _tune_listener(self):
+        """Widen the accept queue to BACKLOG (microdot leaves asyncio's 100: a flood that keeps more than that
+        in flight fills it, the kernel drops the e-stop's SYN and the client sends it again only after 1 s)
+        and, on Linux, set TCP_DEFER_ACCEPT as flipwalker serve does (a connection is handed over once its
+        first bytes are in: else an e-stop accepted before its bytes came is a silent newcomer that the
+        flood's next connections push out). The ESP32's lwIP has neither: its queue is a few entries."""
+        while self.server is None:
+            await asyncio.sleep(0)
+        import socket
+
+        for wrapped in getattr(self.server, "sockets", ()):  # asyncio's wrappers have no listen()
+            sock = socket.socket(fileno=wrapped.fileno())
+            if hasattr(socket, "TCP_DEFER_ACCEPT"):  # as flipwalker serve's listening_socket (Linux)
+                sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_DEFER_ACCEPT, 1)
+            sock.listen(BACKLOG)
+            sock.detach()  # the fd stays the server's
+
     async def handle_request(self, reader, writer):
         peer = writer.get_extra_info("peername")
         seat = _Seat(writer, peer[0] if peer else None)
@@ -133,6 +159,13 @@ class GuardedMicrodot(Microdot):
         finally:
             self.seats.remove(seat)
 
+    def _crowded(self):
+        """More connections open than max_connections: a burst of fresh ones, which gate.victim spares until
+        their bytes are read. A stranger's request read then is refused (503) rather than answered: the
+        burst costs a short answer each, not a panel file each, so an e-stop queued behind it is reached
+        sooner (CPython's asyncio accepts 100 at a time; answering them all put 0.9 s on an e-stop)."""
+        return sum(1 for s in self.seats if not s.dropped) > self.max_connections
+
     async def _serve(self, reader, writer, peer, seat):
         """Read one request within the read timeout, answer it, close."""
         try:
@@ -149,7 +182,11 @@ class GuardedMicrodot(Microdot):
                 seat.trusted = self.gate.admits(req.headers.get(protocol.TOKEN_HEADER),
                                                 req.args.get(protocol.TOKEN_QUERY))
             seat.stage = ANSWERING
-            res = await self.dispatch_request(req) if req is not None else None
+            if req is not None and not seat.trusted and self._crowded():
+                res = Response({"error": "too many connections (at most %d): try again later"
+                                % self.max_connections}, 503)
+            else:
+                res = await self.dispatch_request(req) if req is not None else None
         if res is not None and not seat.dropped:
             await _send(writer, res)
         else:

@@ -250,6 +250,9 @@ def create_app(backend, token, names=(), gate=None, robots=None):
     return app
 
 
+DEFER_ACCEPT_S = 1  # a connection silent this long is handed over anyway (then the read timeout runs)
+
+
 def listening_socket(host, port):
     """A listening TCP socket for uvicorn (port 0 picks a free one, which the caller can then print).
 
@@ -258,11 +261,20 @@ def listening_socket(host, port):
 
     It must say IPPROTO_TCP: asyncio sets TCP_NODELAY only on sockets whose proto is TCP, and without it
     every response (headers and body written apart) waits ~40 ms for the client's delayed ACK.
+
+    Where the system has it (Linux), TCP_DEFER_ACCEPT: the kernel hands a connection over only once its
+    first bytes are in (or after DEFER_ACCEPT_S of silence), so serving's connection cap judges every new
+    connection by what it sent, token included. Without it, an e-stop whose client was descheduled between
+    connect and send was a silent newcomer, and a flood's next few connections pushed it out before its
+    bytes came (1 try in 4 runs of tests/server/test_server_flood.py); and idle sockets, which cost the
+    kernel a SYN-queue entry each, no longer take places from anyone.
     """
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     sock = socket.socket(family, socket.SOCK_STREAM, socket.IPPROTO_TCP)
     try:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        if hasattr(socket, "TCP_DEFER_ACCEPT"):
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_DEFER_ACCEPT, DEFER_ACCEPT_S)
         sock.bind((host, port))
         sock.listen(128)
     except OSError:
