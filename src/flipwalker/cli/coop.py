@@ -11,7 +11,8 @@ import typer
 
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
-from flipwalker.cli.run import AS_JSON, SEED, _check_choice, _check_mm, _frame_hooks, mm, run_app, seeded_bars
+from flipwalker.cli.lengths import check_mm
+from flipwalker.cli.run import AS_JSON, SEED, _check_choice, _frame_hooks, mm, run_app, seeded_bars
 
 
 def coop(
@@ -33,7 +34,7 @@ def coop(
     from flipwalker.sim.terrain import Step
 
     _check_choice("obstacle", obstacle, experiment.OBSTACLES)
-    _check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
+    check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
     if seeds > 1 and video is not None:
         fail("--seeds: record one run at a time (leave out --video)")
     hook, closers = _frame_hooks(video, False)

@@ -15,6 +15,7 @@ from rich.table import Table
 
 from flipwalker.cli.designs import MM, design_error, edge_units, with_design
 from flipwalker.cli.errors import Command, Group, fail
+from flipwalker.cli.lengths import plausible
 from flipwalker.design.params import DesignError
 
 out = Console(soft_wrap=True)
@@ -120,6 +121,7 @@ def solve_cmd(
     """Which (d, L) reach a target climbing height? The shortest leg for the design's d, and over the grid."""
     from flipwalker.design.report import solve_report
 
+    plausible("height", height)
     try:
         data = solve_report(ctx.obj, height * MM)
     except DesignError as e:

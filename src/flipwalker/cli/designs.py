@@ -18,6 +18,7 @@ from typing import Annotated, Optional
 import typer
 
 from flipwalker.cli.errors import fail, preset
+from flipwalker.cli.lengths import SMALLEST, plausible
 
 MM, DEG, G_ = 1e-3, math.pi / 180.0, 1e-3
 
@@ -71,6 +72,9 @@ def build(model: str, given: dict):
     from flipwalker.design.params import DesignError
 
     base = preset(model)
+    for name, value in given.items():
+        if name in SMALLEST:
+            plausible(name, value)
     changes = {FIELDS[k][0]: v * FIELDS[k][1] for k, v in given.items()}
     changes = {f: v for f, v in changes.items() if not math.isclose(v, getattr(base, f), rel_tol=1e-9)}
     if not changes:

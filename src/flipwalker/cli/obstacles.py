@@ -15,7 +15,8 @@ import typer
 from flipwalker import protocol
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
-from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _check_mm, _frame_hooks, mm, run_app,
+from flipwalker.cli.lengths import check_mm
+from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _frame_hooks, mm, run_app,
                                 spinning)
 from flipwalker.experiments.harness import over_seeds
 from flipwalker.sim.terrain import SURFACES
@@ -89,7 +90,7 @@ def climb(
     from flipwalker.sim.terrain import Ledge
 
     _check_ground(terrain)
-    _check_mm("drop", drop, Ledge.MAX_DROP, zero_allowed=True)
+    check_mm("drop", drop, Ledge.MAX_DROP, zero_allowed=True)
     if drop is None and seeds > 1:
         fail("--seeds: the search runs at one seed; give --drop MM to count climbs over seeds "
              "(`flipwalker sweep climb --seeds N` searches per seed)")
@@ -154,7 +155,7 @@ def step(
     from flipwalker.sim.terrain import Step
 
     _check_ground(terrain)
-    _check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
+    check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
     at = _approach(approach, plain, height)
     h = None if height is None else height / 1000.0
     if seeds is None:
@@ -190,7 +191,7 @@ def _approach(text, plain: bool, height) -> float | None:
         value = float(text)
     except ValueError:
         fail(f"--approach {text!r}: a distance in mm, or 'random'")
-    _check_mm("approach", value, FARTHEST, zero_allowed=True)
+    check_mm("approach", value, FARTHEST, zero_allowed=True)
     if height is None and not plain:
         fail("--approach: the maneuver's search draws random approaches; give --height for one approach")
     return value / 1000.0
@@ -253,9 +254,9 @@ def gap(
     from flipwalker.sim.terrain import Gap
 
     _check_choice("mode", mode, MODES)
-    _check_mm("width", width, Gap.MAX_WIDTH, zero_allowed=False)
-    _check_mm("placement", placement, 0.2, zero_allowed=True)
-    _check_mm("approach", approach, protocol.MAX_APPROACH_M, zero_allowed=True)
+    check_mm("width", width, Gap.MAX_WIDTH, zero_allowed=False)
+    check_mm("placement", placement, 0.2, zero_allowed=True)
+    check_mm("approach", approach, protocol.MAX_APPROACH_M, zero_allowed=True)
     w, at = None if width is None else width / 1000.0, placement / 1000.0
     told = 0.0 if approach is None else approach / 1000.0
     scans = width is None and mode == "flip"

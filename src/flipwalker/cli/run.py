@@ -17,6 +17,7 @@ import typer
 
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, Group, fail
+from flipwalker.cli.lengths import check_mm
 from flipwalker.cli.logs import open_logs
 from flipwalker.sim.terrain import TERRAINS
 
@@ -33,14 +34,6 @@ run_app = typer.Typer(cls=Group, no_args_is_help=True,
 def mm(value) -> str:
     """Metres as millimetres to 0.1 (None: not measured, a dash)."""
     return "—" if value is None else f"{1e3 * value:.1f}"
-
-
-def _check_mm(flag: str, value, high_m: float, zero_allowed: bool) -> None:
-    """A length option typed in mm (None: left out) within 0 (or above) up to high_m metres, or one red line."""
-    if value is None:
-        return
-    if not (value >= 0 if zero_allowed else value > 0) or value > 1e3 * high_m:  # NaN fails too
-        fail(f"--{flag} {value:g} mm: allowed {'0 to' if zero_allowed else 'above 0 up to'} {1e3 * high_m:g} mm")
 
 
 def _check_choice(flag: str, value: str, allowed) -> None:
@@ -154,8 +147,7 @@ def flat(
     measured figures."""
     _check_choice("terrain", terrain, TERRAINS)
     _check_choice("mode", mode, MODES)
-    if distance is not None and not 0 < distance <= 50000:
-        fail(f"--distance {distance:g} mm: allowed 0 < distance <= 50000")
+    check_mm("distance", distance, 50.0, zero_allowed=False)
     if seeds > 1 and (video is not None or view or log is not None or csv is not None):
         fail("--seeds: record, log or view one run at a time (leave out --video, --view, --log and --csv)")
     hook, closers = _frame_hooks(video, view)

@@ -15,7 +15,8 @@ import typer
 
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
-from flipwalker.cli.run import (AS_JSON, SEED, _check_choice, _check_mm, _frame_hooks, _table, one_line_failures,
+from flipwalker.cli.lengths import check_mm
+from flipwalker.cli.run import (AS_JSON, SEED, _check_choice, _frame_hooks, _table, one_line_failures,
                                 run_app, seeded_bars)
 from flipwalker.experiments.terrain import SURFACES, WAYS  # MuJoCo loads only when a run builds its twin
 MODE = Annotated[str, typer.Option(help="flip (the flip-walk cycle), drive (the wheels at full duty) or travel "
@@ -84,7 +85,7 @@ def terrain(design, surface: Annotated[str, typer.Option(help="the trial surface
     from flipwalker.sim.terrain import Snow
 
     _check_choice("surface", surface, SURFACES)
-    _check_mm("snow-depth", snow_depth, Snow.MAX_DEPTH, zero_allowed=False)
+    check_mm("snow_depth", snow_depth, Snow.MAX_DEPTH, zero_allowed=False)
     if snow_depth is not None and surface != "snow":
         fail(f"--snow-depth: the {surface} has no snow (use --surface snow)")
     depth = None if snow_depth is None else snow_depth / 1000.0
