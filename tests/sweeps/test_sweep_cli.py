@@ -1,8 +1,11 @@
 """`flipwalker sweep EXPERIMENT --param NAME=SPEC`: params in mm as `flipwalker design` takes them, one red
 line for bad input (before anything runs), the summary, JSON and the figure beside eq. (3)."""
 
+import http.server
 import json
 import socket
+import threading
+import time
 
 import pytest
 from typer.testing import CliRunner
@@ -75,6 +78,46 @@ def test_an_unreachable_scheduler_is_one_line(monkeypatch):
         port = s.getsockname()[1]
     out = one_line(runner.invoke(app, [*WALK, "--param", "leg=110", "--scheduler", f"127.0.0.1:{port}"]))
     assert f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}" in out
+
+
+@pytest.fixture
+def http_port():
+    """A real HTTP server on a free loopback port (the mistake: a dashboard's or any web server's address)."""
+    class Quiet(http.server.BaseHTTPRequestHandler):
+        def log_message(self, *args):  # the server's own log is not the CLI's output
+            pass
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Quiet)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    yield server.server_address[1]
+    server.shutdown()
+    server.server_close()
+
+
+def test_an_http_server_for_a_scheduler_is_one_line_within_10_s(http_port):
+    start = time.monotonic()
+    out = one_line(runner.invoke(app, [*WALK, "--param", "leg=110", "--scheduler", f"tcp://127.0.0.1:{http_port}"]))
+    assert time.monotonic() - start < 10
+    assert f"tcp://127.0.0.1:{http_port}: something listens there, but not a Dask scheduler" in out
+
+
+def test_a_garbage_reply_is_one_line_not_an_exabyte_allocation():
+    with socket.socket() as listener:  # answers every connection with bytes that are not Dask's framing
+        listener.bind(("127.0.0.1", 0))
+        listener.listen()
+        port = listener.getsockname()[1]
+
+        def answer():
+            try:
+                while True:
+                    with listener.accept()[0] as conn:
+                        conn.sendall(b"HTTP/1.0 400 Bad Request\r\n\r\n" * 4)
+            except OSError:  # the listener closed: the test is over
+                pass
+
+        threading.Thread(target=answer, daemon=True).start()
+        out = one_line(runner.invoke(app, [*WALK, "--param", "leg=110", "--scheduler", f"127.0.0.1:{port}"]))
+    assert "its reply is not Dask's" in out and "EiB" not in out
 
 
 def test_the_summary_counts_the_runs_and_a_rerun_reuses_them(tmp_path):

@@ -152,13 +152,53 @@ def connect(scheduler: str, workers: int | None = None):
         return Client(cluster), cluster
     if "://" not in scheduler:
         scheduler = "tcp://" + scheduler
+    _reach(scheduler)
     try:
         return Client(scheduler, timeout=CONNECT_S), None
-    except ValueError as e:
-        raise EngineError(f"{scheduler!r} is not a Dask scheduler's address, tcp://HOST:PORT ({e})") from None
-    except (OSError, TimeoutError) as e:
+    except (OSError, TimeoutError) as e:  # it answered the handshake a moment ago: gone since
         raise EngineError(f"cannot reach the Dask scheduler at {scheduler} within {CONNECT_S:g} s "
-                          f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else 'no answer'})") from None
+                          f"({_first_line(e)})") from None
+
+
+def _first_line(e: BaseException) -> str:
+    return f"{type(e).__name__}: {str(e).splitlines()[0] if str(e).strip() else 'no answer'}"
+
+
+def _reach(address: str) -> None:
+    """EngineError in one line unless a Dask scheduler answers at `address` within CONNECT_S: a TCP connection,
+    then Dask's own handshake under a deadline. Client's timeout does not bound the handshake (an HTTP server
+    on the port held it for minutes), and a reply that is not Dask's reads as a frame of exabytes (MemoryError)."""
+    import asyncio
+    import socket
+    from concurrent.futures import ThreadPoolExecutor
+
+    from distributed.comm import connect as handshake
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        protocol, location = parse_address(address)
+        host, port = parse_host_port(location, 8786)
+    except ValueError as e:
+        raise EngineError(f"{address!r} is not a Dask scheduler's address, tcp://HOST:PORT ({e})") from None
+    if protocol in ("tcp", "tls"):
+        try:
+            socket.create_connection((host, port), timeout=CONNECT_S).close()
+        except (OSError, OverflowError) as e:  # OverflowError: a port past 65535
+            raise EngineError(f"cannot reach the Dask scheduler at {address} within {CONNECT_S:g} s "
+                              f"({_first_line(e)})") from None
+
+    async def shake():
+        comm = await asyncio.wait_for(handshake(address, timeout=CONNECT_S), CONNECT_S)
+        await comm.close()
+
+    with ThreadPoolExecutor(1) as pool:  # its own event loop, whatever loop the caller runs
+        try:
+            pool.submit(asyncio.run, shake()).result()
+        except Exception as e:  # noqa: BLE001 -- whatever the reply, it is not a scheduler's
+            why = (f"no Dask handshake within {CONNECT_S:g} s" if isinstance(e, TimeoutError) else
+                   "its reply is not Dask's" + ("" if isinstance(e, MemoryError) else f": {_first_line(e)}"))
+            raise EngineError(f"{address}: something listens there, but not a Dask scheduler ({why}); a "
+                              "scheduler listens on 8786 unless told otherwise, its dashboard (HTTP) on 8787") from None
 
 
 class Batches:
