@@ -19,6 +19,11 @@ def presented_token(header, query):
     return query
 
 
+def needs_token(path):
+    """Whether a request for `path` must present the token: /api/* and /stream (the panel and /docs need none)."""
+    return path.startswith("/api/") or path == "/stream"
+
+
 def token_refused(given):
     """The 401 text for a request that presented `given` (None: no token) instead of the right one."""
     how = "send '%s: Bearer <token>' or ?%s=<token>" % (protocol.TOKEN_HEADER, protocol.TOKEN_QUERY)
@@ -98,7 +103,7 @@ class Gate:
                          "name given to the server" % shown(host))
         if origin is not None and not self._same_origin(origin, host):
             return 403, "origin %s may not use this API: open the panel from this server" % shown(origin)
-        if not (path.startswith("/api/") or path == "/stream"):
+        if not needs_token(path):
             return None
         entry = self._wrong.get(client)
         if entry and now < entry[2]:

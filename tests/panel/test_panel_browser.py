@@ -358,6 +358,26 @@ def test_the_api_docs_render_with_nothing_but_the_server(served, browser):
     page.close()
 
 
+def test_swaggers_try_it_out_sends_the_token(served, browser):
+    """/docs: Authorize with the token, then "Try it out" on /api/status gets 200 (the gate answers 401 to a
+    request without it), and the curl Swagger shows carries the bearer header."""
+    url, _ = served
+    page = browser.new_page()
+    page.goto(url + "docs")
+    page.click("button.authorize", timeout=15000)
+    page.fill(".auth-container input", TOKEN)
+    page.click(".auth-btn-wrapper button.authorize")
+    page.click(".auth-btn-wrapper button.btn-done")
+    page.click(".opblock-summary-path[data-path='/api/status']")
+    page.click(".try-out__btn")
+    page.click("button.execute")
+    status = page.locator(".live-responses-table tbody .response-col_status").first
+    status.wait_for(timeout=10000)
+    assert status.inner_text().strip() == "200"
+    assert f"Authorization: Bearer {TOKEN}" in page.inner_text(".curl-command")
+    page.close()
+
+
 def test_the_robot_selector_moves_the_panel_to_the_other_robot(browser):
     process, url = start_serve("--robots", "2", "--token", TOKEN)
     try:

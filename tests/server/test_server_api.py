@@ -35,6 +35,16 @@ def test_panel_and_docs_are_served_without_token(live):
     assert sorted(v["title"] for v in variants) == sorted(protocol.COMMANDS)
 
 
+def test_openapi_declares_the_bearer_token_on_every_guarded_route(live):
+    spec = httpx.get(live.url + "/openapi.json").json()
+    assert spec["components"]["securitySchemes"]["token"] == {**spec["components"]["securitySchemes"]["token"],
+                                                              "type": "http", "scheme": "bearer"}
+    guarded = {(m.lower(), path) for m, path, _ in protocol.ROUTES if path != "/"} | {("get", "/api/twin")}
+    secured = {(m, path) for path, ops in spec["paths"].items() for m, op in ops.items()
+               if op.get("security") == [{"token": []}]}
+    assert guarded <= secured and all(gate.needs_token(path) for _, path in secured)
+
+
 @pytest.mark.parametrize("method,path", GUARDED)
 @pytest.mark.parametrize("headers,params", [({}, {}), ({"Authorization": "Bearer nope"}, {}),
                                             ({}, {"token": "nope"}), ({"Authorization": TOKEN}, {})])

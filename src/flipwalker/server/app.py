@@ -24,7 +24,7 @@ from fastapi_offline import FastAPIOffline
 from starlette.exceptions import HTTPException
 
 from flipwalker import protocol
-from flipwalker.gate import Gate, content_type_refused
+from flipwalker.gate import Gate, content_type_refused, needs_token
 from flipwalker.server.backends import BackendError
 from flipwalker.server.runner import CAMERAS, SEED_MAX
 
@@ -70,6 +70,25 @@ RECORD = {"content": {"application/json": {"schema": {"type": "object", "propert
 STATUS = {"content": {"application/json": {"schema": {
     "type": "object", "required": list(protocol.TELEMETRY_FIELDS),
     "properties": {name: {"description": text} for name, text in protocol.TELEMETRY_FIELDS.items()}}}}}
+
+
+BEARER = {"token": {"type": "http", "scheme": "bearer", "description": "the token `flipwalker serve` printed "
+                    "(the robot's: `flipwalker firmware build`'s); the panel's link carries it as #token=..."}}
+
+
+def with_security(openapi):
+    """`openapi` (FastAPI's schema builder) whose schema declares the bearer token and puts it on every
+    operation the gate guards, so Swagger's Authorize button sends it with "Try it out"."""
+    def schema():
+        spec = openapi()
+        spec.setdefault("components", {})["securitySchemes"] = BEARER
+        for path, operations in spec["paths"].items():
+            if needs_token(path):
+                for operation in operations.values():
+                    operation["security"] = [{name: []} for name in BEARER]
+        return spec
+
+    return schema
 
 
 def error(code, message):
@@ -143,6 +162,7 @@ def create_app(backend, token, names=(), gate=None, robots=None):
                   "forwarded to the real robot. /api/* and /stream need the token: header "
                   "`Authorization: Bearer <token>` or query `?token=<token>`.")
     app.state.closing = closing
+    app.openapi = with_security(app.openapi)
     app.add_middleware(Gatekeeper, gate=gate)
 
     @app.exception_handler(HTTPException)
