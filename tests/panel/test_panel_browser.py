@@ -43,8 +43,9 @@ def test_token_form_once_per_session(served, browser):
     assert page.locator("#login").is_visible()
     page.fill("#token", "wrong")
     page.click("#login button")
-    page.wait_for_selector("#login[open]", timeout=5000)  # asked again, with the server's reason
-    assert "token" in page.inner_text("#loginmsg")
+    page.wait_for_selector("#login[open]", timeout=5000)  # asked again, told what to paste (not the API's text)
+    assert page.inner_text("#loginmsg") == ("Wrong token: paste the token printed by flipwalker serve (the robot's: "
+                                            "by flipwalker firmware build).")
     page.fill("#token", TOKEN)
     page.click("#login button")
     page.wait_for_selector("#link:text('online')", timeout=10000)

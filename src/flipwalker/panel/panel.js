@@ -24,10 +24,17 @@ if (hash) {
   history.replaceState(null, "", location.pathname + location.search);
 }
 
-function askToken(message) {
+// The API's 401 text is for programs ("send 'Authorization: Bearer <token>'"); a person is told what to paste.
+function tokenHint(error) {
+  const paste = "paste the token printed by flipwalker serve (the robot's: by flipwalker firmware build)";
+  if ((error || "").startsWith("wrong token")) return "Wrong token: " + paste + ".";
+  return error ? "Token needed: " + paste + "." : "Token (printed by flipwalker serve):";
+}
+
+function askToken(error) {
   token = null;
   sessionStorage.removeItem(KEY);
-  $("loginmsg").textContent = message || "Token (printed by flipwalker serve):";
+  $("loginmsg").textContent = tokenHint(error);
   if (!$("login").open) $("login").showModal();
 }
 
