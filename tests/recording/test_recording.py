@@ -20,7 +20,7 @@ from flipwalker.gait import GAIT_DT
 from flipwalker.gait.estimator import tilt
 from flipwalker.recording import CAMERA_HZ, Recorder, Tap, open_recorder
 from flipwalker.recording.channels import SCALARS
-from flipwalker.recording.topics import JSON_TOPICS, TOPICS, TWIN_ONLY, WELL_KNOWN
+from flipwalker.recording.topics import JSON_TOPICS, TOPICS, TWIN_ONLY, WELL_KNOWN, rotate
 from mcap_read import read_mcap
 
 CYCLES = 2
@@ -106,7 +106,7 @@ def test_the_last_messages_are_the_twin_at_the_end(recorded):
         reach = math.dist((points[0].x, points[0].y, points[0].z), (points[1].x, points[1].y, points[1].z))
         assert reach == pytest.approx(MODEL_L.leg_length - MODEL_L.leg_tip_radius)
     transforms = {(t.parent_frame_id, t.child_frame_id): t for t in decoded["/tf"][-1].transforms}
-    assert set(transforms) == {("world", "a"), ("world", "b"), ("a", "a_legs"), ("b", "b_legs")}
+    assert set(transforms) == {("world", "a"), ("world", "b"), ("a", "a_legs"), ("b", "b_legs"), ("a", "onboard")}
     assert transforms["world", "b"].translation.x == pytest.approx(twin.segment_pose("b")[0][0], abs=1e-12)
     legs = transforms["a", "a_legs"]  # the servo axis sits on the segment's mid-plane, turned about y
     assert (legs.translation.y, legs.translation.z, legs.rotation.x, legs.rotation.z) == pytest.approx((0, 0, 0, 0),
@@ -126,6 +126,20 @@ def test_the_last_messages_are_the_twin_at_the_end(recorded):
     assert logs[:2] == ["#1 step direction=forward", "#1 step: done"] and logs[-1] == f"#{4 * CYCLES} step: done"
     jpeg = decoded["/camera/onboard"][-1]
     assert jpeg.format == "jpeg" and Image.open(io.BytesIO(jpeg.data)).size == (320, 240)
+
+
+def test_every_images_frame_has_a_transform_the_optical_way(recorded):
+    """Foxglove places an image by its frame_id's transform: the optical frame, looking along its +z (the
+    segment's +x, forward), x right and y down, at the camera's mount in segment a."""
+    decoded, model = recorded["decoded"], recorded["run"].twin.model
+    children = {t.child_frame_id for tf in decoded["/tf"] for t in tf.transforms}
+    assert {image.frame_id for image in decoded["/camera/onboard"]} <= children
+    mount = next(t for t in decoded["/tf"][-1].transforms if t.child_frame_id == "onboard")
+    q = (mount.rotation.w, mount.rotation.x, mount.rotation.y, mount.rotation.z)
+    assert rotate(q, (0, 0, 1)) == pytest.approx((1, 0, 0), abs=1e-9)  # looks forward
+    assert rotate(q, (0, 1, 0)) == pytest.approx((0, 0, -1), abs=1e-9)  # image down is the segment's down
+    camera = model.camera("onboard").id
+    assert (mount.translation.x, mount.translation.y, mount.translation.z) == pytest.approx(model.cam_pos[camera])
 
 
 def test_csv_has_one_row_per_tick_with_the_same_numbers(recorded):

@@ -103,11 +103,12 @@ class Truth:
         reach = -(twin.design.leg_length - twin.design.leg_tip_radius)
         self.leg_ends = [((0.0, y, 0.0), (reach, y, 0.0)) for y in (g.leg_y, -g.leg_y)]  # in the legs' body
         self._legs = {s: twin.model.body(s + "_legs").id for s in SEGMENTS}
+        self.camera = camera_mount(twin.model, "onboard")
 
     def sample(self) -> dict:
         """{"poses": segment -> (position m, quaternion wxyz), "legs": segment -> [(root, tip), ...] m,
-        "leg_poses": segment -> the legs' body (position, quaternion wxyz)}, all in the world frame, and
-        "size": a segment's box (length, width, thickness) m."""
+        "leg_poses": segment -> the legs' body (position, quaternion wxyz)}, all in the world frame,
+        "size": a segment's box (length, width, thickness) m, and "camera": camera_mount's (fixed)."""
         d = self.twin.data
         poses, legs, leg_poses = {}, {}, {}
         for s in SEGMENTS:
@@ -116,7 +117,21 @@ class Truth:
             origin, rot = d.xpos[b].tolist(), d.xmat[b].tolist()
             legs[s] = [tuple(_apply(rot, origin, p) for p in end) for end in self.leg_ends]
             leg_poses[s] = (tuple(origin), tuple(d.xquat[b].tolist()))
-        return {"poses": poses, "legs": legs, "leg_poses": leg_poses, "size": self.size}
+        return {"poses": poses, "legs": legs, "leg_poses": leg_poses, "size": self.size, "camera": self.camera}
+
+
+OPTICAL = (0.0, 1.0, 0.0, 0.0)  # wxyz: half a turn about x, from MuJoCo's camera axes (looks along -z, y up)
+# to the optical frame images are placed by in Foxglove (and ROS): looks along +z, x right, y down
+
+
+def camera_mount(model, name: str) -> tuple:
+    """(the body it is fixed to, position m, quaternion wxyz) of camera `name`'s optical frame in that body."""
+    from flipwalker.recording.topics import multiply
+
+    camera = model.camera(name)
+    body = model.body(int(model.cam_bodyid[camera.id])).name
+    return body, tuple(float(v) for v in model.cam_pos[camera.id]), multiply(
+        tuple(float(v) for v in model.cam_quat[camera.id]), OPTICAL)
 
 
 def _apply(rot, origin, p):

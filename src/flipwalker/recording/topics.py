@@ -127,12 +127,15 @@ def _scene(m, stamp, truth):
 
 
 def _transforms(m, stamp, truth):
-    """world -> a, world -> b, and each segment -> its legs (the servo's turn)."""
+    """world -> a, world -> b, each segment -> its legs (the servo's turn), and the camera's body -> the
+    camera's optical frame (CAMERA_FRAME, the images' frame_id: Foxglove places them by it)."""
     out = []
     for s in SEGMENTS:
         (p, q), (lp, lq) = truth["poses"][s], truth["leg_poses"][s]
         out.append(_transform(m, stamp, "world", s, p, q))
         out.append(_transform(m, stamp, s, s + "_legs", *_relative(p, q, lp, lq)))
+    body, position, wxyz = truth["camera"]
+    out.append(_transform(m, stamp, body, CAMERA_FRAME, position, wxyz))
     return m.FrameTransforms(transforms=out)
 
 
@@ -145,17 +148,19 @@ def _transform(m, stamp, parent, child, position, wxyz):
 def _relative(p, q, child_p, child_q):
     """The child's pose in the parent's frame, both given in the world (quaternions wxyz)."""
     inverse = (q[0], -q[1], -q[2], -q[3])
-    offset = _rotate(inverse, tuple(c - a for c, a in zip(child_p, p)))
-    return offset, _multiply(inverse, child_q)
+    offset = rotate(inverse, tuple(c - a for c, a in zip(child_p, p)))
+    return offset, multiply(inverse, child_q)
 
 
-def _multiply(a, b):
+def multiply(a, b):
+    """The quaternion product a b (wxyz)."""
     aw, ax, ay, az = a
     bw, bx, by, bz = b
     return (aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
             aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw)
 
 
-def _rotate(q, v):
-    w, x, y, z = _multiply(_multiply(q, (0.0, *v)), (q[0], -q[1], -q[2], -q[3]))
+def rotate(q, v):
+    """Vector v turned by the unit quaternion q (wxyz)."""
+    w, x, y, z = multiply(multiply(q, (0.0, *v)), (q[0], -q[1], -q[2], -q[3]))
     return (x, y, z)
