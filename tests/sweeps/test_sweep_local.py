@@ -29,6 +29,16 @@ def test_two_worker_processes_give_the_same_rows(reference, tmp_path):
     assert table.num_rows == 12 and table.schema == sweeps.store.schema("walk")
 
 
+def test_pandas_reads_the_folder_as_readme_says(tmp_path):
+    """README: `pandas.read_parquet("r.parquet")`; the [scale] extra installs pandas for it."""
+    import pandas
+
+    result = sweeps.run(tiny(n_legs=1, seeds=1), tmp_path / "r.parquet", workers=1)
+    frame = pandas.read_parquet(tmp_path / "r.parquet")
+    assert len(frame) == len(result.rows) == 2 and set(frame["status"]) == {"ok", "invalid"}
+    assert sorted(frame["leg_length"]) == pytest.approx([0.02, 0.11])
+
+
 def test_ctrl_c_keeps_finished_rows_and_a_rerun_runs_only_the_rest(reference, tmp_path):
     out = tmp_path / "r.parquet"
     with pytest.raises(KeyboardInterrupt):
