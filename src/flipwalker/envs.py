@@ -67,7 +67,30 @@ HIGH = np.array([ACC_RANGE] * 3 + [GYRO_RANGE] * 3 + [ACC_RANGE] * 3 + [GYRO_RAN
 
 
 class FlipWalkerEnv(gym.Env):
-    """The twin as a Gymnasium environment; see the module docstring for spaces, reward and ending."""
+    """The twin as a Gymnasium environment; see the module docstring for spaces, reward and ending.
+
+    ## Arguments
+    Given to `gymnasium.make("FlipWalker-v0", terrain="rocks", ...)` or to the class:
+
+    | Parameter     | Type            | Default     | Description                                                            |
+    | ------------- | --------------- | ----------- | ---------------------------------------------------------------------- |
+    | `design`      | **Design**      | `MODEL_L`   | the robot (flipwalker.design.params; reset's options={"model"} too)     |
+    | `terrain`     | **str**         | `"floor"`   | the ground, a name of flipwalker.sim.terrain.TERRAINS                  |
+    | `arena`       | **float**       | `3.0`       | m from the start, in x or y, past which the episode is truncated       |
+    | `fall`        | **float**       | `0.05`      | m the centroid may drop below its start before the episode terminates |
+    | `render_mode` | **str or None** | `None`      | "rgb_array" (the camera's frames) or "human" (the MuJoCo viewer)       |
+    | `camera`      | **str**         | `"onboard"` | what rgb_array shows: "onboard" (segment a's) or "chase"               |
+    | `width`       | **int**         | `320`       | rgb_array frame width, px (up to 640)                                  |
+    | `height`      | **int**         | `240`       | rgb_array frame height, px (up to 480)                                 |
+
+    ## Checking
+    `gymnasium.utils.env_checker.check_env` opens every declared render mode, "human" too, which needs a
+    desktop display: without one call `check_env(env.unwrapped, skip_render_check=True)`.
+
+    ## Version History
+    * v0: the first version (flipwalker 0.1.0): 4 actions, 17 sensed observations, progress less energy as the
+      reward, 500 steps (10 s of body time) per episode.
+    """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": round(1.0 / GAIT_DT)}
 

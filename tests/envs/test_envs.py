@@ -1,6 +1,9 @@
 """FlipWalker-v0: Gymnasium's checker and conventions (TimeLimit, truncation, seeded terrain, reset options,
 clipping, make_vec), seeded determinism, bad actions, reward, endings, cameras and real-time pacing."""
 
+import ast
+import inspect
+import re
 import time
 import warnings
 
@@ -10,7 +13,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
+from flipwalker import envs
 from flipwalker.design.flipping import G
+from flipwalker.design.params import MODEL_L
 from flipwalker.envs import ENERGY_WEIGHT, MAX_EPISODE_STEPS, FlipWalkerEnv
 from flipwalker.gait import GAIT_DT
 from flipwalker.sim.views import RealTime, has_display
@@ -35,6 +40,21 @@ def test_registered_id_passes_gymnasium_checker_without_warnings():
         check_env(made.unwrapped, skip_render_check=not has_display())
         env_render_passive_checker(made.unwrapped)
     made.close()
+
+
+def test_the_docstring_tables_every_argument_and_tells_how_to_check_without_a_display(monkeypatch):
+    doc = inspect.getdoc(FlipWalkerEnv)
+    rows = dict(re.findall(r"^\| `(\w+)` +\| [^|]+\| `([^`]+)` +\|", doc, re.M))
+    defaults = {name: p.default for name, p in inspect.signature(FlipWalkerEnv).parameters.items()}
+    assert rows.keys() == defaults.keys()
+    assert {name: ast.literal_eval(rows[name]) for name in defaults if name != "design"} == {
+        name: value for name, value in defaults.items() if name != "design"}
+    assert defaults["design"] is MODEL_L and rows["design"] == "MODEL_L"
+    assert "## Version History" in doc and "* v0:" in doc
+    assert "check_env(env.unwrapped, skip_render_check=True)" in doc
+    monkeypatch.setattr(envs, "has_display", lambda: False)  # what the docstring says, as it happens
+    with pytest.raises(RuntimeError, match="desktop display"):
+        check_env(gym.make("FlipWalker-v0").unwrapped)
 
 
 def test_the_registered_time_limit_truncates():
