@@ -135,6 +135,15 @@ def test_errors_speak_in_the_units_typed_and_name_the_flag_typed():
     assert run("--stacked-height", "120", "--json").exit_code == 0  # the robot's height, apart from solve's --height
 
 
+def test_a_check_that_ties_fields_together_says_the_rule_then_the_values_typed():
+    # it read "allowed L = 20 mm longer than the servo offset d = 26.8 mm", as if 20 mm were allowed
+    assert run("--leg", "20").output.strip() == (
+        "error: --leg 20 mm: allowed L longer than the servo offset d (its mount); here L = 20 mm, d = 26.8 mm")
+    assert run("--segment", "200").output.strip() == (
+        "error: --segment 200 mm: allowed d + L + R within the segment length (legs fold inside their segment); "
+        "here d + L + R = 220.3 mm, segment length 200 mm")
+
+
 def test_designs_that_cannot_climb_say_why():
     # theta_max = 85 deg: phi = pi + theta - 3 pi/2 = -5 deg, the leg points up at the end of its stroke.
     pointing_up = run_json("--rom", "170")

@@ -133,14 +133,15 @@ def _validate(d: Design) -> None:
         raise DesignError("idle_power", d.idle_power, "a number >= 0")
     if d.leg_length <= d.servo_offset:
         raise DesignError("leg_length", d.leg_length,
-                          f"L = {d.leg_length!r} m longer than the servo offset d = {d.servo_offset!r} m (its mount)",
+                          f"L longer than the servo offset d (its mount); here L = {d.leg_length!r} m, "
+                          f"d = {d.servo_offset!r} m",
                           ("servo_offset",))
     if d.r >= d.R:
         raise DesignError("r", d.r, f"0 < r < R = {d.R!r} m (internal radius below external)", ("R",))
     if d.servo_offset + d.leg_length + d.R > d.segment_length:
         raise DesignError("leg_length", d.leg_length,
-                          f"d + L + R = {d.servo_offset + d.leg_length + d.R!r} m <= segment length "
-                          f"{d.segment_length!r} m (legs fold inside their segment)",
+                          f"d + L + R within the segment length (legs fold inside their segment); here d + L + R "
+                          f"= {d.servo_offset + d.leg_length + d.R!r} m, segment length {d.segment_length!r} m",
                           ("servo_offset", "segment_length", "R"))
 
 
