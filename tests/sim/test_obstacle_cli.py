@@ -3,13 +3,14 @@ the stage `serve --terrain stage` sets up."""
 
 import functools
 import json
+import re
 
 import imageio.v3 as iio
 import pytest
 from typer.testing import CliRunner
 
 from flipwalker.cli import app
-from flipwalker.design.params import MODEL_L
+from flipwalker.design.params import MODEL_L, MODEL_S
 
 runner = CliRunner()
 
@@ -101,3 +102,16 @@ def test_serve_terrain_stage_is_the_papers_80_mm_stage_ahead_of_the_robot():
     frame = TwinRunner.build(MODEL_L, terrain="coop_frame").twin.model.geom("beam0")
     assert 2 * frame.size[2] == pytest.approx(paper.FRAME.si, abs=2e-4)  # (the MJCF's 0.1 mm)
     assert frame.pos[0] - frame.size[0] == pytest.approx(START_FRONT)
+
+
+def test_the_climb_search_says_what_h_is_and_shows_every_ledge_tried():
+    result = runner.invoke(app, ["run", "climb", "--model", "S"])
+    assert result.exit_code == 0, result.output
+    found, what, scan = result.stdout.splitlines()[:3]
+    h_ok, drop_ok, h_failed, drop_failed = map(float, re.search(
+        r"h = ([\d.]+) mm from a ([\d.]+) mm ledge and fails at ([\d.]+) mm from a ([\d.]+) mm ledge", found).groups())
+    half = (MODEL_S.r + MODEL_S.R) / 2 * 1e3  # a segment is r + R thick; its hinge centre sits at half that
+    assert what.endswith(f"the ledge plus half a segment's thickness ({half:.1f} mm)")
+    assert h_ok == pytest.approx(drop_ok + half, abs=1.0) and h_failed == pytest.approx(drop_failed + half, abs=1.0)
+    tried = scan.split("): ", 1)[1].split()
+    assert tried[:2] == ["0", "10"] and any(t.endswith("x") and abs(float(t[:-1]) - drop_failed) < 0.1 for t in tried)

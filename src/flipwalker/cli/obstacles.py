@@ -121,8 +121,26 @@ def climb(
         _say(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {mm(data['climb_height_m'])} mm, hanging {hang} "
              f"deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})", data, one)
     else:
-        _say(f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm and fails at "
-             f"{mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs", data)
+        _say(_search_lines(design, data), data)
+
+
+def _search_lines(design, data: dict) -> str:
+    """The climb search's result with the ledge of each height, what h is, and every ledge in the order tried
+    (the search assumes a ledge above one that fails fails too: the scan shows where it does not)."""
+    from flipwalker.sim.model import geometry
+
+    def ledge(height_m):
+        run = next((r for r in data["runs"] if height_m is not None and r["climb_height_m"] == height_m), None)
+        return "" if run is None else f" from a {mm(run['drop_m'])} mm ledge"
+
+    half = geometry(design).thickness / 2  # r + R, halved
+    tried = " ".join(f"{1e3 * r['drop_m']:.4g}" + ("" if r["climbed"] else "x") for r in data["runs"])
+    return (f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm"
+            f"{ledge(data['climb_height_m'])} and fails at {mm(data['failed_height_m'])} mm"
+            f"{ledge(data['failed_height_m'])} ({data['failure']}), {len(data['runs'])} runs\n"
+            f"  h: the hinge's interface centre above the floor on the settled pose: the ledge plus half a "
+            f"segment's thickness ({mm(half)} mm)\n"
+            f"  ledges tried, mm, in order (x: did not climb): {tried}")
 
 
 @run_app.command("step", cls=Command)
