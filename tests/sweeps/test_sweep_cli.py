@@ -157,3 +157,13 @@ def test_terrain_sweeps_the_way_of_moving_and_rows_carry_the_trials_verdict():
     rows = {r["mode"]: r for r in json.loads(result.stdout)["rows"]}
     assert set(rows) == {"flip", "drive"} and all(r["line_m"] == 0.3 for r in rows.values())
     assert rows["flip"]["success"] == 1.0 and rows["flip"]["speed_bl_per_s"] > 3 * rows["drive"]["speed_bl_per_s"]
+
+
+def test_tables_piped_are_not_cut_at_80_columns(tmp_path, monkeypatch):
+    monkeypatch.delenv("COLUMNS", raising=False)  # the runner's stdout is not a terminal, as `| less` or a file
+    result = runner.invoke(app, [*WALK, "--param", "leg=130,140", "--param", "offset=20,25", "--workers", "1",
+                                 "--out", str(tmp_path / "r.parquet")])
+    assert result.exit_code == 0, result.output
+    header = next(line for line in result.stdout.splitlines() if "leg (mm)" in line)
+    assert "offset (mm)" in header and "flip-walking speed (BL/s)" in header and "invalid / first failure" in header
+    assert len(header) > 80 and "…" not in result.stdout.split("failure")[0]

@@ -10,16 +10,13 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.table import Table
 
+from flipwalker.cli.console import tables
 from flipwalker.cli.designs import MM, design_error, edge_units, with_design
 from flipwalker.cli.errors import Command, Group, fail
 from flipwalker.cli.lengths import plausible
 from flipwalker.design.params import DesignError
-
-out = Console(soft_wrap=True)
-
 
 app = typer.Typer(cls=Group, invoke_without_command=True, no_args_is_help=False,
                   help="The paper's design model (Section III): climbing height, flip torque, time, CoT.")
@@ -53,6 +50,7 @@ def report(
 
 def print_report(r: dict) -> None:
     """The report as rich tables."""
+    out = tables(soft_wrap=True)
     name = r["model"] if r["model"].startswith("custom") else f"Model {r['model']}"
     t = Table(title=f"FlipWalker {name}: climbing (eq. 3, theta_max {r['theta_max_deg']:g} deg, "
                     f"gamma_c {r['climbing_gamma_deg']:g} deg)")
@@ -109,7 +107,7 @@ def surface(
         surface_figure(out_path, ctx.obj)
     except OSError as e:
         fail(f"--out {str(out_path)!r}: cannot write: {e.strerror or e}")
-    out.print(f"wrote {out_path}")
+    tables(soft_wrap=True).print(f"wrote {out_path}")
 
 
 @app.command("solve", cls=Command)
@@ -130,6 +128,7 @@ def solve_cmd(
     if as_json:
         typer.echo(json.dumps(data))
         return
+    out = tables(soft_wrap=True)
     out.print(f"target climbing height {data['height_mm']:g} mm (eq. 3 at theta_max, gamma_c = 90 deg):")
     out.print(f"  with the design's d = {data['offset_mm']:g} mm: "
               f"shortest leg L = {data['leg_for_offset_mm']:.1f} mm")

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import typer
 
+from flipwalker.cli.console import tables
 from flipwalker.cli.errors import Command, Group, fail
 
 firmware_app = typer.Typer(cls=Group, no_args_is_help=True,
@@ -44,7 +45,6 @@ def build(
 
 
 def _print(report):
-    from rich.console import Console
     from rich.table import Table
 
     table = Table(title="firmware bundle in %s (mpy-cross -march=%s: all compile)" % (report["out"], report["arch"]))
@@ -53,7 +53,7 @@ def _print(report):
     for entry in report["files"]:
         table.add_row(entry["path"], str(entry["bytes"]), "" if entry["mpy_bytes"] is None else str(entry["mpy_bytes"]),
                       str(entry["shipped_bytes"]))
-    console = Console()
+    console = tables()
     console.print(table)
     console.print("by part: " + ", ".join("%s %d" % kv for kv in sorted(report["groups"].items())))
     console.print("total: [bold]%d bytes[/bold] to copy" % report["total_bytes"])

@@ -15,6 +15,7 @@ from typing import Annotated, Optional
 
 import typer
 
+from flipwalker.cli.console import tables
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, Group, fail
 from flipwalker.cli.lengths import check_mm
@@ -42,7 +43,6 @@ def _check_choice(flag: str, value: str, allowed) -> None:
 
 
 def _table(title: str, data: dict, keys) -> None:
-    from rich.console import Console
     from rich.table import Table
 
     table = Table(title=title)
@@ -51,7 +51,7 @@ def _table(title: str, data: dict, keys) -> None:
     for key in keys:
         value = data[key]
         table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
-    Console().print(table)
+    tables().print(table)
 
 
 def _frame_hooks(video: Optional[Path], view: bool):
@@ -268,7 +268,6 @@ def cot_spread(runs: list) -> dict:
 
 
 def _cot_table(design, data: dict) -> None:
-    from rich.console import Console
     from rich.table import Table
 
     table = Table(title=f"Cost of transport, FlipWalker {design.name}, 2.5 m of floor (twin: prediction)")
@@ -278,7 +277,7 @@ def _cot_table(design, data: dict) -> None:
         table.add_row(mode, f"{r['twin_cot']:.2f}", f"{r['paper_cot']:.2f}", f"{r['gap']:+.0%}",
                       f"{r['twin_speed_bl_per_s']:.2f}", f"{r['paper_speed_bl_per_s']:.2f}",
                       f"{r['idle_energy_j']:.0f}", f"{r['motor_energy_j']:.0f}")
-    Console().print(table)
+    tables().print(table)
 
 
 def register(app: typer.Typer) -> None:

@@ -15,6 +15,7 @@ from typing import Annotated, List, Optional
 import typer
 
 from flipwalker.cli.designs import FIELDS, OPTION_OF_FIELD
+from flipwalker.cli.console import tables
 from flipwalker.cli.errors import Command, Group, err, fail, preset
 from flipwalker.sweeps.catalog import EXPERIMENTS, Axis, Measure
 from flipwalker.sweeps.points import MAX_POINTS
@@ -113,7 +114,6 @@ def _cell(value, factor=1.0, digits=4) -> str:
 
 def _summary(title: str, rows: list, swept: list, axes: dict, measure: Measure) -> None:
     """One table row per swept combination: runs, outcomes, the measured quantity over the seeds."""
-    from rich.console import Console
     from rich.table import Table
 
     from flipwalker.sweeps.figures import finite, groups
@@ -140,7 +140,7 @@ def _summary(title: str, rows: list, swept: list, axes: dict, measure: Measure) 
         if measure.prediction is not None:
             cells.append(_cell(at[0][measure.prediction], measure.factor))
         table.add_row(*cells, first if len(first) <= WHY else first[:WHY - 1] + "…")
-    Console().print(table)
+    tables().print(table)
 
 
 def _json_safe(row: dict) -> dict:
