@@ -1,13 +1,17 @@
 """Rough edges of `flipwalker run flat` a new user hits: each answered properly."""
 
 import os
+import signal
 import subprocess
 import sys
+import time
 
 import imageio.v3 as iio
+import pytest
 from typer.testing import CliRunner
 
 from flipwalker.cli import app
+from mcap_read import read_mcap
 
 runner = CliRunner()
 
@@ -38,3 +42,22 @@ def test_video_on_a_headless_machine_without_mujoco_gl(tmp_path):
     assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr[-2000:]
     frames = list(iio.imiter(out))
     assert len(frames) >= 5 and frames[0].shape == (480, 640, 3) and frames[-1].std() > 1.0
+
+
+@pytest.mark.parametrize("command, started", [
+    (["run", "flat", "--cycles", "100", "--log", "run.mcap"], "run.mcap"),  # the recorder opens in the command
+    (["report", "--quick", "--html", "page"], "page"),  # the command makes the folder before its runs
+])
+def test_ctrl_c_exits_130_with_one_line_and_closes_what_it_opened(tmp_path, command, started):
+    process = subprocess.Popen([sys.executable, "-m", "flipwalker", *command], cwd=tmp_path, text=True,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while not (tmp_path / started).exists() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)  # into its runs
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=30)
+    assert process.returncode == 130 and err.strip() == "interrupted", (process.returncode, err[-2000:])
+    if started.endswith(".mcap"):  # the recorder was closed on the way out: a complete file
+        summary, messages, _, _ = read_mcap(tmp_path / started)
+        assert summary is not None and messages["/legs"]

@@ -25,7 +25,16 @@ def preset(model: str):
 
 
 class _OneLineErrors:
-    """Report click's own usage errors (a number that does not parse, a missing option) as one red line."""
+    """Report click's own usage errors (a number that does not parse, a missing option) as one red line, and
+    Ctrl-C as one line and exit code 130 (the shell's for SIGINT); what the command opened it closes on the
+    way out (its finally blocks), so nothing finished is lost."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except KeyboardInterrupt:
+            err.print("[bold red]interrupted[/bold red]")
+            raise typer.Exit(130) from None
 
     def make_context(self, info_name, args, parent=None, **extra):
         try:
