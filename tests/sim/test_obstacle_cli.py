@@ -113,5 +113,19 @@ def test_the_climb_search_says_what_h_is_and_shows_every_ledge_tried():
     half = (MODEL_S.r + MODEL_S.R) / 2 * 1e3  # a segment is r + R thick; its hinge centre sits at half that
     assert what.endswith(f"the ledge plus half a segment's thickness ({half:.1f} mm)")
     assert h_ok == pytest.approx(drop_ok + half, abs=1.0) and h_failed == pytest.approx(drop_failed + half, abs=1.0)
-    tried = scan.split("): ", 1)[1].split()
-    assert tried[:2] == ["0", "10"] and any(t.endswith("x") and abs(float(t[:-1]) - drop_failed) < 0.1 for t in tried)
+    tried = scan.split("): ", 1)[1].split(", ")
+    assert tried[:2] == ["0.0 mm 16.3 mm", "10.0 mm 26.0 mm"] and f"{drop_failed:.1f} mm failed" in tried
+
+
+def test_a_search_that_finds_nothing_says_so_in_one_line_and_exits_1():
+    from flipwalker.sim.terrain import Ledge
+
+    weak = ["run", "climb", "--servo-torque", "0.1"]  # a servo that lifts no segment off any ledge
+    said = CliRunner().invoke(app, weak)
+    assert said.exit_code == 1 and said.output.strip().splitlines() == [
+        "nothing found: no ledge from 0 mm up was climbed"], said.output
+    as_json = CliRunner().invoke(app, weak + ["--json"])
+    assert as_json.exit_code == 1, as_json.output
+    data = json.loads(as_json.output)
+    assert data["climb_height_m"] is None and data["scan"][0]["drop_m"] == 0.0
+    assert len(data["scan"]) == round(Ledge.MAX_DROP / 0.01) + 1 and not any(r["climbed"] for r in data["scan"])

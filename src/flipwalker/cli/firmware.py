@@ -1,11 +1,11 @@
 """`flipwalker firmware`: bundle the ESP32 firmware (MicroPython) for copying onto the robot with mpremote."""
 
-import json
 from pathlib import Path
 
 import typer
 
 from flipwalker.cli.console import tables
+from flipwalker.cli.kit import echo_json
 from flipwalker.cli.errors import Command, Group, fail
 
 firmware_app = typer.Typer(cls=Group, no_args_is_help=True,
@@ -39,7 +39,7 @@ def build(
     except (BuildError, OSError) as error:
         fail(str(error))
     if as_json:
-        typer.echo(json.dumps(report))
+        echo_json(report)
         return
     _print(report)
 

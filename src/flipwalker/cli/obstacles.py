@@ -7,14 +7,15 @@ can tell. `--video` records one run's chase camera. Millimetres at this edge.
 
 from __future__ import annotations
 
-import json
 from typing import Annotated, Optional
 
 import typer
+from rich.markup import escape
 
 from flipwalker import protocol
+from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
-from flipwalker.cli.errors import Command, fail
+from flipwalker.cli.errors import Command, err, fail
 from flipwalker.cli.lengths import check_mm
 from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _frame_hooks, mm, run_app,
                                 spinning)
@@ -41,10 +42,17 @@ def _measure(design, as_json: bool, label: str, one, search, closers=()):
     data["model_h_m"] = climbing_height(design)
     data["trial_h_m"] = design.trial.h_trial if design.trial else None
     if as_json:
-        typer.echo(json.dumps(data))
+        echo_json(data)
         _exit_if_failed(one, data)
+        if one is None and _found(data) is None:
+            raise typer.Exit(1)
         return None
     return data
+
+
+def _found(data: dict):
+    """What a search found: the highest step's or ledge's height, m, or None."""
+    return data.get("height_m", data.get("climb_height_m"))
 
 
 def _video(video, one_run: bool, how: str):
@@ -83,8 +91,9 @@ def climb(
 
     h: the leading segment's hinge interface centre above the floor, measured on the settled pose.
 
-    The search raises the ledge 10 mm at a time until a climb fails, then bisects to 0.5 mm, at one seed
-    (`flipwalker sweep climb --seeds N` searches per seed).
+    The search scans ledges from 0 mm, 10 mm apart, past failures until two in a row fail above a climb,
+    then bisects to 0.5 mm above the highest climb, at one seed (`flipwalker sweep climb --seeds N` searches
+    per seed); it prints every ledge it tried, and exits 1 with one line where none climbed.
     """
     from flipwalker import experiments
     from flipwalker.sim.terrain import Ledge
@@ -121,12 +130,13 @@ def climb(
         _say(f"FlipWalker {design.name}, ledge {drop:g} mm: h = {mm(data['climb_height_m'])} mm, hanging {hang} "
              f"deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})", data, one)
     else:
+        _found_or_exit(data, "no ledge from 0 mm up was climbed")
         _say(_search_lines(design, data), data)
 
 
 def _search_lines(design, data: dict) -> str:
-    """The climb search's result with the ledge of each height, what h is, and every ledge in the order tried
-    (the search assumes a ledge above one that fails fails too: the scan shows where it does not)."""
+    """The climb search's result with the ledge of each height, what h is, and every ledge scanned (the
+    search assumes a ledge above one that fails fails too: the scan shows where it does not)."""
     from flipwalker.sim.model import geometry
 
     def ledge(height_m):
@@ -134,13 +144,13 @@ def _search_lines(design, data: dict) -> str:
         return "" if run is None else f" from a {mm(run['drop_m'])} mm ledge"
 
     half = geometry(design).thickness / 2  # r + R, halved
-    tried = " ".join(f"{1e3 * r['drop_m']:.4g}" + ("" if r["climbed"] else "x") for r in data["runs"])
     return (f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm"
             f"{ledge(data['climb_height_m'])} and fails at {mm(data['failed_height_m'])} mm"
             f"{ledge(data['failed_height_m'])} ({data['failure']}), {len(data['runs'])} runs\n"
             f"  h: the hinge's interface centre above the floor on the settled pose: the ledge plus half a "
             f"segment's thickness ({mm(half)} mm)\n"
-            f"  ledges tried, mm, in order (x: did not climb): {tried}")
+            + _scan_line("ledges (drop: h)", [(r["drop_m"], f"{mm(r['climb_height_m'])} mm" if r["climbed"]
+                                              else "failed") for r in data["scan"]]))
 
 
 @run_app.command("step", cls=Command)
@@ -165,7 +175,9 @@ def step(
     back off to the start distance that climbs, flip-walk up.
 
     From random approaches a height counts as climbed where at least 4 of 5 tries climb it (all of fewer);
-    the search raises the step from 20 mm, 10 mm at a time, until a height fails, then bisects to 1 mm.
+    the search scans steps from 10 mm, 10 mm apart, past failures until two in a row fail above a climb,
+    then bisects to 1 mm above the highest climb; it prints every height it tried (and any it failed below
+    the highest), and exits 1 with one line where none climbed.
     With --plain the cycle starts where it is put, and the search tries 0, 40, 80 and 120 mm ahead.
     """
     from flipwalker import experiments
@@ -194,6 +206,8 @@ def step(
                                                                    progress=progress)
     data = _measure(design, as_json, "climbs higher and higher steps", one, search, closers)
     if data is not None:
+        if one is None:
+            _found_or_exit(data, "no step from %g mm up was climbed" % (1e3 * data["scan"][0]["height_m"]))
         _say(_step_line(design.name, data, height, at), data, one)
 
 
@@ -218,10 +232,14 @@ def _approach(text, plain: bool, height) -> float | None:
 def _step_line(name: str, data: dict, height, at) -> str:
     """The one-line result of `run step`, for a try, the tries at one height, or a search."""
     if "tries" in data:
+        n = len(data["seeds"])
+        window = data["lower_failures"]
         return (f"FlipWalker {name}: climb_step climbs a {mm(data['height_m'])} mm step from "
-                f"{data['successes']} of {len(data['seeds'])} random approaches and fails at "
-                f"{mm(data['failed_height_m'])} mm ({data['failed_successes']} of {len(data['seeds'])}); "
-                f"{sum(len(t['runs']) for t in data['tries'])} runs")
+                f"{data['successes']} of {n} random approaches and fails at "
+                f"{mm(data['failed_height_m'])} mm ({data['failed_successes']} of {n}); "
+                f"{sum(len(t['runs']) for t in data['tries'])} runs"
+                + (f"; below it, not climbed at {', '.join(mm(h) for h in window)} mm" if window else "") + "\n"
+                + _scan_line("steps", [(r["height_m"], f"{r['successes']} of {n}") for r in data["scan"]]))
     if "successes" in data:
         where = ", ".join(f"{1e3 * a:.0f}" for a in data["approaches_m"])
         return (f"FlipWalker {name}, step {height:g} mm, climb_step from {where} mm ahead: "
@@ -230,13 +248,28 @@ def _step_line(name: str, data: dict, height, at) -> str:
     if "by_approach" in data:
         tries = ", ".join(f"{1e3 * a:g} mm: {mm(h)}" for a, h in data["by_approach"].items())
         approach_mm = "—" if data["approach_m"] is None else f"{1e3 * data['approach_m']:g}"
+        best = [(r["height_m"], "climbed" if r["climbed"] else "failed") for r in data["scan"]
+                if r["approach_m"] == data["approach_m"]]
         return (f"FlipWalker {name}: the plain cycle walks onto a {mm(data['height_m'])} mm step from "
                 f"{approach_mm} mm ahead and fails at {mm(data['failed_height_m'])} mm ({data['failure']}); "
-                f"highest by approach: {tries}; {len(data['runs'])} runs")
+                f"highest by approach: {tries}; {len(data['runs'])} runs\n"
+                + _scan_line(f"steps from {approach_mm} mm ahead", best))
     how = "climb_step" if data["how"] == "climb_step" else "the plain cycle"
     return (f"FlipWalker {name}, step {height:g} mm, {1e3 * at:g} mm ahead, {how}: "
             f"{'climbed' if data['climbed'] else 'did not climb'} in {data['flips_ok']} flips ({data['outcome']})"
             + ("\n" + _timeline(data["phases"]) if data["phases"] else ""))
+
+
+def _scan_line(what: str, tried: list) -> str:
+    """A search's every value, lowest first: '  tried, steps: 10 mm 0 of 5, 20 mm 5 of 5, ...'."""
+    return f"  tried, {what}: " + ", ".join(f"{mm(x)} mm {outcome}" for x, outcome in tried)
+
+
+def _found_or_exit(data: dict, why: str) -> None:
+    """A search that found nothing: one line saying so, exit 1 (scripts can tell)."""
+    if _found(data) is None:
+        err.print(f"[bold red]nothing found:[/bold red] {escape(why)}")
+        raise typer.Exit(1)
 
 
 def _timeline(phases: list) -> str:
@@ -293,7 +326,7 @@ def gap(
 
     data = spinning("crosses gaps", as_json, work, closers)
     if as_json:
-        typer.echo(json.dumps(data))
+        echo_json(data)
     else:
         first = data["tries"][0]
         typer.echo(f"FlipWalker {design.name}, {1e3 * data['width_m']:g} mm gap from {1e3 * data['placement_m']:g} mm "
