@@ -43,8 +43,9 @@ def test_token_form_once_per_session(served, browser):
     assert page.locator("#login").is_visible()
     page.fill("#token", "wrong")
     page.click("#login button")
-    page.wait_for_selector("#login[open]", timeout=5000)  # asked again, with the server's reason
-    assert "token" in page.inner_text("#loginmsg")
+    page.wait_for_selector("#login[open]", timeout=5000)  # asked again, told what to paste (not the API's text)
+    assert page.inner_text("#loginmsg") == ("Wrong token: paste the token printed by flipwalker serve (the robot's: "
+                                            "by flipwalker firmware build).")
     page.fill("#token", TOKEN)
     page.click("#login button")
     page.wait_for_selector("#link:text('online')", timeout=10000)
@@ -355,6 +356,26 @@ def test_the_api_docs_render_with_nothing_but_the_server(served, browser):
     page.wait_for_selector(".opblock-summary-path[data-path='/api/command']", timeout=15000)
     assert page.locator(".opblock").count() >= len(protocol.ROUTES) - 1  # every API route (the panel is hidden)
     assert outside == []
+    page.close()
+
+
+def test_swaggers_try_it_out_sends_the_token(served, browser):
+    """/docs: Authorize with the token, then "Try it out" on /api/status gets 200 (the gate answers 401 to a
+    request without it), and the curl Swagger shows carries the bearer header."""
+    url, _ = served
+    page = browser.new_page()
+    page.goto(url + "docs")
+    page.click("button.authorize", timeout=15000)
+    page.fill(".auth-container input", TOKEN)
+    page.click(".auth-btn-wrapper button.authorize")
+    page.click(".auth-btn-wrapper button.btn-done")
+    page.click(".opblock-summary-path[data-path='/api/status']")
+    page.click(".try-out__btn")
+    page.click("button.execute")
+    status = page.locator(".live-responses-table tbody .response-col_status").first
+    status.wait_for(timeout=10000)
+    assert status.inner_text().strip() == "200"
+    assert f"Authorization: Bearer {TOKEN}" in page.inner_text(".curl-command")
     page.close()
 
 

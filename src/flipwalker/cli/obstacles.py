@@ -16,7 +16,8 @@ from flipwalker import protocol
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, err, fail
-from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _check_mm, _frame_hooks, mm, run_app,
+from flipwalker.cli.lengths import check_mm
+from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _frame_hooks, mm, run_app,
                                 spinning)
 from flipwalker.experiments.harness import over_seeds
 from flipwalker.sim.terrain import SURFACES
@@ -98,7 +99,7 @@ def climb(
     from flipwalker.sim.terrain import Ledge
 
     _check_ground(terrain)
-    _check_mm("drop", drop, Ledge.MAX_DROP, zero_allowed=True)
+    check_mm("drop", drop, Ledge.MAX_DROP, zero_allowed=True)
     if drop is None and seeds > 1:
         fail("--seeds: the search runs at one seed; give --drop MM to count climbs over seeds "
              "(`flipwalker sweep climb --seeds N` searches per seed)")
@@ -130,10 +131,26 @@ def climb(
              f"deg: {'climbed' if data['climbed'] else 'did not climb'} ({data['outcome']})", data, one)
     else:
         _found_or_exit(data, "no ledge from 0 mm up was climbed")
-        _say(f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm and fails at "
-             f"{mm(data['failed_height_m'])} mm ({data['failure']}), {len(data['runs'])} runs\n"
-             + _scan_line("ledges (drop: h)", [(r["drop_m"], f"{mm(r['climb_height_m'])} mm" if r["climbed"]
-                                                else "failed") for r in data["scan"]]), data)
+        _say(_search_lines(design, data), data)
+
+
+def _search_lines(design, data: dict) -> str:
+    """The climb search's result with the ledge of each height, what h is, and every ledge scanned (the
+    search assumes a ledge above one that fails fails too: the scan shows where it does not)."""
+    from flipwalker.sim.model import geometry
+
+    def ledge(height_m):
+        run = next((r for r in data["runs"] if height_m is not None and r["climb_height_m"] == height_m), None)
+        return "" if run is None else f" from a {mm(run['drop_m'])} mm ledge"
+
+    half = geometry(design).thickness / 2  # r + R, halved
+    return (f"FlipWalker {design.name}: the twin climbs to h = {mm(data['climb_height_m'])} mm"
+            f"{ledge(data['climb_height_m'])} and fails at {mm(data['failed_height_m'])} mm"
+            f"{ledge(data['failed_height_m'])} ({data['failure']}), {len(data['runs'])} runs\n"
+            f"  h: the hinge's interface centre above the floor on the settled pose: the ledge plus half a "
+            f"segment's thickness ({mm(half)} mm)\n"
+            + _scan_line("ledges (drop: h)", [(r["drop_m"], f"{mm(r['climb_height_m'])} mm" if r["climbed"]
+                                              else "failed") for r in data["scan"]]))
 
 
 @run_app.command("step", cls=Command)
@@ -168,7 +185,7 @@ def step(
     from flipwalker.sim.terrain import Step
 
     _check_ground(terrain)
-    _check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
+    check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
     at = _approach(approach, plain, height)
     h = None if height is None else height / 1000.0
     if seeds is None:
@@ -206,7 +223,7 @@ def _approach(text, plain: bool, height) -> float | None:
         value = float(text)
     except ValueError:
         fail(f"--approach {text!r}: a distance in mm, or 'random'")
-    _check_mm("approach", value, FARTHEST, zero_allowed=True)
+    check_mm("approach", value, FARTHEST, zero_allowed=True)
     if height is None and not plain:
         fail("--approach: the maneuver's search draws random approaches; give --height for one approach")
     return value / 1000.0
@@ -288,9 +305,9 @@ def gap(
     from flipwalker.sim.terrain import Gap
 
     _check_choice("mode", mode, MODES)
-    _check_mm("width", width, Gap.MAX_WIDTH, zero_allowed=False)
-    _check_mm("placement", placement, 0.2, zero_allowed=True)
-    _check_mm("approach", approach, protocol.MAX_APPROACH_M, zero_allowed=True)
+    check_mm("width", width, Gap.MAX_WIDTH, zero_allowed=False)
+    check_mm("placement", placement, 0.2, zero_allowed=True)
+    check_mm("approach", approach, protocol.MAX_APPROACH_M, zero_allowed=True)
     w, at = None if width is None else width / 1000.0, placement / 1000.0
     told = 0.0 if approach is None else approach / 1000.0
     scans = width is None and mode == "flip"

@@ -14,9 +14,11 @@ from typing import Annotated, Optional
 
 import typer
 
+from flipwalker.cli.console import tables
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, Group, fail
+from flipwalker.cli.lengths import check_mm
 from flipwalker.cli.logs import open_logs
 from flipwalker.sim.terrain import TERRAINS
 
@@ -35,21 +37,12 @@ def mm(value) -> str:
     return "—" if value is None else f"{1e3 * value:.1f}"
 
 
-def _check_mm(flag: str, value, high_m: float, zero_allowed: bool) -> None:
-    """A length option typed in mm (None: left out) within 0 (or above) up to high_m metres, or one red line."""
-    if value is None:
-        return
-    if not (value >= 0 if zero_allowed else value > 0) or value > 1e3 * high_m:  # NaN fails too
-        fail(f"--{flag} {value:g} mm: allowed {'0 to' if zero_allowed else 'above 0 up to'} {1e3 * high_m:g} mm")
-
-
 def _check_choice(flag: str, value: str, allowed) -> None:
     if value not in allowed:
         fail(f"--{flag} {value!r}: allowed {', '.join(allowed)}")
 
 
 def _table(title: str, data: dict, keys) -> None:
-    from rich.console import Console
     from rich.table import Table
 
     table = Table(title=title)
@@ -58,7 +51,7 @@ def _table(title: str, data: dict, keys) -> None:
     for key in keys:
         value = data[key]
         table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
-    Console().print(table)
+    tables().print(table)
 
 
 def _frame_hooks(video: Optional[Path], view: bool):
@@ -154,8 +147,7 @@ def flat(
     measured figures."""
     _check_choice("terrain", terrain, TERRAINS)
     _check_choice("mode", mode, MODES)
-    if distance is not None and not 0 < distance <= 50000:
-        fail(f"--distance {distance:g} mm: allowed 0 < distance <= 50000")
+    check_mm("distance", distance, 50.0, zero_allowed=False)
     if seeds > 1 and (video is not None or view or log is not None or csv is not None):
         fail("--seeds: record, log or view one run at a time (leave out --video, --view, --log and --csv)")
     hook, closers = _frame_hooks(video, view)
@@ -276,7 +268,6 @@ def cot_spread(runs: list) -> dict:
 
 
 def _cot_table(design, data: dict) -> None:
-    from rich.console import Console
     from rich.table import Table
 
     table = Table(title=f"Cost of transport, FlipWalker {design.name}, 2.5 m of floor (twin: prediction)")
@@ -286,7 +277,7 @@ def _cot_table(design, data: dict) -> None:
         table.add_row(mode, f"{r['twin_cot']:.2f}", f"{r['paper_cot']:.2f}", f"{r['gap']:+.0%}",
                       f"{r['twin_speed_bl_per_s']:.2f}", f"{r['paper_speed_bl_per_s']:.2f}",
                       f"{r['idle_energy_j']:.0f}", f"{r['motor_energy_j']:.0f}")
-    Console().print(table)
+    tables().print(table)
 
 
 def register(app: typer.Typer) -> None:
