@@ -13,7 +13,8 @@ runner = CliRunner()
 def test_export_writes_a_scene_the_viewer_can_open_as_menagerie_would_ship_it(tmp_path):
     result = runner.invoke(app, ["model", "export", "--model", "S", "--out", str(tmp_path / "m")])
     assert result.exit_code == 0, result.output
-    assert sorted(p.name for p in (tmp_path / "m").iterdir()) == ["README.md", "flipwalker.xml", "scene.xml"]
+    assert sorted(p.name for p in (tmp_path / "m").iterdir()) == ["CHANGELOG.md", "LICENSE", "README.md",
+                                                                "flipwalker.png", "flipwalker.xml", "scene.xml"]
     model = mujoco.MjModel.from_xml_path(str(tmp_path / "m" / "scene.xml"))
     assert model.nu == 4
     data = mujoco.MjData(model)
@@ -29,6 +30,40 @@ def test_export_writes_a_scene_the_viewer_can_open_as_menagerie_would_ship_it(tm
     assert all(model.geom_contype[g] or model.geom_conaffinity[g] for g in collision)
     readme = (tmp_path / "m" / "README.md").read_text()
     assert "flipwalker run flat --view" in readme and "rear pair" in readme and "`home`" in readme
+
+
+def test_the_export_passes_menagerie_s_folder_checks_and_names_the_mujoco_it_needs(tmp_path):
+    import tomllib
+    from pathlib import Path
+
+    import imageio.v3 as iio
+
+    out = tmp_path / "flipwalker_l"
+    assert runner.invoke(app, ["model", "export", "--out", str(out)]).exit_code == 0
+    # model_dir_test.py: README.md, LICENSE (exactly that name), CHANGELOG.md, a scene*.xml
+    assert all((out / name).is_file() for name in ("README.md", "LICENSE", "CHANGELOG.md")) and any(out.glob("scene*.xml"))
+    root = Path(__file__).resolve().parents[2]
+    assert (out / "LICENSE").read_text() == (root / "LICENSE").read_text()
+    sim = tomllib.loads((root / "pyproject.toml").read_text())["project"]["optional-dependencies"]["sim"]
+    floor = next(d for d in sim if d.startswith("mujoco>=")).split(">=")[1]
+    readme = (out / "README.md").read_text()
+    assert f"Requires MuJoCo {floor} or later" in readme and f"with MuJoCo {mujoco.__version__}" in readme
+    image = iio.imread(out / "flipwalker.png")
+    assert image.shape == (480, 640, 3)
+    orange = (image[..., 0] > 180) & (image[..., 1] > 90) & (image[..., 1] < 190) & (image[..., 2] < 80)
+    assert 0.02 < orange.mean() < 0.5  # the robot (orange shells) is in the picture, not the floor alone
+
+
+def test_an_export_that_cannot_render_says_so_in_one_line_and_writes_nothing(tmp_path):
+    import subprocess
+    import sys
+
+    env = dict(__import__("os").environ, MUJOCO_GL="bogus")
+    done = subprocess.run([sys.executable, "-m", "flipwalker", "model", "export", "--out", str(tmp_path / "m")],
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert done.stderr.strip().startswith("error: cannot render the preview") and "MUJOCO_GL" in done.stderr
+    assert not (tmp_path / "m").exists()
 
 
 def test_run_flat_prints_the_figures_as_json():

@@ -15,32 +15,34 @@ model_app = typer.Typer(cls=Group, no_args_is_help=True, help="The twin's MuJoCo
 @model_app.command("export", cls=Command)
 def export(
     model: Annotated[str, typer.Option(help="S or L (Table 1)")] = "L",
-    out: Annotated[Path, typer.Option(help="folder for flipwalker.xml, scene.xml and README.md")] = Path("model"),
+    out: Annotated[Path, typer.Option(help="folder for the model's files (made if missing)")] = Path("model"),
     terrain: Annotated[str, typer.Option(help="terrain of scene.xml")] = "floor",
 ) -> None:
     """Write the robot (flipwalker.xml, with a home keyframe and visual and collision classes), a scene that
-    includes it (scene.xml) and a README.md on the cable joint's switch, menagerie style.
+    includes it (scene.xml), a README.md on the cable joint's switch and the MuJoCo it needs, LICENSE,
+    CHANGELOG.md and a preview (flipwalker.png): the folder MuJoCo Menagerie would take.
 
     Open it with: python -m mujoco.viewer --mjcf DIR/scene.xml (the viewer alone pivots about one pair of
     ends; flipwalker run flat --view runs the switch)
     """
-    from flipwalker.sim.model import export_readme, robot_xml, scene_xml
+    from flipwalker.sim import export as folder
 
     design = preset(model)
     try:
-        scene = scene_xml(design, terrain)  # an unknown terrain fails before anything is written
-    except ValueError as e:
+        made = folder.files(design, terrain)  # all of it before anything is written: an error loses nothing
+    except ValueError as e:  # an unknown terrain
         fail(str(e))
+    except Exception as e:  # noqa: BLE001 (the GL backend: mujoco raises its own errors)
+        fail(f"cannot render the preview ({e}): set MUJOCO_GL=egl or osmesa, with libegl-mesa0 or libosmesa6")
     try:
         out.mkdir(parents=True, exist_ok=True)
-        paths = [out / "flipwalker.xml", out / "scene.xml", out / "README.md"]
-        paths[0].write_text(robot_xml(design))
-        paths[1].write_text(scene)
-        paths[2].write_text(export_readme(design, terrain))
+        for name, content in made.items():
+            path = out / name
+            path.write_bytes(content) if isinstance(content, bytes) else path.write_text(content)
     except OSError as e:
         fail(f"cannot write to {out}: {e.strerror or e}")
-    for path in paths:
-        typer.echo(str(path))
+    for name in made:
+        typer.echo(str(out / name))
 
 
 def register(app: typer.Typer) -> None:
