@@ -64,6 +64,20 @@ def test_the_token_guards_every_robot_and_a_bare_prefix_is_redirected(two):
     assert bare.get("/r3/api/status").status_code == 404  # no third robot: robot 1's app has no such route
 
 
+def test_a_trailing_slash_or_an_odd_path_under_a_prefix_never_reaches_another_robot(two):
+    before = two.get("/r1/api/status").json()
+    assert two.post("/r2/api/command/", json={"cmd": "estop"}, follow_redirects=True).status_code == 404
+    assert two.post("/r2/api/command/", json={"cmd": "leg", "segment": "a", "angle": 60},
+                    follow_redirects=True).status_code == 404
+    time.sleep(0.3)
+    after = two.get("/r1/api/status").json()
+    assert not after["estop"] and after["legs"] == before["legs"]  # robot 1 neither latched nor moved
+    bare = httpx.Client(base_url=str(two.base_url), timeout=10)
+    for path in ("/r2%0a", "/r2%0a/api/status", "/r2%0d%0aX:%20y", "/r1%00", "/r9/", "/r2//api/status"):
+        answer = bare.get(path)
+        assert answer.status_code in (400, 401, 404) and "\n" not in answer.headers.get("location", ""), path
+
+
 def test_serve_robots_2_prints_both_prefixes_and_refuses_a_recording():
     from flipwalker.server import launch
 

@@ -157,7 +157,8 @@ def create_app(backend, token, names=(), gate=None, robots=None):
 
     # /docs and /redoc with Swagger UI and ReDoc from the fastapi-offline package, not a CDN: a laptop on the
     # robot's access point (or any machine without internet) gets the same pages
-    app = FastAPIOffline(title="FlipWalker API", version=protocol.API_VERSION, lifespan=lifespan,
+    # redirect_slashes off: behind `serve --robots`, /r2/api/command/ was redirected to /api/command, robot 1's
+    app = FastAPIOffline(title="FlipWalker API", version=protocol.API_VERSION, lifespan=lifespan, redirect_slashes=False,
                   description="The robot's HTTP API (protocol.py), served over the MuJoCo twin or "
                   "forwarded to the real robot. /api/* and /stream need the token: header "
                   "`Authorization: Bearer <token>` or query `?token=<token>`.")

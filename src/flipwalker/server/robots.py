@@ -12,7 +12,7 @@ from types import SimpleNamespace
 from flipwalker.gate import Gate
 from flipwalker.server.app import create_app
 
-PREFIX = re.compile(r"^/(r[1-9])(/.*)?$")
+PREFIX = re.compile(r"/(r[1-9])(/.*)?", re.S)  # fullmatch: "$" would also match before a final newline
 
 
 def robot_name(index):
@@ -49,7 +49,7 @@ class Robots:
     async def __call__(self, scope, receive, send):
         if scope["type"] == "lifespan":
             return await self._lifespan(receive, send)
-        match = PREFIX.match(scope.get("path", ""))
+        match = PREFIX.fullmatch(scope.get("path", ""))
         if match is None or match.group(1) not in self.apps:
             return await self.first(scope, receive, send)
         if match.group(2) is None:
