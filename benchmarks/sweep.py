@@ -1,5 +1,5 @@
 """Sweep throughput: seeded runs per second with 1 and 2 workers, on local processes and on Dask (a
-LocalCluster over TCP on 127.0.0.1), and the scaling ratio 2 / 1 workers (target >= 1.8x on 2 cores).
+LocalCluster over TLS on 127.0.0.1), and the scaling ratio 2 / 1 workers (target >= 1.8x on 2 cores).
 
 The work is `flipwalker sweep walk` of Model S, `--cycles` cycles, over `--points` seeds (points of equal
 cost), written as Parquet rows to a fresh folder. runs/s is the steady state: the rows after each worker's

@@ -58,3 +58,26 @@ def test_an_unreachable_scheduler_is_one_clear_error(monkeypatch, tmp_path):
         port = s.getsockname()[1]
     with pytest.raises(sweeps.EngineError, match=f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}"):
         sweeps.run(tiny(), tmp_path / "r.parquet", scheduler=f"tcp://127.0.0.1:{port}")
+
+
+def test_the_local_cluster_is_nobody_elses_and_opens_no_dashboard():
+    import httpx
+    from distributed import Client
+    from distributed.security import Security
+
+    client, cluster = sweeps.engines.connect("local", 1)
+    try:
+        address = cluster.scheduler_address
+        assert address.startswith("tls://127.0.0.1:") and client.submit(sum, [1, 2]).result() == 3
+        for stranger in ({}, {"security": Security.temporary()}):  # no certificate, or one of its own
+            with pytest.raises((OSError, TimeoutError, TypeError)):
+                Client(address, timeout=3, **stranger)
+        with pytest.raises(OSError):
+            Client(address.replace("tls://", "tcp://"), timeout=3)
+        ports = [s.getsockname()[1] for s in cluster.scheduler.http_server._sockets.values()]
+        assert ports and 8787 not in ports  # a scheduler always listens for HTTP: a free port, serving nothing
+        for path in ("/status", "/info/main/workers.html", "/json/counts.json", "/health"):
+            assert httpx.get(f"http://127.0.0.1:{ports[0]}{path}", timeout=5).status_code == 404, path
+    finally:
+        client.close()
+        cluster.close()

@@ -7,8 +7,9 @@ dies mid-sweep loses nothing else: the points it was running go to another worke
 - `local`: `workers` processes (concurrent.futures), spawned fresh so no MuJoCo or GL state is forked;
   at most two points per worker in flight (one running, one waiting: no worker waits on this process
   writing a row), so a dead worker's points are known and rerun.
-- `dask`: a Dask distributed cluster, `scheduler` "local" (a LocalCluster of `workers` processes, TCP on
-  127.0.0.1, for this sweep only) or the address of a running scheduler (tcp://HOST:8786). Dask reruns a
+- `dask`: a Dask distributed cluster, `scheduler` "local" (a LocalCluster of `workers` processes, TLS on
+  127.0.0.1 with a certificate made for it, for this sweep only) or the address of a running scheduler
+  (tcp://HOST:8786; tls:// with the certificates in Dask's own config, distributed.comm.tls). Dask reruns a
   dead worker's tasks itself (distributed.scheduler.allowed-failures, 3 by default).
 
 Workers ignore SIGINT: Ctrl-C stops the sweep once, in this process, not with a traceback per worker.
@@ -38,6 +39,10 @@ LOCAL_WORKERS = {  # a LocalCluster's: no statistical profiler taking the runnin
     "distributed.admin.tick.interval": "1s",  # own health check, system monitor and memory monitor wake
     "distributed.admin.system-monitor.interval": "5s",  # 10-50 times less often than by default
     "distributed.worker.memory.monitor-interval": "1s",
+    # Nobody else's: TLS with a certificate made for this cluster (Security.temporary), so another local user
+    # cannot join it and run code in its workers; no dashboard and no HTTP routes (a scheduler always listens
+    # for HTTP: here on a free loopback port, not 8787, and it serves nothing)
+    "distributed.scheduler.http.routes": [],
 }
 
 
@@ -142,10 +147,13 @@ def connect(scheduler: str, workers: int | None = None):
     if scheduler == "local":
         import dask
 
+        from distributed.security import Security
+
         try:
             with dask.config.set(LOCAL_WORKERS):
                 cluster = LocalCluster(n_workers=workers or cores(), threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", protocol="tcp", dashboard_address=None,
+                                       host="127.0.0.1", protocol="tls", security=Security.temporary(),
+                                       dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": False},
                                        silence_logs=logging.ERROR, preload=[__name__])
         except Exception as e:  # noqa: BLE001 -- a cluster that cannot start is one line, whatever the cause
             raise EngineError(f"cannot start a local Dask cluster: {type(e).__name__}: {e}") from e
@@ -187,8 +195,12 @@ def _reach(address: str) -> None:
             raise EngineError(f"cannot reach the Dask scheduler at {address} within {CONNECT_S:g} s "
                               f"({_first_line(e)})") from None
 
+    from distributed.security import Security
+
+    tls = Security().get_connection_args("client")  # tls://: the certificates in Dask's config, as Client's
+
     async def shake():
-        comm = await asyncio.wait_for(handshake(address, timeout=CONNECT_S), CONNECT_S)
+        comm = await asyncio.wait_for(handshake(address, timeout=CONNECT_S, **tls), CONNECT_S)
         await comm.close()
 
     with ThreadPoolExecutor(1) as pool:  # its own event loop, whatever loop the caller runs
