@@ -523,6 +523,17 @@ def test_ids_stay_unique_past_a_reserved_block():
     assert restarted.submit({"cmd": "stop"})["id"] > last
 
 
+def test_ids_after_an_unreadable_state_file_are_past_every_id_before_it():
+    path = scratch("flipwalker-state-lost.json")
+    controller, body = bare(store=FileStore(path))
+    last = [controller.submit({"cmd": "stop"})["id"] for _ in range(ID_BLOCK + 5)][-1]
+    with open(path, "w") as f:
+        f.write("{not json")
+    restarted, body = bare(store=FileStore(path))
+    first = restarted.submit({"cmd": "stop"})["id"]
+    assert first > last and first < 2 ** 53  # the ids before it are unknown; a JSON number still
+
+
 def test_an_unreadable_state_file_latches_the_estop_and_says_why():
     path = scratch("flipwalker-state-corrupt.json")
     with open(path, "w") as f:
@@ -543,5 +554,10 @@ def test_a_store_that_cannot_write_keeps_the_robot_running_and_says_so():
 
     controller, body = bare(store=Full())
     assert "state not saved" in controller.telemetry()["last_error"]
+    code, record = controller.answer({"cmd": "estop"})  # it latches (in memory) and says it was not saved
+    assert code == 200 and controller.telemetry()["estop"] is True
+    assert record["reason"].startswith("latched, but not saved: a restart would clear it")
+    code, record = controller.answer({"cmd": "clear"})
+    assert code == 200 and record["reason"].startswith("cleared, but not saved")
     lease = controller.submit({"cmd": "estop"})
     assert controller.telemetry()["estop"] is True and lease["status"] == protocol.DONE

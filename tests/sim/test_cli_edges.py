@@ -44,13 +44,19 @@ def test_video_on_a_headless_machine_without_mujoco_gl(tmp_path):
     assert len(frames) >= 5 and frames[0].shape == (480, 640, 3) and frames[-1].std() > 1.0
 
 
+def _ctrl_c_as_a_terminal():
+    """SIGINT back to its default in the child: a shell's background job (`pytest &`) starts with SIGINT
+    ignored, every child inherits that, and Python then installs no KeyboardInterrupt at all."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize("command, started", [
     (["run", "flat", "--cycles", "100", "--log", "run.mcap"], "run.mcap"),  # the recorder opens in the command
     (["report", "--quick", "--html", "page"], "page"),  # the command makes the folder before its runs
 ])
 def test_ctrl_c_exits_130_with_one_line_and_closes_what_it_opened(tmp_path, command, started):
     process = subprocess.Popen([sys.executable, "-m", "flipwalker", *command], cwd=tmp_path, text=True,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=_ctrl_c_as_a_terminal)
     deadline = time.monotonic() + 60
     while not (tmp_path / started).exists() and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)

@@ -17,13 +17,13 @@ SMALLEST = {
     # obstacles and runs
     "height": (5.0, "mm"), "drop": (1.0, "mm"), "width": (10.0, "mm"), "approach": (1.0, "mm"),
     "placement": (1.0, "mm"), "snow_depth": (1.0, "mm"), "distance": (10.0, "mm"),
-    # the design (cli/designs.FIELDS); Model S and L in brackets
-    "segment": (20.0, "mm"),  # 220, 250
-    "stacked_height": (10.0, "mm"),  # 100
-    "mass": (10.0, "g"),  # 708, 778; the design's own floor (params.MIN_MASS)
-    "inner_radius": (1.0, "mm"), "outer_radius": (2.0, "mm"),  # 12, 20
-    "leg": (10.0, "mm"), "offset": (1.0, "mm"),  # 143.5 / 173.5, 26.8
-    "tip_radius": (0.5, "mm"), "wheel_radius": (3.0, "mm"), "wheel_track": (10.0, "mm"),  # 3 / 6, 30, 153.5
+    # the design (cli/designs.FIELDS); Table 1's Model S and L lie 6-70x above each
+    "segment": (20.0, "mm"),
+    "stacked_height": (10.0, "mm"),
+    "mass": (10.0, "g"),  # the design's own floor (params.MIN_MASS)
+    "inner_radius": (1.0, "mm"), "outer_radius": (2.0, "mm"),
+    "leg": (10.0, "mm"), "offset": (1.0, "mm"),
+    "tip_radius": (0.5, "mm"), "wheel_radius": (3.0, "mm"), "wheel_track": (10.0, "mm"),
 }
 
 

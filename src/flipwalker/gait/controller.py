@@ -106,13 +106,15 @@ class Controller:
             self._cancel_all("stop")
             self._finish(record, protocol.DONE)
         elif name == "estop":
-            self._kept.latch(True)
+            unsaved = self._kept.latch(True)
             self._cancel_all("estop")
-            self._finish(record, protocol.DONE)
+            self._finish(record, protocol.DONE, unsaved and "latched, but not saved: a restart would clear it "
+                         "(%s)" % unsaved)
         elif name == "clear":
-            self._kept.latch(False)
+            unsaved = self._kept.latch(False)
             self.last_error = None
-            self._finish(record, protocol.DONE)
+            self._finish(record, protocol.DONE, unsaved and "cleared, but not saved: a restart would latch it "
+                         "again (%s)" % unsaved)
         elif name == "keepalive":
             self._finish(record, protocol.DONE)
         elif name == "release":

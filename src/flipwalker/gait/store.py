@@ -37,12 +37,45 @@ class FileStore:
         return state
 
     def save(self, state):
+        """Write `state` to a new file beside the old one, flush it to the disk, rename it over the old one and
+        flush the folder. The temporary name is removed first and then created exclusively, so whatever was
+        planted there (a link to another file) is never written through."""
         import json
         import os
 
-        with open(self.path + ".tmp", "w") as f:
-            f.write(json.dumps(state))
-        os.rename(self.path + ".tmp", self.path)
+        tmp = self.path + ".tmp"
+        try:
+            os.remove(tmp)
+        except OSError:
+            pass
+        if hasattr(os, "O_EXCL"):  # CPython: O_EXCL fails rather than follow a link planted since
+            with os.fdopen(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600), "w") as f:
+                f.write(json.dumps(state))
+                f.flush()
+                os.fsync(f.fileno())
+        else:  # MicroPython: its littlefs on flash has no links; a file is on the flash once closed
+            with open(tmp, "w") as f:
+                f.write(json.dumps(state))
+        os.rename(tmp, self.path)
+        if hasattr(os, "O_DIRECTORY"):  # the rename, on the disk
+            folder = os.open(os.path.dirname(os.path.abspath(self.path)), os.O_RDONLY | os.O_DIRECTORY)
+            try:
+                os.fsync(folder)
+            finally:
+                os.close(folder)
+
+
+def fresh_start():
+    """The first command id after a state nobody can read: past every id handed out before, as far as can be
+    known. The clock in microseconds where it is set (a server's; the robot's once NTP set it), else (an
+    ESP32 counts from 2000 at boot) a random start below 2**48; under 2**53 either way (a JSON number)."""
+    import time
+
+    if time.gmtime()[0] >= 2025:
+        return time.time_ns() // 1000
+    import os
+
+    return int.from_bytes(os.urandom(6), "big") + 1
 
 
 class Kept:
@@ -67,23 +100,26 @@ class Kept:
             if isinstance(first, bool) or not isinstance(first, int) or first < 1 or not isinstance(estop, bool):
                 raise ValueError("state has no valid 'next_id' and 'estop'")
         except ValueError as error:  # we cannot know whether the e-stop was latched: latch it
-            first, estop = 1, True
+            first, estop = fresh_start(), True  # nor which ids were handed out: start past them all
             self._complain("state unreadable (%s): emergency stop latched to be safe" % (error,))
         self.next_id = self._reserved = first
         self.estop = estop
 
     def _save(self):
-        """Write the e-stop and reserve the next block of ids (before any of them is handed out)."""
+        """Write the e-stop and reserve the next block of ids (before any of them is handed out); the error
+        text where that failed, else None."""
         reserved = self.next_id + ID_BLOCK
         if self.store is None:
             self._reserved = reserved
-            return
+            return None
         try:
             self.store.save({"estop": self.estop, "next_id": reserved})
             self._reserved = reserved
+            return None
         except Exception as error:  # flash full, say: keep running, say so, try again at the next id
             self._reserved = self.next_id + 1
             self._complain("state not saved: %s" % (error,))
+            return str(error) or type(error).__name__
 
     def take_id(self):
         """The next command id, never one handed out before."""
@@ -93,7 +129,9 @@ class Kept:
         return self.next_id - 1
 
     def latch(self, on):
-        """Set the e-stop latch (True: latched), written at once."""
+        """Set the e-stop latch (True: latched), written at once; the error text where it could not be written
+        (it holds in memory: until a restart), else None."""
         if self.estop != on:
             self.estop = on
-            self._save()
+            return self._save()
+        return None
