@@ -129,6 +129,8 @@ def _labelled(progress, label):
 def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -> list[dict]:
     """Table 1 for one model: dimensions, d, L, weight (inputs), h by eq. (3) and by the twin (`climbing`:
     twin_climb), speeds from the twin and the design model (`model`: its `flip_section`)."""
+    from flipwalker.report import obstacles
+
     p, s = {k: v.value for k, v in paper.TABLE_1[key].items()}, f"Table 1, Model {key}"
     rows = [_input(s, q, u, p[k], v) for q, u, k, v in (
         ("length (one segment, 1 BL: E8)", "mm", "length", design.segment_length * 1e3), ("width", "mm", "width", design.width * 1e3),
