@@ -118,15 +118,42 @@ class TelemetryGait:
         return self.body.config
 
 
+def unreadable(record):
+    """Why `record` is not a telemetry record a TelemetryBody can read (a short text), or None: every field
+    the recording reads is there and is a number (a robot's bug, or whatever answers at its address, must
+    not end the recording)."""
+    try:
+        imus = [(record.get("imu") or {}).get(s) for s in SEGMENTS]
+        axes = [list(imu[k]) for imu in imus if imu for k in ("acc", "gyro")]
+        if any(len(a) != 3 for a in axes):
+            return "an IMU without 3 axes"
+        numbers = [record["uptime"], record["wheels"]["left"], record["wheels"]["right"], record["battery"]["v"],
+                   record["battery"]["i"], *(record["legs"][s] for s in SEGMENTS), *(x for a in axes for x in a)]
+    except (AttributeError, KeyError, TypeError, IndexError) as error:
+        return "%s: %s" % (type(error).__name__, error)
+    if not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in numbers):
+        return "a field is not a number"
+    return None
+
+
 class RobotLog:
     """A robot's recording from its telemetry: `telemetry(record)` logs one record as a Frame (the recorder's
-    tap is made at the first record, whose uptime is the recording's start)."""
+    tap is made at the first record, whose uptime is the recording's start). A record it cannot read is
+    skipped and counted (`skipped`), the first of them noted on /commands, and the recording goes on."""
 
     def __init__(self, recorder):
         self.recorder = recorder
         self.body = None
+        self.skipped = 0
 
     def telemetry(self, record):
+        why = unreadable(record)
+        if why is not None:
+            self.skipped += 1
+            if self.skipped == 1:
+                self.recorder.note("Warning", "robot telemetry record skipped (%s); later ones are counted "
+                                   "only" % why)
+            return None
         if self.body is None:
             self.body = TelemetryBody(record)
             tap = self.recorder.tap(self.body)
