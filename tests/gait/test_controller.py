@@ -228,7 +228,8 @@ def test_low_battery_stops_motion_and_refuses_new_motion():
     assert abs(telemetry["battery"]["v"] - body.volts) < 1e-3
     body.volts = protocol.BATTERY_RESUME_V - 0.05  # the cell recovers a little with the load off: not enough
     run(controller, body, DT)
-    assert "low battery" in controller.submit({"cmd": "step"})["reason"]
+    reason = controller.submit({"cmd": "step"})["reason"]
+    assert "low battery" in reason and ("at %.2f V" % body.volts) in reason  # what the cell reads now
     body.volts = protocol.LOW_BATTERY_V + 0.01
     run(controller, body, DT)
     assert "low battery" in controller.submit({"cmd": "step"})["reason"]

@@ -250,9 +250,10 @@ class Controller:
             self._power = "battery monitor unreadable: %s" % (error,)
             return
         volts = self._battery[0]
-        if volts < protocol.LOW_BATTERY_V:
-            self._power = "low battery: %.2f V is below %.2f V (motion again from %.2f V)" % (
-                volts, protocol.LOW_BATTERY_V, protocol.BATTERY_RESUME_V)
+        low = self._power is not None and self._power.startswith("low battery")
+        if volts < protocol.LOW_BATTERY_V or (low and volts < protocol.BATTERY_RESUME_V):  # the reading of now
+            self._power = "low battery: the cell is at %.2f V (motion stops below %.2f V and is allowed again " \
+                          "from %.2f V)" % (volts, protocol.LOW_BATTERY_V, protocol.BATTERY_RESUME_V)
         elif self._power is None or volts >= protocol.BATTERY_RESUME_V or self._power.startswith("battery monitor"):
             self._power = None
 
