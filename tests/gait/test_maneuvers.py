@@ -103,6 +103,18 @@ def test_a_climb_step_whose_client_is_gone_stops_driving_at_once():
     assert [p[0] for p in out["phases"]] == ["find the face", "back off to the start"], out["phases"]
 
 
+def test_an_estop_mid_maneuver_records_the_phase_it_cut():
+    controller, body = make()
+    record = controller.submit({"cmd": "climb_step"})
+    run(controller, body, 0.2)  # driving to the face: the first phase is in progress
+    controller.submit({"cmd": "estop"})
+    out = controller.outcome(record["id"])
+    assert out["status"] == protocol.CANCELLED, out
+    assert len(out["phases"]) == 1, out["phases"]
+    name, start, end, outcome = out["phases"][0]
+    assert name == "find the face" and start <= end and outcome.startswith("cut short: "), out["phases"]
+
+
 def test_a_climb_step_whose_client_is_gone_mid_flip_lands_that_flip_and_starts_no_other():
     controller, body = make()
     record = controller.submit({"cmd": "climb_step"})

@@ -272,7 +272,7 @@ class Controller:
 
     def _cancel_all(self, reason):
         """Stop now and cancel the running and the waiting commands with `reason`."""
-        self._halt()
+        self._halt(reason)
         if self._current:
             self._finish(self._current.record, protocol.CANCELLED, reason)
             self._current = None
@@ -280,10 +280,10 @@ class Controller:
             self._finish(motion.record, protocol.CANCELLED, reason)
         self._queue = []
 
-    def _halt(self):
+    def _halt(self, why="halted"):
         self._drive_until = None
         try:
-            self.sequencer.halt()
+            self.sequencer.halt(why)
         except Exception as error:  # keep the controller alive; report it unless an earlier cause is
             self.last_error = self.last_error or "halt: %s" % (error,)
 

@@ -44,6 +44,7 @@ class Timeline:
         self.seq = seq
         self.t0 = seq.body.now()
         self.phases = []
+        self.running = None  # (name, start) of the phase in progress
 
     def run(self, name, part):
         """Run the generator `part` as phase `name` and record it; returns its outcome. A maneuver being
@@ -51,11 +52,21 @@ class Timeline:
         seq = self.seq
         if seq.stopping:
             return "stopped before '%s'" % name
-        start = seq.body.now() - self.t0
+        self.running = (name, seq.body.now() - self.t0)
         seq.label(name)
         outcome = yield from part
-        self.phases.append([name, round(start, 2), round(seq.body.now() - self.t0, 2), outcome])
+        self._record(outcome)
         return outcome
+
+    def cut(self, why):
+        """The maneuver was dropped mid-phase (a stop, an e-stop): record the phase in progress as cut."""
+        if self.running is not None:
+            self._record("cut short: %s" % why)
+
+    def _record(self, outcome):
+        name, start = self.running
+        self.running = None
+        self.phases.append([name, round(start, 2), round(self.seq.body.now() - self.t0, 2), outcome])
 
 
 def drive_distance(seq, duty, distance):

@@ -150,8 +150,11 @@ class Sequencer:
         now; its outcome is then 'stopped ...'."""
         self.stopping = why
 
-    def halt(self):
-        """Stop now: wheels off, legs hold where they are, the motion is dropped without an outcome."""
+    def halt(self, why="halted"):
+        """Stop now: wheels off, legs hold where they are, the motion is dropped without an outcome (a
+        maneuver's phase in progress is recorded as cut short, `why`)."""
+        if self._task is not None and self.timeline is not None:
+            self.timeline.cut(why)
         self.body.set_wheels(0.0, 0.0)
         limit = self.settings["leg_limit"]
         for s in ("a", "b"):
