@@ -79,6 +79,15 @@ def test_every_table_of_the_markdown_is_on_the_page_row_for_row(made):
     assert "script" not in page.tags
 
 
+def test_the_page_says_it_is_a_report_so_a_second_report_may_write_over_it(made):
+    from flipwalker.cli.report import _html_folder
+    from flipwalker.report.html import is_report
+
+    folder, _, _ = made
+    assert is_report(folder / "index.html")
+    _html_folder(folder)  # an earlier report's folder is taken again (no exit)
+
+
 def test_the_page_refers_only_to_files_beside_it_and_each_figure_is_a_png(made):
     import matplotlib.image
 
@@ -130,3 +139,9 @@ def test_a_bad_html_folder_is_one_line_before_any_run(tmp_path):
         assert result.exit_code == 2 and says in result.output, result.output
         assert len(result.output.strip().splitlines()) == 1 and "Traceback" not in result.output
     assert file.read_text() == "mine"  # lost nothing
+    busy = tmp_path / "photos"
+    busy.mkdir()
+    (busy / "index.html").write_text("<html>my own page</html>")
+    result = runner.invoke(app, ["report", "--quick", "--html", str(busy)])
+    assert result.exit_code == 2 and "not empty, and not a page of flipwalker report" in result.output
+    assert (busy / "index.html").read_text() == "<html>my own page</html>"

@@ -54,7 +54,7 @@ def register(app: typer.Typer) -> None:
 
         It shows eq. (3)'s (d, L) surface with the twin's climbing heights; it opens offline (no script).
 
-        The full report with --html takes about a minute on 2 cores (tables 37 s, figures 21 s); --quick 25 s.
+        The full report with --html takes about two minutes on 2 cores (106 s measured); --quick about 25 s.
         """
         from flipwalker import report as rep
         from flipwalker.design.params import PRESETS
@@ -118,3 +118,7 @@ def _html_folder(folder: Path) -> None:
         fail(f"--html {str(folder)!r}: cannot make the folder: {e.strerror or e}")
     if not os.access(folder, os.W_OK | os.X_OK):
         fail(f"--html {str(folder)!r}: cannot write into it")
+    from flipwalker.report.html import is_report
+
+    if any(folder.iterdir()) and not is_report(folder / "index.html"):  # an earlier report is rewritten
+        fail(f"--html {str(folder)!r}: not empty, and not a page of flipwalker report: choose a new or empty folder")
