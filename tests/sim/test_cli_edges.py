@@ -64,6 +64,7 @@ def test_ctrl_c_exits_130_with_one_line_and_closes_what_it_opened(tmp_path, comm
     process.send_signal(signal.SIGINT)
     out, err = process.communicate(timeout=30)
     assert process.returncode == 130 and err.strip() == "interrupted", (process.returncode, err[-2000:])
-    if started.endswith(".mcap"):  # the recorder was closed on the way out: a complete file
-        summary, messages, _, _ = read_mcap(tmp_path / started)
-        assert summary is not None and messages["/legs"]
+    if started.endswith(".mcap"):  # the recorder was closed on the way out: a complete file (its summary
+        # and what it held: how many ticks came before the signal depends on the machine's load)
+        summary, _, _, metadata = read_mcap(tmp_path / started)
+        assert summary is not None and "versions" in metadata
