@@ -126,16 +126,22 @@ class Gate:
     (403), then, for /api/* and /stream, the token (401) with a lockout after repeated wrong ones (429).
 
     `names`: host names to serve besides loopback and IP literals. `limit` wrong tokens from one address
-    within `window_s` lock it out for `lockout_s`; at most `clients` addresses are remembered."""
+    within `window_s` lock it out for `lockout_s`, right token or not; `limit_all` from all addresses
+    together (many addresses, each under `limit`) lock out every address that has not presented the right
+    token within `window_s`: the guessing stops, the operator's e-stop does not. At most `clients`
+    addresses are remembered, of each kind."""
 
     def __init__(self, token, names=(), limit=protocol.WRONG_TOKENS, window_s=protocol.WRONG_TOKEN_WINDOW_S,
-                 lockout_s=protocol.LOCKOUT_S, clients=64):
+                 lockout_s=protocol.LOCKOUT_S, clients=64, limit_all=protocol.WRONG_TOKENS_ALL):
         if not isinstance(token, str) or not token:
             raise ValueError("a non-empty token is required")
         self.token = token
         self.names = tuple(n.lower() for n in names)
         self.limit, self.window_s, self.lockout_s, self.clients = limit, window_s, lockout_s, clients
+        self.limit_all = limit_all
         self._wrong = {}  # address -> [first wrong token time, count, locked until]
+        self._all = [0.0, 0, 0.0]  # the same, for all addresses together
+        self._known = {}  # address -> when it last presented the right token
 
     def refused(self, path, host, origin, header, query, client, now):
         """None if the request may go on; else (HTTP status, error text). `header`/`query` are the
@@ -150,8 +156,13 @@ class Gate:
         entry = self._wrong.get(client)
         if entry and now < entry[2]:
             return 429, "too many wrong tokens from %s: try again in %d s" % (client, int(entry[2] - now) + 1)
+        seen = self._known.get(client)
+        if now < self._all[2] and (seen is None or now - seen > self.window_s):
+            return 429, ("too many wrong tokens from many addresses: try again in %d s (addresses that "
+                         "presented the right token lately are let in)" % (int(self._all[2] - now) + 1))
         given = presented_token(header, query)
         if given is not None and same(given, self.token):
+            _remember(self._known, client, now, self.clients)
             return None
         if given is not None:
             self._count(client, now)
@@ -175,12 +186,27 @@ class Gate:
         entry = self._wrong.get(client)
         if entry is None or now - entry[0] > self.window_s:
             if entry is None and len(self._wrong) >= self.clients:  # forget the longest-known address
-                oldest = None
-                for key in self._wrong:
-                    if oldest is None or self._wrong[key][0] < self._wrong[oldest][0]:
-                        oldest = key
-                self._wrong.pop(oldest)
+                self._wrong.pop(_oldest(self._wrong, lambda e: e[0]))
             entry = self._wrong[client] = [now, 0, 0.0]
-        entry[1] += 1
-        if entry[1] >= self.limit:
-            entry[0], entry[1], entry[2] = now, 0, now + self.lockout_s
+        for counted, limit in ((entry, self.limit), (self._all, self.limit_all)):
+            if now - counted[0] > self.window_s:
+                counted[0], counted[1] = now, 0
+            counted[1] += 1
+            if counted[1] >= limit:
+                counted[0], counted[1], counted[2] = now, 0, now + self.lockout_s
+
+
+def _oldest(table, when):
+    """The key of `table` whose value is the oldest by `when(value)`."""
+    oldest = None
+    for key in table:
+        if oldest is None or when(table[key]) < when(table[oldest]):
+            oldest = key
+    return oldest
+
+
+def _remember(table, key, now, most):
+    """table[key] = now, forgetting the oldest entry where `most` are kept already."""
+    if key not in table and len(table) >= most:
+        table.pop(_oldest(table, lambda t: t))
+    table[key] = now

@@ -39,6 +39,8 @@ BATTERY_RESUME_V = 3.5  # ...and motion is allowed again only once the cell read
 WRONG_TOKENS = 10  # this many wrong tokens from one address within WRONG_TOKEN_WINDOW_S ...
 WRONG_TOKEN_WINDOW_S = 60.0
 LOCKOUT_S = 60.0  # ... and every request from it gets 429 for this long, right token or not
+WRONG_TOKENS_ALL = 100  # this many from all addresses together within the window lock out every address
+# that has not presented the right token within it (so the operator's e-stop still gets in), for LOCKOUT_S
 READ_TIMEOUT_S = 5.0  # a request (line, headers, body) must arrive whole within this after it begins
 JSON_TYPE = "application/json"  # the only media type POST /api/command accepts (else 415)
 LEG_LIMIT_DEG = 135.0  # the DS3225's 270 degree range, either side of neutral

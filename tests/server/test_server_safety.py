@@ -186,6 +186,21 @@ def test_a_command_from_another_origin_is_403(client, live, origin, code):
     assert response.status_code == code, (origin, response.text)
 
 
+def test_wrong_tokens_from_many_addresses_lock_out_strangers_but_not_the_operator():
+    guard = gate.Gate(TOKEN, limit=10, limit_all=5, lockout_s=30.0)
+
+    def ask(address, token, now):
+        refused = guard.refused("/api/command", "127.0.0.1", None, None, token, address, now)
+        return 200 if refused is None else refused[0]
+
+    assert ask("10.0.0.1", TOKEN, 0.0) == 200  # the operator, before the guessing
+    codes = [ask("10.0.1.%d" % k, "guess-%d" % k, 1.0 + k) for k in range(6)]  # one guess per address
+    assert codes == [401] * 5 + [429], codes  # the fifth guess in all locks out every stranger
+    assert ask("10.0.2.1", TOKEN, 7.0) == 429  # even with the right token: a guess must not be told apart
+    assert ask("10.0.0.1", TOKEN, 7.0) == 200  # the operator's e-stop still gets in
+    assert ask("10.0.2.1", TOKEN, 36.0) == 200  # after the lockout
+
+
 def test_repeated_wrong_tokens_get_429_even_with_the_right_token_until_the_lockout_ends():
     guard = gate.Gate(TOKEN, lockout_s=1.0)  # the shipped limit, a short lockout
     with LiveServer(create_app(RobotBackend("http://127.0.0.1:9", TOKEN, timeout=0.5), TOKEN, gate=guard)) as server:
