@@ -23,7 +23,7 @@ def runner():
 @pytest.fixture(scope="module")
 def live(runner):
     """The app over the runner (the lockout after wrong tokens has its own tests, over its own server)."""
-    with LiveServer(create_app(TwinBackend(runner), TOKEN, gate=gate.Gate(TOKEN, limit=MANY))) as server:
+    with LiveServer(create_app(TwinBackend(runner), TOKEN, gate=gate.Gate(TOKEN, limit=MANY, limit_all=MANY))) as server:
         yield server
 
 
