@@ -51,6 +51,22 @@ def test_ctrl_c_keeps_finished_rows_and_a_rerun_runs_only_the_rest(reference, tm
     assert sweeps.run(tiny(n_legs=3), out, workers=2).ran == 0
 
 
+def test_a_damaged_row_is_set_aside_and_run_again_on_resume(reference, tmp_path):
+    out = tmp_path / "r.parquet"
+    first = sweeps.run(tiny(n_legs=3), out, workers=1)
+    store = sweeps.Store(out, "walk")
+    victim, other = sorted(store.keys())[:2]
+    whole = store.path(victim).read_bytes()
+    store.path(victim).write_bytes(whole[: len(whole) // 2])  # truncated (a full disk, an interrupted copy)
+    store.path(other).write_bytes(b"")
+    again = sweeps.run(tiny(n_legs=3), out, workers=1)
+    assert again.damaged == 2 and again.ran == 2 and again.kept == 10
+    assert comparable(again.rows) == comparable(first.rows)
+    assert sorted(p.name for p in (out / sweeps.store.DAMAGED).iterdir()) == sorted(
+        store.path(k).name for k in (victim, other))
+    assert pq.read_table(out).num_rows == 12  # the folder reads back whole, the set-aside files skipped
+
+
 def test_a_worker_killed_mid_sweep_loses_no_point(reference, tmp_path):
     kill = KillOne(lambda: [p.pid for p in pool_workers()])
     result = sweeps.run(tiny(n_legs=3), tmp_path / "r.parquet", workers=2, progress=kill)

@@ -193,13 +193,16 @@ def sweep_command(experiment: str):
         rows = result.rows
         if as_json:
             echo_json({"experiment": experiment, "model": base.name, "out": None if out is None else str(out),
-                       "ran": result.ran, "kept": result.kept, "lost": len(result.lost),
+                       "ran": result.ran, "kept": result.kept, "lost": len(result.lost), "damaged": result.damaged,
                        "rows": [_json_safe(r) for r in rows]})
         else:
             _summary(f"{experiment}, FlipWalker {base.name}: {len(rows)} runs", rows, swept, axes, what)
             counts = ", ".join(f"{sum(r['status'] == s for r in rows)} {s}" for s in sweeps.catalog.STATUSES)
             kept = "" if out is None else f", {result.kept} already in {out}"
             typer.echo(f"{result.ran} ran now{kept}: {counts}")
+            if result.damaged:
+                typer.echo(f"{result.damaged} rows in {out} did not read back: set aside in "
+                           f"{out / sweeps.store.DAMAGED} and run again")
         if plot is not None and rows:
             from flipwalker.sweeps.figures import draw
 

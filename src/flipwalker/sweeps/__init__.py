@@ -27,12 +27,14 @@ __all__ = ["EXPERIMENTS", "MAX_POINTS", "EngineError", "Experiment", "Measure", 
 @dataclass
 class Result:
     """rows: every point's row in point order (lost points left out); ran: points run now; kept: points
-    the folder already had; lost: points whose worker died engines.MAX_DEATHS times (rerun to try again)."""
+    the folder already had; lost: points whose worker died engines.MAX_DEATHS times (rerun to try again);
+    damaged: rows in the folder that did not read back, set aside (store.DAMAGED) and run again."""
 
     rows: list
     ran: int
     kept: int
     lost: list
+    damaged: int = 0
 
 
 def run(sweep: Sweep, folder: Path, workers: int | None = None, scheduler: str | None = None, client=None,
@@ -45,6 +47,7 @@ def run(sweep: Sweep, folder: Path, workers: int | None = None, scheduler: str |
     """
     store = Store(folder, sweep.experiment)
     points = list({p.key: p for p in sweep.points()}.values())  # a value given twice is one point
+    damaged = store.set_aside_damaged()
     have = store.keys()
     todo = [p for p in points if p.key not in have]
     kept, written = len(points) - len(todo), set()
@@ -67,4 +70,4 @@ def run(sweep: Sweep, folder: Path, workers: int | None = None, scheduler: str |
         lost = engines.dask(valid, on_row, scheduler, workers, client=client)
     else:
         lost = engines.local(valid, on_row, workers)
-    return Result(store.read([p.key for p in points]), len(written), kept, lost)
+    return Result(store.read([p.key for p in points]), len(written), kept, lost, damaged)

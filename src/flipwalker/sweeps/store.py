@@ -17,6 +17,7 @@ from flipwalker.sweeps.catalog import DESIGN_FIELDS, EXPERIMENTS, ROW_FIELDS, ST
 
 MANIFEST = "_sweep.json"
 PREFIX, SUFFIX = "point-", ".parquet"
+DAMAGED = "_damaged"  # where a row that does not read back goes on resume (pyarrow skips "_" names)
 
 
 class StoreError(ValueError):
@@ -66,6 +67,25 @@ class Store:
     def keys(self) -> set:
         """The keys of the rows already written."""
         return {p.name[len(PREFIX):-len(SUFFIX)] for p in self.folder.glob(f"{PREFIX}*{SUFFIX}")}
+
+    def set_aside_damaged(self) -> int:
+        """Move every row file that does not read back as one row of this schema (truncated by a full disk or
+        a copy, say) into DAMAGED, so its point runs again; how many were moved."""
+        import pyarrow.parquet as pq
+
+        moved = 0
+        for key in sorted(self.keys()):
+            path = self.path(key)
+            try:
+                meta = pq.read_metadata(path)
+                whole = meta.num_rows == 1 and meta.schema.to_arrow_schema().names == self.schema.names
+            except (OSError, ValueError):  # pyarrow's ArrowInvalid is a ValueError
+                whole = False
+            if not whole:
+                (self.folder / DAMAGED).mkdir(exist_ok=True)
+                os.replace(path, self.folder / DAMAGED / path.name)
+                moved += 1
+        return moved
 
     def write(self, row: dict) -> None:
         """Write one row whole, or not at all."""
