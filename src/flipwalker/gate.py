@@ -184,12 +184,12 @@ class Gate:
 
     def _count(self, client, now):
         entry = self._wrong.get(client)
-        if entry is None or now - entry[0] > self.window_s:
-            if entry is None and len(self._wrong) >= self.clients:  # forget the longest-known address
+        if entry is None:
+            if len(self._wrong) >= self.clients:  # forget the longest-known address
                 self._wrong.pop(_oldest(self._wrong, lambda e: e[0]))
             entry = self._wrong[client] = [now, 0, 0.0]
         for counted, limit in ((entry, self.limit), (self._all, self.limit_all)):
-            if now - counted[0] > self.window_s:
+            if now - counted[0] > self.window_s:  # a window past its end starts again
                 counted[0], counted[1] = now, 0
             counted[1] += 1
             if counted[1] >= limit:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 
 from flipwalker.design.params import Design
-from flipwalker.sim.model import geometry, robot_xml, scene_xml
+from flipwalker.sim.model import compile_model, geometry, robot_xml, scene_xml
 
 MUJOCO_FLOOR = "4.0.1"  # pyproject's: the oldest MuJoCo the tests pass on (README, Development)
 PREVIEW = "flipwalker.png"
@@ -16,10 +16,9 @@ PREVIEW_SIZE = (640, 480)  # width, height in pixels
 
 def files(design: Design, terrain: str = "floor") -> dict:
     """{file name: its text (str) or bytes} of the folder. An unknown terrain raises ValueError first."""
-    scene = scene_xml(design, terrain)
-    robot = robot_xml(design)
-    return {"flipwalker.xml": robot, "scene.xml": scene, "README.md": readme(design, terrain),
-            "LICENSE": licence(), "CHANGELOG.md": changelog(design), PREVIEW: preview(robot, scene)}
+    return {"flipwalker.xml": robot_xml(design), "scene.xml": scene_xml(design, terrain),
+            "README.md": readme(design, terrain), "LICENSE": licence(), "CHANGELOG.md": changelog(design),
+            PREVIEW: preview(compile_model(design, terrain))}
 
 
 def licence() -> str:
@@ -47,13 +46,12 @@ def changelog(design: Design) -> str:
 """
 
 
-def preview(robot: str, scene: str) -> bytes:
-    """A PNG of the scene at the `home` keyframe, seen from the front left and above (offscreen GL:
-    MUJOCO_GL=egl or osmesa without a display)."""
+def preview(model) -> bytes:
+    """A PNG of the scene `model` (compile_model's) at the `home` keyframe, seen from the front left and above
+    (offscreen GL: MUJOCO_GL=egl or osmesa without a display)."""
     import imageio.v3 as iio
     import mujoco
 
-    model = mujoco.MjModel.from_xml_string(scene, {"flipwalker.xml": robot.encode()})
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     mujoco.mj_forward(model, data)
