@@ -49,7 +49,7 @@ def bare(run, log):
     """Step from each recorded tick with one mujoco.mj_step call per step; returns (cpu s, wall s)."""
     model, joint = run.twin.model, run.twin.joint
     data = mujoco.MjData(model)
-    k = run.steps_per_tick
+    k = run.loop.steps
     cpu = wall = 0.0
     for qpos, qvel, ctrl, branch in log:
         joint.set_branch(branch)
@@ -108,8 +108,8 @@ def measure(cycles=2, seed=0, repeats=5):
         "flips_done": sum(o == "done" for o in outcomes), "flips": len(outcomes), "sim_seconds": sim,
         "real_time_factor": rtf, "box_step_us": 1e6 * box,
         "real_time_factor_at_reference": rtf * 1e6 * box / REFERENCE_BOX_US,
-        "twin_step_us": 1e6 * twin_cpu / steps, "bare_step_us": 1e6 * bare_cpu / (len(log) * run.steps_per_tick),
-        "twin_over_bare": (twin_cpu / steps) / (bare_cpu / (len(log) * run.steps_per_tick)),
+        "twin_step_us": 1e6 * twin_cpu / steps, "bare_step_us": 1e6 * bare_cpu / (len(log) * run.loop.steps),
+        "twin_over_bare": (twin_cpu / steps) / (bare_cpu / (len(log) * run.loop.steps)),
         "twin_cpu_s": [t[0] for t in twin_times], "bare_cpu_s": [t[0] for t in bare_times],
         "twin_wall_s": [t[1] for t in twin_times], "bare_wall_s": [t[1] for t in bare_times],
     }

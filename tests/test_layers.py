@@ -81,6 +81,60 @@ def test_no_import_runs_up_a_floor():
     assert not up, "\n".join(up)
 
 
+def _package_imports():
+    """{package: {packages it imports}} over src/flipwalker, by the first name under flipwalker."""
+    root = Path(SRC) / "flipwalker"
+    graph = {}
+    for path in sorted(root.rglob("*.py")):
+        top = path.relative_to(root).parts[0].removesuffix(".py")
+        if top != "__init__":
+            graph.setdefault(top, set()).update(
+                n.split(".")[1] for n in _imports(path) if n.split(".")[1] in FLOORS and n.split(".")[1] != top)
+    return graph
+
+
+def _circles(graph):
+    """Every package that reaches itself through the imports of `graph`, as 'a -> b -> a'."""
+    found = []
+    for start in sorted(graph):
+        paths = [[start, nxt] for nxt in sorted(graph[start])]
+        while paths:
+            path = paths.pop()
+            if path[-1] == start:
+                found.append(" -> ".join(path))
+            elif path[-1] not in path[:-1]:
+                paths.extend(path + [nxt] for nxt in sorted(graph.get(path[-1], ())))
+    return found
+
+
+def test_no_packages_import_each_other_in_a_circle_on_one_floor_or_across():
+    assert not _circles(_package_imports()), _circles(_package_imports())
+    assert _circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == ["a -> b -> c -> a", "b -> c -> a -> b",
+                                                                        "c -> a -> b -> c"]
+
+
+def _classes_and_calls(root):
+    """(subclasses of Twin as 'path: Class', modules that call mujoco.mj_step) over the .py under `root`."""
+    import ast
+
+    subclasses, steppers = [], set()
+    for path in sorted(Path(root).rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ClassDef) and any(getattr(b, "id", getattr(b, "attr", None)) == "Twin"
+                                                      for b in node.bases):
+                subclasses.append(f"{path.relative_to(root)}: {node.name}")
+            if isinstance(node, ast.Attribute) and node.attr == "mj_step":
+                steppers.add(str(path.relative_to(root)))
+    return subclasses, steppers
+
+
+def test_twin_is_subclassed_nowhere_and_only_the_physics_steps_mujoco():
+    subclasses, steppers = _classes_and_calls(Path(SRC) / "flipwalker")
+    assert not subclasses and steppers == {"sim/physics.py"}, (subclasses, steppers)
+    tests_subclasses, _ = _classes_and_calls(Path(__file__).resolve().parent)
+    assert not tests_subclasses, tests_subclasses
+
+
 MAX_LINES = 400
 """The issue's bound on one module: past it, a module does more than one job and is split along them."""
 

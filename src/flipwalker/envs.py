@@ -53,7 +53,8 @@ from flipwalker.gait import GAIT_DT
 from flipwalker.gait.estimator import tilt
 from flipwalker.sim import SimulationError, Twin
 from flipwalker.sim.terrain import terrain_xml
-from flipwalker.sim.twin import MAX_SPEED
+from flipwalker.sim.physics import MAX_SPEED
+from flipwalker.sim.loop import GaitLoop
 from flipwalker.sim.views import ChaseCamera, PacedViewer, has_display
 
 MAX_EPISODE_STEPS = 500  # gait ticks per episode (10 s of body time), the registered TimeLimit
@@ -119,12 +120,12 @@ class FlipWalkerEnv(gym.Env):
         if hasattr(self, "twin"):
             self._close_views()
         self.twin, self.design, self.terrain_seed = twin, design, terrain_seed
-        self.steps_per_tick = twin.steps_in(GAIT_DT)
+        self.loop = GaitLoop(twin)  # the agent is the controller: it sets the actuators before each tick
 
     @property
     def dt(self) -> float:
         """Simulated seconds per step (one gait tick), as Gymnasium's MuJoCo environments give theirs."""
-        return self.steps_per_tick * self.twin.timestep
+        return self.loop.period
 
     def _obs(self):
         t = self.twin
@@ -187,7 +188,7 @@ class FlipWalkerEnv(gym.Env):
         t.set_leg("b", float(leg_b))
         t.set_wheels(float(left), float(right))
         try:
-            t.step(self.steps_per_tick)
+            self.loop.tick()
         except SimulationError as e:
             self._ended = True
             return self._obs_safe(), 0.0, True, False, {"error": str(e)}

@@ -20,16 +20,9 @@ def _energy(twin):
     ("robot", "segment b fell back after 2 tries"),  # the robot cannot see its legs stall: they "reach" 133 deg
     ("measured", "segment b did not lift off (legs of b stalled at"),  # a servo with feedback would
 ])
-def test_too_little_leg_torque_cannot_lift_the_segment_and_nothing_switches(monkeypatch, sensing, why):
+def test_too_little_leg_torque_cannot_lift_the_segment_and_nothing_switches(sensing, why):
     # below the lift-off torque (0.35 N m for a 250 mm segment, docs/paper-errata.md E6) the legs stall
-    from flipwalker.sim import twin as twin_module
-
-    class Sensing(twin_module.Twin):  # experiments.Run builds its Twin itself
-        def __init__(self, *args, **kwargs):
-            super().__init__(*args, sensing=sensing, **kwargs)
-
-    monkeypatch.setattr(twin_module, "Twin", Sensing)
-    run = experiments.Run(MODEL_L.with_(name="weak", servo_stall_torque=0.3))
+    run = experiments.Run(MODEL_L.with_(name="weak", servo_stall_torque=0.3), sensing=sensing)
     twin, seq = run.twin, run.sequencer
     assert twin.sensing == sensing
     outcome = run.command(STEP, timeout=20.0)

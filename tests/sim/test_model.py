@@ -69,7 +69,7 @@ def test_every_terrain_holds_the_robot_and_survives_random_legs(terrain):
 
 
 def test_solver_settings_fit_the_step_and_the_gait():
-    from flipwalker.experiments import GAIT_DT
+    from flipwalker.gait import GAIT_DT
 
     model = compile_model(MODEL_L)
     dt = model.opt.timestep

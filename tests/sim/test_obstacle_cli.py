@@ -61,7 +61,8 @@ def test_a_climb_over_seeds_counts_the_tries():
 
 
 def test_frame_hook_sees_every_tick_and_changes_nothing():
-    from flipwalker.experiments import GAIT_DT, run_climb, run_gap, run_step
+    from flipwalker.experiments import run_climb, run_gap, run_step
+    from flipwalker.gait import GAIT_DT
 
     for run in (lambda hook: run_climb(MODEL_L, 0.03, 1, frame_hook=hook),
                 lambda hook: run_step(MODEL_L, 0.03, 0.0, 1, maneuver=True, frame_hook=hook),

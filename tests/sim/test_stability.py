@@ -7,7 +7,8 @@ random step) matches the per-step integral of the same walk.
 import numpy as np
 import pytest
 
-import flipwalker.sim.twin as twin_module
+import flipwalker.sim.body as body_module
+from flipwalker.sim import SimulationError
 from flipwalker import experiments
 from flipwalker.design.params import MODEL_L
 from flipwalker.sim import Twin
@@ -47,7 +48,7 @@ def _walk_energy():
 
 def test_sampled_energy_matches_the_per_step_integral(monkeypatch):
     sampled, pose = _walk_energy()
-    monkeypatch.setattr(twin_module, "POWER_DT", 1e-9)  # a window of one step: every step sampled
+    monkeypatch.setattr(body_module, "POWER_DT", 1e-9)  # a window of one step: every step sampled
     exact, same_pose = _walk_energy()
     assert same_pose == pose  # sampling does not touch the physics
     # one sample per 20 ms window at a random step is unbiased but noisy: the servo's stall-current bursts
@@ -63,5 +64,5 @@ def test_a_nan_state_stops_the_run_with_the_warning_after_a_reset_too(tmp_path, 
         t.reset()
         t.step(3)
         t.data.qpos[0] = float("nan")
-        with pytest.raises(twin_module.SimulationError, match="mjWARN_BADQPOS"):
+        with pytest.raises(SimulationError, match="mjWARN_BADQPOS"):
             t.step(3)

@@ -1,4 +1,4 @@
-"""sim.world: two robots in one MuJoCo world, each its own Body, Sequencer, cable joint and seed."""
+"""sim.physics.World: two robots in one MuJoCo world, each its own Body, Sequencer, cable joint and seed."""
 
 import pytest
 
@@ -7,7 +7,7 @@ from flipwalker.design.params import MODEL_L
 from flipwalker.gait.sequencer import Sequencer
 from flipwalker.sim import Twin, gait_settings
 from flipwalker.sim.terrain import SlottedFrame
-from flipwalker.sim.world import World
+from flipwalker.sim.physics import World
 
 APART = ((0.0, 0.0, 0.0), (0.0, 0.5, 0.0))  # side by side, 0.5 m apart: they never meet
 
@@ -34,8 +34,7 @@ def test_the_world_holds_two_prefixed_robots_and_each_reads_its_own_parts():
     two.set_leg("a", 0.5)
     assert world.data.ctrl[world.model.actuator("r2/servo_a").id] == 0.5
     assert world.data.ctrl[world.model.actuator("r1/servo_a").id] == 0.0
-    with pytest.raises(RuntimeError, match="step the World"):
-        one.step()
+    assert not hasattr(one, "step") and not hasattr(one, "reset")  # a body: the World steps and resets it
 
 
 def test_both_robots_walk_independently_each_with_its_own_sequencer():

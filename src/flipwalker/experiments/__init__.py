@@ -12,12 +12,12 @@ from flipwalker.experiments.climb import ClimbResult, measured_climbing_height, 
 from flipwalker.experiments.cot import cost_of_transport
 from flipwalker.experiments.drive import run_drive
 from flipwalker.experiments.gap import GapResult, gap_widths, placements, run_gap
-from flipwalker.experiments.harness import GAIT_DT, Record, Run, RunResult
+from flipwalker.experiments.harness import Record, Run, RunResult
 from flipwalker.experiments.step import APPROACHES, StepResult, highest_step, run_step
 from flipwalker.experiments.terrain import TerrainResult, run_course, run_terrain
 from flipwalker.experiments.walk import run_flip
 
-__all__ = ["APPROACHES", "GAIT_DT", "ClimbResult", "GapResult", "Record", "Run", "RunResult", "StepResult", "gap_widths",
+__all__ = ["APPROACHES", "ClimbResult", "GapResult", "Record", "Run", "RunResult", "StepResult", "gap_widths",
            "placements", "run_gap",
            "cost_of_transport", "highest_step", "measured_climbing_height", "run_climb", "run_drive", "run_flip",
            "run_step", "slow_push", "static_reach", "TerrainResult", "run_course", "run_terrain"]

@@ -1,6 +1,6 @@
 """Two robots climb together (paper Section IV-B, Figs. 7 and 8), and one robot alone on the same obstacle.
 
-Two robots in one World (sim.world), each with its own Sequencer, one behind the other on the floor before
+Two robots in one World (sim.physics), each with its own Sequencer, one behind the other on the floor before
 the obstacle: the 80 mm stage (a terrain.Step with room on top for both) or the slotted wood frame
 (paper.FRAME high: terrain.SlottedFrame). A small planner sequences them from what they sense - each
 estimator's pose, each segment's IMU, the drives it commanded, the flips it completed - and from what the
@@ -80,21 +80,19 @@ class Crew:
     """The World's robots, each with its own Sequencer, ticked together at the gait rate."""
 
     def __init__(self, design, terrain, seed, starts, hook=None):
-        from flipwalker.gait import GAIT_DT
         from flipwalker.gait.sequencer import Sequencer
         from flipwalker.sim import gait_settings
-        from flipwalker.sim.world import World
+        from flipwalker.sim.loop import GaitLoop
+        from flipwalker.sim.physics import World
 
         self.world = World(design, terrain, seed, starts)
         self.sequencers = [Sequencer(r, gait_settings(design)) for r in self.world.robots]
-        self.steps, self.hook = self.world.steps_in(GAIT_DT), hook
+        hooks = [] if hook is None else [lambda outcomes: hook(self.world)]
+        self.loop = GaitLoop(self.world, self.sequencers, hooks=hooks)
 
     def tick(self):
-        outcomes = [s.tick() for s in self.sequencers]
-        self.world.step(self.steps)
-        if self.hook is not None:
-            self.hook(self.world)
-        return outcomes
+        """One gait tick of every robot (sim.loop.GaitLoop); their outcomes."""
+        return self.loop.tick()
 
     def command(self, robot, obj, timeout=STEP_TIMEOUT_S, until=None):
         """Run one protocol command on `robot` to its outcome; `until()` true ends it early as done."""

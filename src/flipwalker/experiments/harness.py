@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass
 from flipwalker import protocol
 from flipwalker.design import transport
 from flipwalker.design.params import MODEL_L, Design
-from flipwalker.gait import GAIT_DT
+from flipwalker.sim.loop import GaitLoop
 
 
 STEP = {"cmd": "step", "direction": "forward"}  # the command every experiment walks by
@@ -60,16 +60,16 @@ def reusing_twins():
         keep_twins(False)
 
 
-def _twin(design, terrain, seed):
+def _twin(design, terrain, seed, sensing):
     """A Twin for a Run: the kept one rewound where it shows the same world, else a new one."""
     from flipwalker.sim import Twin
     from flipwalker.sim.terrain import terrain_xml
 
     if not getattr(_kept, "on", False):
-        return Twin(design=design, terrain=terrain, seed=seed)
-    world = (design, terrain_xml(terrain, seed))
+        return Twin(design=design, terrain=terrain, seed=seed, sensing=sensing)
+    world = (design, terrain_xml(terrain, seed), sensing)
     if world != _kept.world:
-        _kept.world, _kept.twin = world, Twin(design=design, terrain=terrain, seed=seed)
+        _kept.world, _kept.twin = world, Twin(design=design, terrain=terrain, seed=seed, sensing=sensing)
         return _kept.twin
     _kept.twin.terrain = terrain  # the same world, maybe from another Step or Ledge object
     _kept.twin.reset(seed, rewind=True)
@@ -85,14 +85,15 @@ class Record:
 
 class Run:
     """A Twin with the shared Sequencer, ticked at the gait rate; `frame_hook(twin)` sees every tick, and
-    `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait.
+    `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait,
+    `sensing` is the Twin's (sim.body.SENSING).
 
     A `recorder` (flipwalker.recording.Recorder) logs the run: the gait talks to the twin through its tap
     (so it logs the readings the gait got without drawing new sensor noise: the walk stays the same), and
     it hears of every command, every outcome and every tick."""
 
     def __init__(self, design: Design = MODEL_L, terrain="floor", seed: int = 0, frame_hook=None,
-                 gait: dict | None = None, recorder=None):
+                 gait: dict | None = None, recorder=None, sensing: str = "robot"):
         from flipwalker.gait.sequencer import DEFAULTS, Sequencer
         from flipwalker.sim import gait_settings
 
@@ -100,23 +101,25 @@ class Run:
         if unknown:
             raise ValueError("unknown gait setting %s; known: %s" % (", ".join(unknown), ", ".join(sorted(DEFAULTS))))
         self.design, self.seed = design, seed
-        self.twin = _twin(design, terrain, seed)
+        self.twin = _twin(design, terrain, seed, sensing)
         body = self.twin if recorder is None else recorder.tap(self.twin)
         self.sequencer = Sequencer(body, {**gait_settings(design), **(gait or {})})
-        self.hook, self.recorder = frame_hook, recorder
+        self.hook, self.recorder = frame_hook, recorder  # an experiment may put its own hook in
         if recorder is not None:
             recorder.follow(self.sequencer)
-        self.steps_per_tick = self.twin.steps_in(GAIT_DT)
+        self.loop = GaitLoop(self.twin, [self.sequencer], hooks=[self._after])
 
-    def tick(self):
-        outcome = self.sequencer.tick()
-        self.twin.step(self.steps_per_tick)
+    def _after(self, outcomes):
+        """After each tick's step: the frame hook sees the twin, the recorder logs the tick."""
         if self.hook is not None:
             self.hook(self.twin)
         if self.recorder is not None:
-            self.recorder.outcome(outcome)
+            self.recorder.outcome(outcomes[0])
             self.recorder(self.twin)
-        return outcome
+
+    def tick(self):
+        """One gait tick (sim.loop.GaitLoop); the sequencer's outcome, None while its command runs on."""
+        return self.loop.tick()[0]
 
     def start(self, obj):
         """Hand one protocol command to the sequencer (the recorder notes it)."""

@@ -110,7 +110,7 @@ class Recorder:
         return frame
 
     def _photo(self, twin):
-        from flipwalker.server.runner import encode_jpeg
+        from flipwalker.sim.camera import encode_jpeg
 
         self._rendered = twin
         return encode_jpeg(twin.camera_frame(*CAMERA_SIZE))

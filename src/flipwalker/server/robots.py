@@ -16,7 +16,7 @@ PREFIX = re.compile(r"/(r[1-9])(/.*)?", re.S)  # fullmatch: "$" would also match
 
 
 def robot_name(index):
-    """The prefix of robot `index` (0-based) without slashes: "r1", "r2", ... (sim.world's names)."""
+    """The prefix of robot `index` (0-based) without slashes: "r1", "r2", ... (sim.physics.prefix)."""
     return "r%d" % (index + 1)
 
 

@@ -1,7 +1,7 @@
 """The twin's control loop: physics in real time, the gait at protocol.GAIT_HZ, the cameras only while someone watches.
 
-One thread steps the physics so that simulated time keeps up with the wall clock times `speed` and ticks the
-controller every 1/tick_hz s of simulated time; a second thread renders the cameras (their GL contexts live in
+One thread runs the gait loop (sim.loop.GaitLoop, the loop every experiment runs: tick the controller, step
+the physics one gait period) so that simulated time keeps up with the wall clock times `speed`; a second thread renders the cameras (their GL contexts live in
 that thread) at most at `fps`, each only while a stream client watches it: the onboard camera, and the chase
 camera (sim.views.ChaseCamera, a third-person view that follows segment a, at the onboard camera's size). Both hold `twin.lock`
 while they touch MjData, and so does every call from the HTTP side, so the controller is never re-entered.
@@ -12,12 +12,11 @@ outcome go on /commands (recording.served.CommandLog). The recorder renders its 
 thread, which closes it when it ends; a recorder that fails is dropped (the error shows in /api/twin) and
 the twin runs on.
 
-Over a sim.world.World (`serve --robots N`, `build_world`) there is one runner per robot, each answering for
+Over a sim.physics.World (`serve --robots N`, `build_world`) there is one runner per robot, each answering for
 its own robot and rendering its own cameras; the first one's physics thread steps the World and ticks every
 robot's controller (`crew`), and a reset is the World's, for all of them.
 """
 
-import io
 import math
 import threading
 import time
@@ -46,15 +45,6 @@ def jsonable(value):
     return value
 
 
-def encode_jpeg(frame, quality=80):
-    """JPEG bytes of an (H, W, 3) uint8 frame, with Pillow."""
-    from PIL import Image
-
-    buffer = io.BytesIO()
-    Image.fromarray(frame).save(buffer, "JPEG", quality=quality)
-    return buffer.getvalue()
-
-
 def check_speed(speed):
     """Raise ValueError unless `speed` (simulated s per wall s) is in (0, 100]."""
     if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not 0.0 < speed <= 100.0:
@@ -77,11 +67,13 @@ def _controller(design, body, state, options):
 class TwinRunner:
     """Runs `controller` over `twin` in a background thread; the HTTP app's only way to the twin."""
 
-    def __init__(self, twin, controller, speed=1.0, tick_hz=protocol.GAIT_HZ, fps=20.0, size=(320, 240),
-                 recorder=None):
+    def __init__(self, twin, controller, speed=1.0, fps=20.0, size=(320, 240), recorder=None):
+        from flipwalker.sim.loop import GaitLoop
+
         check_speed(speed)
         self.twin, self.controller = twin, controller
-        self.physics, self.leader, self.crew = twin, self, [self]  # over a World: build_world sets these
+        self.loop = GaitLoop(twin, [controller])  # the experiments' loop: the twin served is the twin measured
+        self.leader, self.crew = self, [self]  # over a World: build_world sets these
         self.recorder = recorder
         self._commands = None
         if recorder is not None:
@@ -89,7 +81,6 @@ class TwinRunner:
 
             self._commands = CommandLog(recorder)
         self.speed, self.fps, self.size = float(speed), float(fps), size
-        self.steps_per_tick = twin.steps_in(1.0 / tick_hz)
         self._stop = threading.Event()
         self._watchers = {camera: 0 for camera in CAMERAS}
         self._watch = threading.Condition()
@@ -131,15 +122,18 @@ class TwinRunner:
         check_speed(options.get("speed", 1.0))
         from pathlib import Path
 
-        from flipwalker.sim.world import World
+        from flipwalker.sim.physics import World
 
         world = World(design, terrain, seed, [(0.0, SIDE_BY_SIDE * i, 0.0) for i in range(robots)])
         runners = []
         for i, robot in enumerate(world.robots):
             where = None if not state or i == 0 else Path(state).with_stem(Path(state).stem + "-r%d" % (i + 1))
             runners.append(cls(robot, _controller(design, robot, where or state, controller_options), **options))
+        from flipwalker.sim.loop import GaitLoop
+
+        runners[0].loop = GaitLoop(world, [runner.controller for runner in runners])  # the leader ticks all
         for runner in runners:
-            runner.physics, runner.leader, runner.crew = world, runners[0], runners
+            runner.leader, runner.crew = runners[0], runners
         return runners
 
     # -- life cycle ---------------------------------------------------------------------------------
@@ -228,7 +222,7 @@ class TwinRunner:
         with self.twin.lock:
             for runner in self.crew:
                 runner.controller.submit({"cmd": "stop"})
-            self.physics.reset(seed=seed)
+            self.leader.loop.physics.reset(seed=seed)
             for runner in self.crew:
                 # a fresh sequencer: its estimator remembers which segment led when last seen flat, which the
                 # reset has made false whenever the robot was stopped half way through a cycle
@@ -270,7 +264,7 @@ class TwinRunner:
     def _physics(self):
         from flipwalker.sim import SimulationError
 
-        dt = self.steps_per_tick * self.twin.timestep
+        dt = self.loop.period
         wall0 = time.perf_counter()
         behind = 0.0  # simulated time given up because the loop could not keep up
         try:
@@ -295,9 +289,7 @@ class TwinRunner:
     def _tick(self, SimulationError):
         try:
             with self.twin.lock:
-                self.physics.step(self.steps_per_tick)
-                for runner in self.crew:
-                    runner.controller.tick()
+                self.loop.tick()
                 if self.recorder is not None:
                     self._log_tick()
             self._failing = 0
@@ -333,6 +325,8 @@ class TwinRunner:
         self.last_error = text
 
     def _camera(self):
+        from flipwalker.sim.camera import encode_jpeg
+
         width, height = self.size
         period = 1.0 / self.fps
         chase = None

@@ -6,9 +6,20 @@ multisampling). The scene is copied under `twin.lock` (well under a millisecond)
 A renderer's GL context belongs to the thread that made it, so make one per rendering thread.
 """
 
+import io
+
 import mujoco
 
 CAMERA = "onboard"
+
+
+def encode_jpeg(frame, quality=80):
+    """JPEG bytes of an (H, W, 3) uint8 frame, with Pillow: what /stream serves and a recording keeps."""
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(frame).save(buffer, "JPEG", quality=quality)
+    return buffer.getvalue()
 
 
 def lean_renderer(model, width, height):

@@ -20,38 +20,9 @@ import math
 from dataclasses import dataclass
 
 from flipwalker.design.params import PLATE_MASS, Design
+from flipwalker.sim.contacts import (CORE_A, CORE_B, ENDS_A, ENDS_B, FLOOR, LEGS_A, LEGS_B, PLATE_A, PLATE_B, SHEET,
+                                     WHEELS, contact)
 from flipwalker.sim.power import tt_motor
-
-# contact bits: a geom pair collides when one's contype meets the other's conaffinity. Per segment: its
-# top plate, its core, its rounded ends and its legs; the wheels belong to segment a.
-(FLOOR, PLATE_A, PLATE_B, CORE_A, CORE_B, ENDS_A, ENDS_B, LEGS_A, LEGS_B,
- WHEELS) = (1 << i for i in range(10))
-_PAIRS = [
-    (FLOOR, PLATE_A), (FLOOR, PLATE_B), (FLOOR, ENDS_A), (FLOOR, ENDS_B),  # a segment lying on the floor
-    (FLOOR, LEGS_A), (FLOOR, LEGS_B), (FLOOR, WHEELS),  # rests on its rounded ends (the core's flat
-    # bottom is level with them, so it is left out: the same support with half the contacts)
-    (PLATE_A, PLATE_B), (PLATE_A, CORE_B), (CORE_A, PLATE_B), (CORE_A, CORE_B),  # stacked, or colliding
-    (LEGS_A, PLATE_B), (LEGS_A, CORE_B), (LEGS_A, ENDS_B),  # a leg pushes the other segment
-    (LEGS_B, PLATE_A), (LEGS_B, CORE_A), (LEGS_B, ENDS_A),
-    # never: the two segments' rounded ends (the joint holds the pair that rolls, so contact there is
-    # masked, and the other pair only meets where the plates already carry the load), a leg and its own
-    # segment (a child of it), and the legs of the two segments (a robot offsets them sideways)
-]
-_CONTACTS = {bit: 0 for pair in _PAIRS for bit in pair}
-for _x, _y in _PAIRS:
-    _CONTACTS[_x] |= _y
-    _CONTACTS[_y] |= _x
-
-SHEET = 1 << 10  # the contact plate (Design.plate) and, through it, the legs: a wide contact (sim.terrain snow)
-
-
-def _contact(bit: int, also: int = 0) -> str:
-    return 'contype="%d" conaffinity="%d"' % (bit | also, _CONTACTS[bit])
-
-
-GROUND_CONTACT = _contact(FLOOR)  # what every terrain geom carries
-WIDE_CONTACT = 'contype="0" conaffinity="%d"' % (PLATE_A | PLATE_B | ENDS_A | ENDS_B | SHEET)  # a ground that
-# bears only wide contacts (the shell, the plate), not the narrow leg tips and tyres: snow's surface
 
 TIMESTEP = 0.005  # s: 4 steps per 50 Hz gait tick (docs/performance.md: 2.5 ms ran the walk 1.6x slower)
 INTEGRATOR = "discrete"  # implicit damping and the constraint solve in one step, and no clamp of solref
@@ -121,7 +92,7 @@ def _geom(name: str, cls: str, bits: int, shape: str, mass: str = "", also: int 
     """One shape twice, menagerie style: the collision geom (class `cls`, group 3, colliding by `bits`, and
     touching what bears `also` too) and its visual twin (class `cls`_visual, group 2: seen, never in contact,
     massless)."""
-    return (f'<geom name="{name}" class="{cls}" {_contact(bits, also)} {shape}{mass}/>'
+    return (f'<geom name="{name}" class="{cls}" {contact(bits, also)} {shape}{mass}/>'
             f'<geom class="{cls}_visual" {shape}/>')
 
 
@@ -282,7 +253,7 @@ def robot_xml(design: Design) -> str:
 
 def scene_xml(design: Design, terrain: str = "floor", robot_file: str | None = "flipwalker.xml",
               seed: int = 0) -> str:
-    """A scene that includes the robot file (None: no robot, sim.world attaches them): light, sky, and the
+    """A scene that includes the robot file (None: no robot, sim.physics.world_model attaches them): light, sky, and the
     terrain's geoms."""
     from flipwalker.sim.terrain import terrain_xml
 

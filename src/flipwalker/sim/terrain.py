@@ -19,8 +19,8 @@ import random
 from dataclasses import dataclass
 
 from flipwalker import paper
-from flipwalker.sim.model import GROUND_CONTACT as GROUND
-from flipwalker.sim.model import WIDE_CONTACT
+from flipwalker.sim.contacts import GROUND_CONTACT as GROUND
+from flipwalker.sim.contacts import WIDE_CONTACT
 
 FLOOR_FRICTION = "0.3 0.005 0.0001"  # MuJoCo takes the larger of the two geoms' coefficients
 SURFACES = {  # the flat grounds: friction and softness (solref/solimp) of each
