@@ -35,12 +35,54 @@ def test_the_presets_are_table_1(design, key):
     assert design.trial.h_trial == t["h_trial"].si and design.trial.drive_speed_bl_per_s == t["drive_speed"].si
 
 
+def _printed(value):
+    """Every number flipwalker.paper holds (Printed values and Table 2's rows), as (value, where) pairs."""
+    from dataclasses import fields, is_dataclass
+
+    if isinstance(value, type):
+        return []
+    if isinstance(value, paper.Printed):
+        return [(value.value, value.where), (value.si, value.where + " (SI)")]
+    if is_dataclass(value):
+        return [(getattr(value, f.name), f"{type(value).__name__} {f.name}") for f in fields(value)
+                if isinstance(getattr(value, f.name), (int, float))]
+    if isinstance(value, dict):
+        return [n for v in value.values() for n in _printed(v)]
+    if isinstance(value, (list, tuple)):
+        return [n for v in value for n in _printed(v)]
+    return []
+
+
+def _telling(x) -> bool:
+    """A number whose digits identify it (three significant digits or more): 16.98 is the paper's, 80 or 0.2
+    could be anything's."""
+    digits = f"{abs(x):.10g}".replace(".", "").replace("-", "").strip("0")
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and x != 0 and len(digits) >= 3
+
+
 def test_each_printed_number_is_typed_once_in_the_source():
-    # the presets, the model and the report read them from flipwalker.paper (a docstring may name a table)
+    # the presets, the model and the report read them from flipwalker.paper; every number of paper.py whose
+    # digits identify it, in its unit or in SI, appears as a literal nowhere else in src/
+    import ast
     from pathlib import Path
 
+    numbers = {}
+    for name in dir(paper):
+        for x, where in _printed(getattr(paper, name)):
+            if _telling(x):
+                numbers.setdefault(round(x, 12), where)
+    assert len(numbers) > 20 and round(16.98, 12) in numbers and round(0.1735, 12) in numbers
     src = Path(paper.__file__).parent
-    for number in ("16.98", "3.27", "2.58", "153.5", "777.78", "708.43", "173.5", "143.5", "26.8", "138.7"):
-        where = [str(p.relative_to(src)) for p in src.rglob("*") if p.suffix in (".py", ".js", ".html")
-                 and number in p.read_text()]
-        assert where == ["paper.py"], (number, where)
+    found = []
+    for path in sorted(src.rglob("*.py")):
+        if path.name == "paper.py" and path.parent == src:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and \
+                    not isinstance(node.value, bool) and round(node.value, 12) in numbers:
+                found.append(f"{path.relative_to(src)}:{node.lineno}: {node.value!r} ({numbers[round(node.value, 12)]})")
+    for path in sorted(src.rglob("*")):  # the panel's scripts and page
+        if path.suffix in (".js", ".html"):
+            text = path.read_text()
+            found += [f"{path.relative_to(src)}: {x:g}" for x in numbers if x > 1 and f"{x:g}" in text]
+    assert not found, "\n".join(found)
