@@ -2,7 +2,7 @@
 
 import typer
 
-from flipwalker.cli import coop, design, firmware, model, report, run, serve, sweep, terrain
+from flipwalker.cli import coop, design, errors, firmware, model, report, run, serve, sweep, terrain
 
 app = typer.Typer(
     name="flipwalker",
@@ -25,5 +25,10 @@ def version() -> None:
 
 
 def main() -> None:
-    """Entry point of the `flipwalker` script."""
+    """Entry point of the `flipwalker` script: a plugin experiment that did not load is one line, exit 2."""
+    from flipwalker.experiments.registry import BROKEN
+
+    if BROKEN:
+        errors.err.print("[bold red]error:[/bold red] " + "; ".join(BROKEN), highlight=False)
+        raise SystemExit(2)
     app()

@@ -17,6 +17,7 @@ SMALLEST = {
     # obstacles and runs
     "height": (5.0, "mm"), "drop": (1.0, "mm"), "width": (10.0, "mm"), "approach": (1.0, "mm"),
     "placement": (1.0, "mm"), "snow_depth": (1.0, "mm"), "distance": (10.0, "mm"),
+    "scan": (0.5, "mm"), "resolution": (0.1, "mm"),  # a search's grid and its bisection
     # the design (cli/designs.FIELDS); Table 1's Model S and L lie 6-70x above each
     "segment": (20.0, "mm"),
     "stacked_height": (10.0, "mm"),

@@ -17,7 +17,8 @@ import typer
 from flipwalker.cli.console import tables
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
-from flipwalker.cli.errors import Command, Group, fail
+from flipwalker.cli.errors import Command, fail
+from flipwalker.cli.experiment import Experiments
 from flipwalker.cli.lengths import check_mm
 from flipwalker.cli.logs import open_logs
 from flipwalker.sim.terrain import TERRAINS
@@ -28,7 +29,7 @@ FLIP_ONLY = ("advance_per_cycle_m", "flips_ok", "flips_failed")  # rows that say
 AS_JSON = Annotated[bool, typer.Option("--json", help="print one JSON object")]
 VIDEO = Annotated[Optional[Path], typer.Option(help="record one run's chase camera to this MP4")]
 
-run_app = typer.Typer(cls=Group, no_args_is_help=True,
+run_app = typer.Typer(cls=Experiments, no_args_is_help=True,
                       help="Measured, seeded runs of the twin (the paper's Section IV trials).")
 
 

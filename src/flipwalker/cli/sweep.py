@@ -16,8 +16,10 @@ import typer
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import FIELDS, OPTION_OF_FIELD
 from flipwalker.cli.console import tables
-from flipwalker.cli.errors import Command, Group, err, fail, preset
-from flipwalker.sweeps.catalog import EXPERIMENTS, Axis, Measure
+from flipwalker.cli.errors import Command, err, fail, preset
+from flipwalker.cli.experiment import Registered, click_command
+from flipwalker.experiments.registry import EXPERIMENTS
+from flipwalker.experiments.spec import Axis, Measure
 from flipwalker.sweeps.points import MAX_POINTS
 
 
@@ -272,12 +274,16 @@ def _run(spec, folder: Path, workers, scheduler, quiet: bool, out):
             raise typer.Exit(130) from None
 
 
+class Sweeps(Registered):
+    """The `sweep` group: one command per registered experiment, made when asked for."""
+
+    build = staticmethod(lambda experiment: click_command(experiment.name, sweep_command(experiment.name)))
+
+
 def register(app: typer.Typer) -> None:
     """Add `sweep` to the root app."""
-    sweep_app = typer.Typer(cls=Group, no_args_is_help=True,
+    sweep_app = typer.Typer(cls=Sweeps, no_args_is_help=True,
                             help="Sweeps of the twin: any experiment over any design field or option, seeded, on "
                                  "local processes or Dask, one Parquet row per run.")
     app.add_typer(sweep_app, name="sweep")
-    for name in EXPERIMENTS:
-        sweep_app.command(name, cls=Command)(sweep_command(name))
     sweep_app.command("flat", cls=Command, hidden=True)(sweep_command("walk"))  # as `flipwalker run flat`

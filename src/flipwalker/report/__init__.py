@@ -282,6 +282,27 @@ def terrains(runs: dict, cycles: int, segment_length: float) -> list[dict]:
     return rows
 
 
+def registered(designs: dict, seed: int = 0, progress=None) -> dict:
+    """{section: rows} of every registered experiment that names a paper figure (experiments.spec.PaperFigure):
+    run at its defaults on each preset the paper prints it for, its measure beside the paper's value."""
+    from flipwalker.experiments.registry import EXPERIMENTS
+
+    sections = {}
+    for e in EXPERIMENTS.values():
+        if e.paper is None:
+            continue
+        for key, printed in e.paper.values.items():
+            result = e.run(designs[key], e.defaults(), seed)
+            value = result.value()
+            sections.setdefault(e.paper.section, []).append(_row(
+                e.paper.section, f"{e.measure.label}, Model {key}", e.measure.unit, printed.value,
+                None if value is None else value * e.measure.factor, "twin",
+                f"`flipwalker run {e.name}` at its defaults, seed {seed}: {result.outcome}"))
+            if progress is not None:
+                progress(f"{e.name}, Model {key}", 1, 1)
+    return sections
+
+
 def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, progress=None,
               seconds: dict | None = None) -> dict:
     """Every row, by section, as one JSON-ready dict. designs: {"S": Design, "L": Design} (default the presets).
@@ -329,6 +350,9 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     sections["Terrains, plain flip-walk in the twin, Model L"] = terrains(ground, cycles, designs["L"].segment_length)
     trial = trials.trial_sections(surfaces, designs["L"].name)
     sections.update(trial)
+    more = timed("registered", registered, designs, seed, progress)
+    sections.update(more)
+    reads.update(dict.fromkeys(more, ("registered",)))
     sections["Not reproduced yet"] = trials.claims(surfaces)  # the rows that stood here, measured now
     reads.update(dict.fromkeys([*trial, "Not reproduced yet"], ("surfaces",)))
     if seconds is not None:  # Section III-B reads the design model only

@@ -133,10 +133,9 @@ class World:
         wants a look or a watch, or its power a sample; raises SimulationError if it diverges."""
         m, d, step, robots = self.model, self.data, mujoco.mj_step, self.robots
         while n > 0:
-            if any(r.watching for r in robots):
-                k = 1
-            else:
-                k = min([n] + [r.to_look for r in robots] + [r.to_sample for r in robots])
+            k = n
+            for r in robots:  # one step while any robot's joint is watched, else to the next look or sample
+                k = 1 if r.watching else min(k, r.to_look, r.to_sample)
             step(m, d, k)
             n -= k
             for r in robots:

@@ -1,8 +1,8 @@
 """Floor 5: sweeps of the twin over a design space, any experiment, seeded, resumable, to Parquet.
 
-A sweep (points.Sweep) runs one experiment of flipwalker.experiments (catalog.EXPERIMENTS: walk, drive,
-cot, climb, step) over the product of its params' values (Design fields or experiment options, SI) times
-its seeds. Each point is one seeded run and one Parquet row (store.Store: every input, every measured
+A sweep (points.Sweep) runs one registered experiment (experiments.registry: walk, drive, cot, climb, step,
+gap, terrain and any registered since) over the product of its params' values (Design fields or experiment
+options, SI) times its seeds. Each point is one seeded run and one Parquet row (store.Store: every input, every measured
 output, the outcome, wall time and the package version; an invalid design is a row with the reason). The
 points spread over local worker processes or a Dask cluster (engines); rows are written as they finish,
 so an interrupted sweep keeps them and a rerun into the same folder runs only what is missing. The same
@@ -14,8 +14,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from flipwalker.experiments.registry import EXPERIMENTS
+from flipwalker.experiments.spec import Experiment, Measure, Option
 from flipwalker.sweeps import engines
-from flipwalker.sweeps.catalog import EXPERIMENTS, Experiment, Measure, Option, run_point
+from flipwalker.sweeps.catalog import run_point
 from flipwalker.sweeps.engines import EngineError, cores
 from flipwalker.sweeps.points import MAX_POINTS, Point, Sweep
 from flipwalker.sweeps.store import Store, StoreError

@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 
 from flipwalker.protocol import DONE
-from flipwalker.sweeps.catalog import Axis
+from flipwalker.experiments.spec import Axis
 
 
 def groups(rows: list, columns: list) -> dict:
@@ -23,7 +23,7 @@ def finite(values) -> list:
 
 
 def draw(path, rows: list, measure, x: Axis, series: Axis | None = None, title: str = "") -> None:
-    """Write the figure as PNG: measure (catalog.Measure) against x, one colour per value of `series`; the
+    """Write the figure as PNG: measure (experiments.spec.Measure) against x, one colour per value of `series`; the
     twin's points joined by solid lines, the design model's prediction (where there is one) dashed."""
     import matplotlib
 

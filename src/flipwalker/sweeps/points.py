@@ -1,6 +1,6 @@
 """A sweep's points: the product of its params' values times its seeds, each with every input it runs on.
 
-A param is a Design field (SI) or an option of the experiment (catalog.EXPERIMENTS); one value fixes it,
+A param is a Design field (SI) or an option of the experiment (experiments.registry); one value fixes it,
 several sweep it. A point's key is a hash of all its inputs (the whole design, every option, the seed), so
 a rerun finds the points it already has however they were spelled, and a changed input is a new point.
 """
@@ -14,7 +14,8 @@ import math
 from dataclasses import dataclass
 
 from flipwalker.design.params import Design, DesignError
-from flipwalker.sweeps.catalog import DESIGN_FIELDS, EXPERIMENTS
+from flipwalker.experiments.registry import BROKEN, EXPERIMENTS
+from flipwalker.sweeps.catalog import DESIGN_FIELDS
 
 MAX_POINTS = 100_000
 
@@ -33,7 +34,7 @@ class Point:
 
 @dataclass(frozen=True)
 class Sweep:
-    """experiment (a catalog name) over params {name: [SI values]} from base, for each seed in seeds."""
+    """experiment (a registered name) over params {name: [SI values]} from base, for each seed in seeds."""
 
     experiment: str
     base: Design
@@ -42,7 +43,8 @@ class Sweep:
 
     def __post_init__(self):
         if self.experiment not in EXPERIMENTS:
-            raise ValueError(f"unknown experiment {self.experiment!r}; known: {', '.join(EXPERIMENTS)}")
+            raise ValueError(f"unknown experiment {self.experiment!r}; known: {', '.join(EXPERIMENTS)}"
+                             + "".join(f" ({why})" for why in BROKEN))
         options = EXPERIMENTS[self.experiment].option_of
         for name, values in self.params.items():
             if name not in DESIGN_FIELDS and name not in options:

@@ -13,7 +13,8 @@ import json
 import os
 from pathlib import Path
 
-from flipwalker.sweeps.catalog import DESIGN_FIELDS, EXPERIMENTS, ROW_FIELDS, STATUS_FIELDS
+from flipwalker.experiments.registry import EXPERIMENTS
+from flipwalker.sweeps.catalog import DESIGN_FIELDS, ROW_FIELDS, STATUS_FIELDS
 
 MANIFEST = "_sweep.json"
 PREFIX, SUFFIX = "point-", ".parquet"

@@ -1,0 +1,182 @@
+"""Every experiment, declared once (experiments.spec): `flipwalker run NAME`, `flipwalker sweep NAME` and the
+report find them here. A new experiment is its module and one `register(Experiment(...))`.
+
+An experiment outside this package joins by its module: name it in FLIPWALKER_EXPERIMENTS (comma-separated
+module names, imported after the built-in ones, in every process: a sweep's spawned workers inherit it), or
+declare it under the `flipwalker.experiments` entry-point group of an installed package.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+
+from flipwalker.experiments.spec import MM, Experiment, Measure, Option
+from flipwalker.protocol import DONE
+
+EXPERIMENTS: dict = {}
+PLUGINS = "FLIPWALKER_EXPERIMENTS"
+
+
+def register(experiment: Experiment) -> Experiment:
+    """Add `experiment` under its name; a ValueError says what is wrong with a declaration that cannot be."""
+    problems = experiment.problems()
+    if experiment.name in EXPERIMENTS:
+        problems.insert(0, f"an experiment named {experiment.name!r} is registered already")
+    if problems:
+        raise ValueError(f"experiment {experiment.name!r}: " + "; ".join(problems))
+    EXPERIMENTS[experiment.name] = experiment
+    return experiment
+
+
+def _terrains():
+    from flipwalker.experiments.terrain import SURFACES as TRIALS
+    from flipwalker.experiments.terrain import WAYS
+    from flipwalker.sim.terrain import SURFACES, TERRAINS
+
+    return tuple(TERRAINS), tuple(SURFACES), TRIALS, WAYS
+
+
+TERRAINS, SURFACES, _TRIAL_SURFACES, _WAYS = _terrains()
+_RUN = (("distance_m", "float64"), ("advance_per_cycle_m", "float64"), ("speed_m_per_s", "float64"),
+        ("speed_bl_per_s", "float64"), ("flips_ok", "int64"), ("flips_failed", "int64"), ("energy_j", "float64"),
+        ("idle_energy_j", "float64"), ("cost_of_transport", "float64"), ("sim_seconds", "float64"),
+        ("max_joint_error_m", "float64"))
+_FLIP_ONLY = ("advance_per_cycle_m", "flips_ok", "flips_failed")
+_COT = (("cot", "float64"), ("speed_bl_per_s", "float64"), ("energy_j", "float64"), ("idle_energy_j", "float64"),
+        ("motor_energy_j", "float64"), ("distance_m", "float64"), ("sim_seconds", "float64"), ("outcome", "string"))
+_TERRAIN = Option("terrain", "terrain", str, "floor", help="the ground", choices=TERRAINS)
+_SURFACE = Option("terrain", "terrain", str, "floor", help="the flat ground's surface", choices=SURFACES)
+_DISTANCE = Option("distance", "target_distance_m", float, 2.5, "mm", MM, "the distance to cover", low=0.0, high=50.0)
+_WALK, _DRIVE = (Measure("speed_bl_per_s", f"{what} speed", "BL/s") for what in ("flip-walking", "driving"))
+_HEIGHT = dict(unit="mm", factor=1e3)
+
+
+def _walk(design, o, seed):
+    from flipwalker.experiments import run_flip
+
+    r = run_flip(design, cycles=o["cycles"], seed=seed, terrain=o["terrain"], distance=o["target_distance_m"])
+    return WALK.result(r.as_dict(), r.outcome)
+
+
+def _drive(design, o, seed):
+    from flipwalker.experiments import run_drive
+
+    r = run_drive(design, distance=o["target_distance_m"], seed=seed, terrain=o["terrain"], duty=o["duty"])
+    return DRIVE.result(r.as_dict(), r.outcome)
+
+
+def _cot(design, o, seed):
+    from flipwalker.experiments import cost_of_transport
+
+    found = cost_of_transport(design, seed=seed, distance=o["target_distance_m"])
+    out = {f"{mode}_{k}": v for mode, r in found.items()
+           for k, v in {**r, "cot": r["twin_cot"]}.items()}
+    failed = [f"{mode}: {r['outcome']}" for mode, r in found.items() if r["outcome"] != DONE]
+    return COT.result(out, "; ".join(failed) or DONE)
+
+
+def _climb(design, o, seed):
+    from flipwalker.design.climbing import climbing_height
+    from flipwalker.experiments import measured_climbing_height
+
+    found = measured_climbing_height(design, seed, o["scan_m"], o["resolution_m"], ground=o["terrain"])
+    out = {**found, "runs": len(found["runs"]), "model_h_m": climbing_height(design)}
+    return CLIMB.result(out, _search_outcome(found, "climb_height_m"))
+
+
+def _step(design, o, seed):
+    from flipwalker.experiments import APPROACHES, highest_step
+
+    approaches = APPROACHES if o["approach_m"] is None else (o["approach_m"],)
+    found = highest_step(design, seed, approaches, o["scan_m"], o["resolution_m"], ground=o["terrain"])
+    out = {**found, "runs": len(found["runs"]), "best_approach_m": found["approach_m"]}
+    return STEP.result(out, _search_outcome(found, "height_m"))
+
+
+def _gap(design, o, seed):
+    from flipwalker.experiments import run_gap
+
+    r = run_gap(design, o["width_m"], seed, placement=o["placement_m"])
+    return GAP.result({**r.as_dict(), "crossed": float(r.crossed)}, r.outcome)
+
+
+def _terrain(design, o, seed):
+    from flipwalker.experiments import run_terrain
+
+    r = run_terrain(design, o["surface"], o["mode"], seed, distance=o["line_m"])
+    return TERRAIN.result({**r.as_dict(), "success": float(r.success)}, r.outcome)
+
+
+def _search_outcome(found: dict, height: str) -> str:
+    """A search for the highest: done where it found a height, else why the lowest try failed."""
+    return DONE if found[height] is not None else (found["failure"] or "failed: climbed nothing")
+
+
+WALK = register(Experiment("walk", (
+    Option("cycles", "cycles", int, 2, help="4-step flip-walking cycles", low=0, high=100),
+    _TERRAIN,
+    Option("distance", "target_distance_m", float, None, "mm", MM,
+           "walk until this distance instead of the cycles", low=0.0, high=50.0)),
+    _RUN, _WALK, _walk, "flip-walk the ground (flipwalker run flat)"))
+DRIVE = register(Experiment("drive", (
+    _DISTANCE, _TERRAIN, Option("duty", "duty", float, 1.0, help="wheel duty", low=0.0, high=1.0)),
+    tuple(o for o in _RUN if o[0] not in _FLIP_ONLY), _DRIVE, _drive,
+    "drive straight on the wheels (run flat --mode drive)"))
+COT = register(Experiment("cot", (_DISTANCE,), tuple((f"{mode}_{c}", t) for mode in ("flip", "drive") for c, t in _COT),
+                          Measure("flip_cot", "cost of transport, flipping", ""), _cot,
+                          "cost of transport flipping and driving"))
+CLIMB = register(Experiment("climb", (
+    _SURFACE,
+    Option("scan", "scan_m", float, 0.01, "mm", MM, "ledge steps of the search", low=0.0, high=0.2),
+    Option("resolution", "resolution_m", float, 0.002, "mm", MM, "bisection of the search", low=0.0, high=0.2)),
+    (("climb_height_m", "float64"), ("failed_height_m", "float64"), ("failure", "string"), ("runs", "int64"),
+     ("model_h_m", "float64")),
+    Measure("climb_height_m", "climbing height h", prediction="model_h_m", predicted_by="eq. (3)", **_HEIGHT),
+    _climb, "the highest ledge the climbing flip gets up (run climb), beside eq. (3)"))
+STEP = register(Experiment("step", (
+    _SURFACE,
+    Option("approach", "approach_m", float, None, "mm", MM, "start this far short of the face (default: "
+           "the best of 0, 40, 80, 120)", low=0.0, high=0.5, closed=True),
+    Option("scan", "scan_m", float, 0.01, "mm", MM, "step heights of the search", low=0.0, high=0.2),
+    Option("resolution", "resolution_m", float, 0.002, "mm", MM, "bisection of the search", low=0.0, high=0.2)),
+    (("height_m", "float64"), ("best_approach_m", "float64"), ("failed_height_m", "float64"),
+     ("failure", "string"), ("runs", "int64")),
+    Measure("height_m", "highest step", **_HEIGHT), _step, "the highest step flip-walked onto (run step)"))
+GAP = register(Experiment("gap", (
+    Option("width", "width_m", float, 0.18, "mm", MM, "the gap's width", low=0.0, high=0.5),
+    Option("placement", "placement_m", float, 0.02, "mm", MM, "start this far short of the near edge",
+           low=0.0, high=0.2, closed=True)),
+    (("crossed", "float64"), ("flips_ok", "int64"), ("flips_failed", "int64"), ("sim_seconds", "float64")),
+    Measure("crossed", "share of seeds across", ""), _gap, "cross a gap by the cross_gap maneuver (run gap)"))
+TERRAIN = register(Experiment("terrain", (
+    Option("surface", "surface", str, "grass", help="the trial's surface", choices=_TRIAL_SURFACES),
+    Option("mode", "mode", str, "flip", help="how it moves", choices=_WAYS),
+    Option("distance", "line_m", float, 2.0, "mm", MM, "the line ahead of the rear end", low=0.0, high=2.5)),
+    (("success", "float64"), ("time_to_line_s", "float64"), ("advance_m", "float64"),
+     ("speed_bl_per_s", "float64"), ("energy_j", "float64"), ("cost_of_transport", "float64"),
+     ("flips_ok", "int64"), ("flips_failed", "int64"), ("sim_seconds", "float64")),
+    Measure("speed_bl_per_s", "mean speed to the line", "BL/s"), _terrain,
+    "to a line on a trial surface, flipping, driving or travelling (run terrain)"))
+
+
+def _plugins() -> list:
+    """Import the modules that register experiments of their own (module docstring); returns why each one
+    that could not be imported or registered failed (the CLI says so in one line; a sweep names them)."""
+    from importlib.metadata import entry_points
+
+    broken = []
+    for name in filter(None, (n.strip() for n in os.environ.get(PLUGINS, "").split(","))):
+        try:
+            importlib.import_module(name)
+        except (ImportError, ValueError) as e:
+            broken.append(f"{PLUGINS} names {name!r}, which cannot be imported: {e}")
+    for point in entry_points(group="flipwalker.experiments"):
+        try:
+            point.load()
+        except (ImportError, ValueError) as e:
+            broken.append(f"the entry point {point.name!r} ({point.value}) cannot be loaded: {e}")
+    return broken
+
+
+BROKEN = _plugins()  # sentences: the plugins that did not load
