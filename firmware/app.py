@@ -15,7 +15,6 @@ import os
 import clock
 from flipwalker import protocol
 from flipwalker.gate import ANSWERING, RECEIVING, SILENT, Gate, content_type_refused, victim
-from flipwalker.gait.controller import http_outcome
 from microdot import Microdot, Request, Response, redirect
 from microdot.sse import sse_response
 
@@ -304,7 +303,7 @@ async def command(request):
 
 
 async def outcome(request, command_id):
-    code, body = http_outcome(command_id, _robot["controller"].outcome(command_id))
+    code, body = protocol.http_outcome(command_id, _robot["controller"].outcome(command_id))
     return body, code
 
 

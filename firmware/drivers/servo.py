@@ -8,14 +8,15 @@ as long as the real leg takes. Angles in radians.
 import math
 
 import clock
+from flipwalker.protocol import LEG_LIMIT_DEG
 from flipwalker.gait.body import check_leg_angle
 from flipwalker.gait.open_loop import ServoEstimate
 from machine import PWM, Pin
 
 
 class Servo:
-    def __init__(self, pin, min_us=500, max_us=2500, span_deg=270.0, limit_deg=135.0, trim_deg=0.0,
-                 invert=False, speed_dps=400.0, freq=50):
+    def __init__(self, pin, min_us=500, max_us=2500, span_deg=2 * LEG_LIMIT_DEG, limit_deg=LEG_LIMIT_DEG,
+                 trim_deg=0.0, invert=False, speed_dps=400.0, freq=50):
         if not min_us < max_us or max_us * freq > 1000000:
             raise ValueError("servo pulse range %r..%r us does not fit a %d Hz period" % (min_us, max_us, freq))
         if limit_deg + abs(trim_deg) > span_deg / 2:
@@ -61,7 +62,3 @@ class Servo:
         self.estimate.hold(angle)
         self._since = clock.ticks_ms()
         self._pulse(self.pulse_us(angle))
-
-    def relax(self):
-        """Stop the pulses: the servo goes limp (no holding torque)."""
-        self.pwm.duty_u16(0)

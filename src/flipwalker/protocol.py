@@ -306,3 +306,11 @@ def mjpeg_part(jpeg):
     """One JPEG as a part of the /stream multipart body, framed as the ESP32 camera web server frames it."""
     head = "--%s\r\nContent-Type: image/jpeg\r\nContent-Length: %d\r\n\r\n" % (MJPEG_BOUNDARY, len(jpeg))
     return head.encode() + jpeg + b"\r\n"
+
+
+def http_outcome(command_id, record):
+    """(HTTP status, JSON body) both APIs answer GET /api/command/{id} with, given outcome(command_id)."""
+    if record is None:
+        return 404, {"error": "no command with id %d (unknown, or older than the last %d)"
+                     % (command_id, OUTCOMES_KEPT)}
+    return 200, record

@@ -22,12 +22,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flipwalker import paper
 from flipwalker.design.params import Design, DesignError
 
 ALPHA_CRITICAL = 3.0 * math.pi / 4.0
 """alpha at the critical gamma_c = 2 alpha - pi = pi/2, where the paper evaluates Fig. 3(b)."""
 
-THETA_PAPER = math.radians(135.0)
+THETA_PAPER = paper.SERVO_ROM.si / 2.0
 """theta_max of the paper's servo (RoM 270 deg / 2), the default leg angle of the surface, rad."""
 
 INTERFACE_PAPER = 0.032

@@ -348,11 +348,3 @@ class _Motion:
 
 def _rounded(values):
     return [round(v, 4) for v in values]
-
-
-def http_outcome(command_id, record):
-    """(HTTP status, JSON body) both APIs answer GET /api/command/{id} with, given outcome(command_id)."""
-    if record is None:
-        return 404, {"error": "no command with id %d (unknown, or older than the last %d)"
-                     % (command_id, protocol.OUTCOMES_KEPT)}
-    return 200, record

@@ -26,7 +26,7 @@ from flipwalker.gait import maneuvers
 from flipwalker.gait.estimator import Estimator, other
 
 DEFAULTS = {
-    "leg_limit": math.radians(135.0),  # servo range either side of folded, rad
+    "leg_limit": math.radians(protocol.LEG_LIMIT_DEG),  # servo range either side of folded, rad
     "push_angle": math.radians(133.0),  # legs' target when pushing the ground, rad
     "pry_angle": -math.radians(133.0),  # stationary legs' target when lifting the stacked segment, rad
     "rest_angle": 0.0,  # legs folded along their segment, rad

@@ -14,7 +14,6 @@ import httpx
 from anyio import to_thread
 
 from flipwalker import protocol
-from flipwalker.gait.controller import http_outcome
 
 
 class BackendError(Exception):
@@ -44,7 +43,7 @@ class TwinBackend:
         return await to_thread.run_sync(self.runner.answer, obj, holder)
 
     async def outcome(self, command_id):
-        return http_outcome(command_id, await to_thread.run_sync(self.runner.outcome, command_id))
+        return protocol.http_outcome(command_id, await to_thread.run_sync(self.runner.outcome, command_id))
 
     async def status(self):
         return await to_thread.run_sync(self.runner.telemetry)
