@@ -135,6 +135,33 @@ def test_twin_is_subclassed_nowhere_and_only_the_physics_steps_mujoco():
     assert not tests_subclasses, tests_subclasses
 
 
+MAX_FUNCTION_LINES = 80
+TEMPLATES = {"sim/model.py": {"robot_xml"}}  # MJCF written out as it reads: a template, not logic
+
+
+def _long_functions(root, limit=MAX_FUNCTION_LINES):
+    """['path:function (n lines)'] for every function under `root` longer than `limit` lines, templates aside."""
+    import ast
+
+    found = []
+    for path in sorted(Path(root).rglob("*.py")):
+        where = str(path.relative_to(root))
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.name not in TEMPLATES.get(where, ()):
+                n = node.end_lineno - node.lineno + 1
+                if n > limit:
+                    found.append(f"{where}:{node.name} ({n} lines)")
+    return found
+
+
+def test_no_function_in_src_is_over_80_lines(tmp_path):
+    assert not _long_functions(Path(SRC) / "flipwalker"), _long_functions(Path(SRC) / "flipwalker")
+    body = "".join(f"    x{i} = {i}\n" for i in range(MAX_FUNCTION_LINES))
+    (tmp_path / "long.py").write_text("def long():\n" + body)  # one line too many: the def line
+    (tmp_path / "fits.py").write_text("def fits():\n" + body[body.index("\n") + 1:])
+    assert _long_functions(tmp_path) == [f"long.py:long ({MAX_FUNCTION_LINES + 1} lines)"]
+
+
 MAX_LINES = 400
 """The issue's bound on one module: past it, a module does more than one job and is split along them."""
 

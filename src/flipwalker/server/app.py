@@ -166,6 +166,16 @@ def create_app(backend, token, names=(), gate=None, robots=None):
     app.state.token_ok = lambda given: gate.admits(None, given)  # serving: whose connections stay
     app.openapi = with_security(app.openapi)
     app.add_middleware(Gatekeeper, gate=gate)
+    _errors(app)
+    _panel(app)
+    _commands(app, backend)
+    _streams(app, backend, closing)
+    _extras(app, backend, robots)
+    return app
+
+
+def _errors(app):
+    """Every error as the protocol's one-line JSON body."""
 
     @app.exception_handler(HTTPException)
     async def http_error(request, exc):
@@ -180,6 +190,10 @@ def create_app(backend, token, names=(), gate=None, robots=None):
     async def backend_error(request, exc):
         return error(exc.code, exc.message)
 
+
+def _panel(app):
+    """The control panel's files, as the firmware serves them."""
+
     def panel_route(path, name):
         async def panel_file():
             data = resources.files("flipwalker.panel").joinpath(name).read_bytes()
@@ -190,6 +204,10 @@ def create_app(backend, token, names=(), gate=None, robots=None):
     panel_route("/", "index.html")
     for name in PANEL_FILES:
         panel_route("/" + name, name)
+
+
+def _commands(app, backend):
+    """GET /api/status, POST /api/command and GET /api/command/{id}."""
 
     @app.get("/api/status", summary="telemetry record (protocol.TELEMETRY_FIELDS)",
              responses={200: STATUS, 401: ERROR})
@@ -227,6 +245,10 @@ def create_app(backend, token, names=(), gate=None, robots=None):
         code, record = await backend.outcome(id)
         return JSONResponse(record, status_code=code)
 
+
+def _streams(app, backend, closing):
+    """GET /api/events (telemetry) and GET /stream (a camera), both ending when `closing` is set."""
+
     @app.get("/api/events", summary="server-sent events: telemetry every 0.1 s",
              response_class=StreamingResponse, responses={401: ERROR})
     async def events():
@@ -250,6 +272,9 @@ def create_app(backend, token, names=(), gate=None, robots=None):
         return StreamingResponse(until(closing, parts), media_type=media_type,
                                  headers={"Cache-Control": "no-cache"})
 
+
+def _extras(app, backend, robots):
+    """GET /api/robots where this app is one robot of several; /api/twin and its reset over the twin."""
     if robots is not None:
         @app.get("/api/robots", summary="several robots only: their names (each serves this API under "
                  "/<name>/) and this one's", responses={401: ERROR})
@@ -267,8 +292,6 @@ def create_app(backend, token, names=(), gate=None, robots=None):
         async def twin_reset(seed: int | None = Query(None, ge=0, le=SEED_MAX)):
             await backend.reset(seed)
             return {"reset": True, "seed": seed}
-
-    return app
 
 
 DEFER_ACCEPT_S = 1  # a connection silent this long is handed over anyway (then the read timeout runs)

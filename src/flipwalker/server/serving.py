@@ -69,90 +69,98 @@ def _peek(transport):
         sock.detach()  # the fd stays the transport's
 
 
+class GuardedH11Protocol(H11Protocol):
+    """uvicorn's H11Protocol under the limits its subclass from guarded_protocol sets: the read deadline, the
+    connection cap (gate.victim picks whom to drop), and trust for connections that present the token."""
+
+    read_timeout_s, max_connections, per_address = protocol.READ_TIMEOUT_S, MAX_CONNECTIONS, PER_ADDRESS
+    token_ok = None  # a staticmethod of a presented token: True for the right one (None: nobody is trusted)
+
+    def connection_made(self, transport):
+        super().connection_made(transport)
+        self._read_timer = None
+        self.address = self.client[0] if self.client else None
+        self.active = self.loop.time()
+        self.trusted, self._head = False, b""
+        peeked = _peek(transport)
+        self._spoke = bool(peeked)
+        self._look(peeked)
+        chosen = gate.victim(self.connections, self, self.max_connections, self.per_address)
+        if chosen is self:
+            _close_with(transport, 503, b"Service Unavailable", "too many connections (at most %d, all "
+                        "with the token): try again later" % self.max_connections)
+            return
+        if chosen is not None:
+            chosen.drop()
+        self._arm()
+
+    fresh = False  # what a new connection sent is peeked at once, so none needs to wait to be judged
+
+    @property
+    def dropped(self):
+        return self.transport.is_closing()
+
+    @property
+    def busy(self):
+        return self.cycle is not None and not self.cycle.response_complete
+
+    @property
+    def stage(self):
+        return gate.ANSWERING if self.busy else gate.RECEIVING if self._spoke else gate.SILENT
+
+    def drop(self):
+        """Make room for a newer connection: an idle one is told why, a busy one is cut."""
+        if self.busy:
+            self.transport.close()
+        else:
+            _close_with(self.transport, 503, b"Service Unavailable",
+                        "connection dropped to make room for a newer one (at most %d)" % self.max_connections)
+
+    def _look(self, head):
+        """Mark the connection trusted once the head of its first request presents the right token."""
+        if not self.trusted and self.token_ok is not None:
+            given = head_token(head[:HEAD_BYTES])
+            self.trusted = given is not None and self.token_ok(given)
+
+    def data_received(self, data):
+        self.active, self._spoke = self.loop.time(), True
+        if not self.trusted and len(self._head) < HEAD_BYTES:
+            self._head += data
+            self._look(self._head)
+        super().data_received(data)
+
+    def _arm(self):
+        if self._read_timer is not None:
+            self._read_timer.cancel()
+        self._read_timer = self.loop.call_later(self.read_timeout_s, self._read_timeout)
+
+    def on_response_complete(self):
+        self.active, self._spoke = self.loop.time(), False
+        super().on_response_complete()
+        if not self.transport.is_closing():
+            self._arm()  # the next request on this connection gets its own time
+
+    def connection_lost(self, exc):
+        if getattr(self, "_read_timer", None) is not None:
+            self._read_timer.cancel()
+        super().connection_lost(exc)
+
+    def _read_timeout(self):
+        self._read_timer = None
+        cycle = self.cycle
+        waiting = cycle is None or cycle.response_complete or (cycle.more_body and not cycle.response_started)
+        if waiting and not self.transport.is_closing():  # else the request is in: its response may stream
+            _close_with(self.transport, 408, b"Request Timeout",
+                        "the request did not arrive whole within %g s" % self.read_timeout_s)
+
+
 def guarded_protocol(read_timeout_s=protocol.READ_TIMEOUT_S, max_connections=MAX_CONNECTIONS,
                      token_ok=None, per_address=PER_ADDRESS):
-    """An H11Protocol class with these limits (a class per set, so tests can use short ones). token_ok: a
+    """A GuardedH11Protocol class with these limits (a class per set, so tests can use short ones). token_ok: a
     function of a presented token, True when it is the right one (None: no connection is trusted)."""
-
-    class GuardedH11Protocol(H11Protocol):
-        def connection_made(self, transport):
-            super().connection_made(transport)
-            self._read_timer = None
-            self.address = self.client[0] if self.client else None
-            self.active = self.loop.time()
-            self.trusted, self._head = False, b""
-            peeked = _peek(transport)
-            self._spoke = bool(peeked)
-            self._look(peeked)
-            chosen = gate.victim(self.connections, self, max_connections, per_address)
-            if chosen is self:
-                _close_with(transport, 503, b"Service Unavailable", "too many connections (at most %d, all "
-                            "with the token): try again later" % max_connections)
-                return
-            if chosen is not None:
-                chosen.drop()
-            self._arm()
-
-        fresh = False  # what a new connection sent is peeked at once, so none needs to wait to be judged
-
-        @property
-        def dropped(self):
-            return self.transport.is_closing()
-
-        @property
-        def busy(self):
-            return self.cycle is not None and not self.cycle.response_complete
-
-        @property
-        def stage(self):
-            return gate.ANSWERING if self.busy else gate.RECEIVING if self._spoke else gate.SILENT
-
-        def drop(self):
-            """Make room for a newer connection: an idle one is told why, a busy one is cut."""
-            if self.busy:
-                self.transport.close()
-            else:
-                _close_with(self.transport, 503, b"Service Unavailable",
-                            "connection dropped to make room for a newer one (at most %d)" % max_connections)
-
-        def _look(self, head):
-            """Mark the connection trusted once the head of its first request presents the right token."""
-            if not self.trusted and token_ok is not None:
-                given = head_token(head[:HEAD_BYTES])
-                self.trusted = given is not None and token_ok(given)
-
-        def data_received(self, data):
-            self.active, self._spoke = self.loop.time(), True
-            if not self.trusted and len(self._head) < HEAD_BYTES:
-                self._head += data
-                self._look(self._head)
-            super().data_received(data)
-
-        def _arm(self):
-            if self._read_timer is not None:
-                self._read_timer.cancel()
-            self._read_timer = self.loop.call_later(read_timeout_s, self._read_timeout)
-
-        def on_response_complete(self):
-            self.active, self._spoke = self.loop.time(), False
-            super().on_response_complete()
-            if not self.transport.is_closing():
-                self._arm()  # the next request on this connection gets its own time
-
-        def connection_lost(self, exc):
-            if getattr(self, "_read_timer", None) is not None:
-                self._read_timer.cancel()
-            super().connection_lost(exc)
-
-        def _read_timeout(self):
-            self._read_timer = None
-            cycle = self.cycle
-            waiting = cycle is None or cycle.response_complete or (cycle.more_body and not cycle.response_started)
-            if waiting and not self.transport.is_closing():  # else the request is in: its response may stream
-                _close_with(self.transport, 408, b"Request Timeout",
-                            "the request did not arrive whole within %g s" % read_timeout_s)
-
-    return GuardedH11Protocol
+    return type("GuardedH11Protocol", (GuardedH11Protocol,), {
+        "read_timeout_s": read_timeout_s, "max_connections": max_connections, "per_address": per_address,
+        "token_ok": None if token_ok is None else staticmethod(token_ok)})
 
 
 def config(app, read_timeout_s=protocol.READ_TIMEOUT_S, max_connections=MAX_CONNECTIONS, per_address=PER_ADDRESS,
