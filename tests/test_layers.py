@@ -1,8 +1,11 @@
 """The layer rules: protocol, gate and gait import nothing MicroPython lacks, design imports no MuJoCo."""
 
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
+
+from needs import unavailable
 
 SRC = str(Path(__file__).resolve().parent.parent / "src")
 
@@ -182,3 +185,13 @@ def test_no_module_in_src_is_over_400_lines(tmp_path):
     (tmp_path / "pkg" / "big.py").write_text("x = 1\n" * (MAX_LINES + 1))  # the check sees one line too many
     (tmp_path / "pkg" / "fits.py").write_text("x = 1\n" * MAX_LINES)
     assert _too_long(tmp_path) == [f"pkg/big.py ({MAX_LINES + 1} lines)"]
+
+
+def test_ruff_finds_nothing_in_the_tree():
+    # pyproject's [tool.ruff] (its default rules, named); the `# noqa` codes in the tree are for these
+    if importlib.util.find_spec("ruff") is None:
+        unavailable("ruff (the dev extra) is not installed")
+    root = Path(SRC).parent
+    out = subprocess.run([sys.executable, "-m", "ruff", "check", "--no-cache", str(root)], capture_output=True,
+                         text=True, cwd=root)
+    assert out.returncode == 0, out.stdout + out.stderr

@@ -15,7 +15,6 @@ from hypothesis import strategies as st
 
 from flipwalker import protocol
 from flipwalker.server.app import create_app
-from flipwalker.server.backends import TwinBackend
 from live_server import AUTH, TOKEN
 
 

@@ -109,7 +109,6 @@ def test_a_second_client_cannot_drive_or_clear_while_the_lease_is_held(live, run
                                           "multipart/form-data; boundary=x", "application/json; charset=latin-1",
                                           "application/jsonx"])
 def test_a_command_that_is_not_json_is_415_and_runs_nothing(client, content_type):
-    before = client.get("/api/status").json()
     headers = {} if content_type is None else {"Content-Type": content_type}
     body = json.dumps({"cmd": "drive", "left": 1, "right": 1, "lease": client.lease})
     response = client.post("/api/command", content=body, headers=headers)

@@ -43,8 +43,8 @@ def com_distance(design: Design) -> float:
 
 def inertia(design: Design) -> float:
     """I: a uniform box segment (segment_length x segment_thickness) about its end-circle axis, kg m^2."""
-    m, l, t, r = design.segment_mass, design.segment_length, design.segment_thickness, com_distance(design)
-    return m * (l * l + t * t) / 12.0 + m * r * r
+    m, length, t, r = design.segment_mass, design.segment_length, design.segment_thickness, com_distance(design)
+    return m * (length * length + t * t) / 12.0 + m * r * r
 
 
 def cutoff_angle(design: Design) -> float:

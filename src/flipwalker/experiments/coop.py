@@ -201,12 +201,12 @@ def run_coop(design: Design = MODEL_L, kind: str = "stage", height: float | None
     from flipwalker import paper
 
     height = (paper.STAGE.si if kind == "stage" else paper.FRAME.si) if height is None else height
-    l = design.segment_length
-    assist = FACE - l / 2 - ASSIST_GAP  # segment a's centre: a leads, b trails
-    climb = assist - 2 * l - CLIMB_GAP
+    seg = design.segment_length
+    assist = FACE - seg / 2 - ASSIST_GAP  # segment a's centre: a leads, b trails
+    climb = assist - 2 * seg - CLIMB_GAP
     crew = Crew(design, obstacle(kind, height), seed, ((assist, 0.0, 0.0), (climb, 0.0, 0.0)), hook)
-    planner = Planner(crew, design, height, [ASSIST_GAP, ASSIST_GAP + 2 * l + CLIMB_GAP])
-    room = 2 * l if planner.ramp == "flat" else 0.0  # on, to leave the assistant room to follow
+    planner = Planner(crew, design, height, [ASSIST_GAP, ASSIST_GAP + 2 * seg + CLIMB_GAP])
+    room = 2 * seg if planner.ramp == "flat" else 0.0  # on, to leave the assistant room to follow
     steps = (lambda: planner.to_face(0), lambda: planner.form_ramp(0),
              lambda: planner.climb(1, "climb over the ramp onto the top", room))
     outcome = protocol.DONE

@@ -53,14 +53,14 @@ def trial_runs(design, quick: bool, seed: int = 0, progress=None) -> dict:
 
     seeds = range(seed, seed + SEEDS[quick])
     out = {"snow depths": terrain.snow_depths(design, seed=seed, progress=_labelled(progress, "snow depths, no plate"))}
-    for table, surface, plate, _ in TRIALS:
-        for mode in terrain.WAYS if surface in LAYOUTS else terrain.MODES:
+    for table, ground, plate, _ in TRIALS:
+        for mode in terrain.WAYS if ground in LAYOUTS else terrain.MODES:
             label = _labelled(progress, f"{design.name}: {mode} on the {table}")
-            if surface in LAYOUTS:
+            if ground in LAYOUTS:
                 out[table, mode] = [terrain.run_course(design, terrain.MOVES[mode], s, plate, progress=label,
-                                                       layout=surface) for s in seeds]
+                                                       layout=ground) for s in seeds]
             else:
-                out[table, mode] = [terrain.run_terrain(design, surface, mode, s, plate, progress=label) for s in seeds]
+                out[table, mode] = [terrain.run_terrain(design, ground, mode, s, plate, progress=label) for s in seeds]
     return out
 
 
@@ -89,14 +89,14 @@ def _mode_rows(section: str, mode: str, claim, results: list, surface: str) -> l
 def trial_sections(runs: dict, name: str) -> dict:
     """{section title: rows} for each trial of TRIALS, flip beside drive."""
     out = {}
-    for table, surface, plate, claim in TRIALS:
+    for table, ground, plate, claim in TRIALS:
         section = f"Terrain trial, Model {name}: {table}"
-        out[section] = (_mode_rows(section, "flip", claim, runs[table, "flip"], surface) +
-                        _mode_rows(section, "drive", WHEELS, runs[table, "drive"], surface))
-        if surface in LAYOUTS:
-            out[section] += _mode_rows(section, "travel", TRAVEL, runs[table, "travel"], surface)
+        out[section] = (_mode_rows(section, "flip", claim, runs[table, "flip"], ground) +
+                        _mode_rows(section, "drive", WHEELS, runs[table, "drive"], ground))
+        if ground in LAYOUTS:
+            out[section] += _mode_rows(section, "travel", TRAVEL, runs[table, "travel"], ground)
             out[section].append(_sooner_row(section, runs, table))
-        if surface == "snow" and not plate:
+        if ground == "snow" and not plate:
             out[section].append(_depth_row(section, runs["snow depths"]))
     return out
 
