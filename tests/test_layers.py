@@ -188,7 +188,7 @@ def test_no_module_in_src_is_over_400_lines(tmp_path):
 
 
 def test_ruff_finds_nothing_in_the_tree():
-    # pyproject's [tool.ruff] (its default rules, named); the `# noqa` codes in the tree are for these
+    # pyproject's [tool.ruff] (its default rules, named): the codes the tree's noqa comments name
     if importlib.util.find_spec("ruff") is None:
         unavailable("ruff (the dev extra) is not installed")
     root = Path(SRC).parent

@@ -45,7 +45,7 @@ def test_a_gap_out_of_range_is_a_clear_error(width):
 def test_run_gap_prints_the_timeline_and_exits_1_when_it_does_not_cross():
     runner = CliRunner()
     crossed = runner.invoke(app, ["run", "gap", "--width", "140", "--seeds", "2"])
-    assert crossed.exit_code == 0 and "crossed (2 of 2 tries)" in crossed.output, crossed.output
+    assert crossed.exit_code == 0 and "crossed in 2 of 2 tries (34-100 % at 95 %)" in crossed.output, crossed.output
     assert "flip to a bridge" in crossed.output
     fell = runner.invoke(app, ["run", "gap", "--mode", "drive", "--json"])
     data = json.loads(fell.output)

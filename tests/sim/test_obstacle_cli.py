@@ -55,7 +55,7 @@ def test_a_climb_over_seeds_counts_the_tries():
     assert data["successes"] == sum(t["climbed"] for t in data["tries"]) == 2 and data["climbed"]
     assert data["model_h_m"] > 0.07  # eq. (3) beside it, as for one climb
     high = runner.invoke(app, ["run", "climb", "--drop", "140", "--seeds", "2"])
-    assert high.exit_code == 1 and "did not climb (0 of 2 tries climbed)" in high.output, high.output
+    assert high.exit_code == 1 and "did not climb in 0 of 2 tries (0-66 % at 95 %)" in high.output, high.output
     search = runner.invoke(app, ["run", "climb", "--seeds", "2"])
     assert search.exit_code == 2 and "the search runs at one seed" in search.output
 

@@ -72,7 +72,7 @@ def test_the_local_cluster_is_nobody_elses_and_opens_no_dashboard():
         for stranger in ({}, {"security": Security.temporary()}):  # no certificate, or one of its own
             with pytest.raises((OSError, TimeoutError, TypeError)):
                 Client(address, timeout=3, **stranger)
-        with pytest.raises(OSError):
+        with pytest.raises((OSError, AssertionError)):  # now and then distributed's comm asserts on the TLS reply
             Client(address.replace("tls://", "tcp://"), timeout=3)
         ports = [s.getsockname()[1] for s in cluster.scheduler.http_server._sockets.values()]
         assert ports and 8787 not in ports  # a scheduler always listens for HTTP: a free port, serving nothing

@@ -17,7 +17,7 @@ from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, err, fail
 from flipwalker.cli.lengths import check_mm
-from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _frame_hooks, mm, run_app,
+from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _frame_hooks, mm, of, run_app,
                                 spinning)
 from flipwalker.experiments.harness import over_seeds
 from flipwalker.sim.terrain import SURFACES
@@ -123,7 +123,7 @@ def climb(
     if "tries" in data:
         heights = [t["climb_height_m"] for t in data["tries"] if t["climb_height_m"] is not None]
         _say(f"FlipWalker {design.name}, ledge {drop:g} mm: {'climbed' if data['climbed'] else 'did not climb'} "
-             f"({data['successes']} of {seeds} tries climbed), h = "
+             f"in {of(data['successes'], seeds, 'tries')}, h = "
              + (f"{mm(min(heights))}-{mm(max(heights))} mm" if heights else "—"), data, one)
     elif drop is not None:
         hang = "—" if data["hang_deg"] is None else f"{data['hang_deg']:.1f}"
@@ -235,16 +235,16 @@ def _step_line(name: str, data: dict, height, at) -> str:
         n = len(data["seeds"])
         window = data["lower_failures"]
         return (f"FlipWalker {name}: climb_step climbs a {mm(data['height_m'])} mm step from "
-                f"{data['successes']} of {n} random approaches and fails at "
-                f"{mm(data['failed_height_m'])} mm ({data['failed_successes']} of {n}); "
+                f"{of(data['successes'], n, 'random approaches')} and fails at "
+                f"{mm(data['failed_height_m'])} mm, climbed from {of(data['failed_successes'], n)}; "
                 f"{sum(len(t['runs']) for t in data['tries'])} runs"
                 + (f"; below it, not climbed at {', '.join(mm(h) for h in window)} mm" if window else "") + "\n"
                 + _scan_line("steps", [(r["height_m"], f"{r['successes']} of {n}") for r in data["scan"]]))
     if "successes" in data:
         where = ", ".join(f"{1e3 * a:.0f}" for a in data["approaches_m"])
         return (f"FlipWalker {name}, step {height:g} mm, climb_step from {where} mm ahead: "
-                f"{'climbed' if data['climbed'] else 'did not climb'} ({data['successes']} of {len(data['seeds'])} "
-                f"tries climbed)")
+                f"{'climbed' if data['climbed'] else 'did not climb'} "
+                f"in {of(data['successes'], len(data['seeds']), 'tries')}")
     if "by_approach" in data:
         tries = ", ".join(f"{1e3 * a:g} mm: {mm(h)}" for a, h in data["by_approach"].items())
         approach_mm = "—" if data["approach_m"] is None else f"{1e3 * data['approach_m']:g}"
@@ -331,7 +331,7 @@ def gap(
         first = data["tries"][0]
         typer.echo(f"FlipWalker {design.name}, {1e3 * data['width_m']:g} mm gap from {1e3 * data['placement_m']:g} mm "
                    f"short{' (told)' if approach else ''}, {mode}: "
-                   f"{'crossed' if data['crossed'] else 'did not cross'} ({data['successes']} of {seeds} tries); "
+                   f"{'crossed' if data['crossed'] else 'did not cross'} in {of(data['successes'], seeds, 'tries')}; "
                    f"seed {seed}: {first['outcome']} in {first['sim_seconds']:.1f} s")
         typer.echo(_timeline(first["phases"]))
         if scans:

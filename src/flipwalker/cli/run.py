@@ -33,6 +33,27 @@ run_app = typer.Typer(cls=Experiments, no_args_is_help=True,
                       help="Measured, seeded runs of the twin (the paper's Section IV trials).")
 
 
+@run_app.callback()
+def robots(ctx: typer.Context, spread: Annotated[bool, typer.Option(
+        "--spread", help="make each seed a physical trial: it draws the robot's frictions, masses, centres of "
+        "mass, servo and motor spreads and heading from their ranges (docs/calibration.md), as well as its "
+        "sensor noise; without it every seed runs the datasheet robot")] = False) -> None:
+    """Measured, seeded runs of the twin (the paper's Section IV trials). `flipwalker run --spread NAME ...`
+    draws a robot per seed."""
+    from flipwalker.experiments.harness import draw_robots
+
+    draw_robots(spread)
+    ctx.call_on_close(lambda: draw_robots(False))  # for this command only (a test may run the next in-process)
+
+
+def of(successes: int, tries: int, what: str = "") -> str:
+    """'k of n what (low-high % at 95 %)': a seeded claim's rate with its Wilson interval."""
+    from flipwalker.experiments.harness import rate_interval
+
+    low, high = rate_interval(successes, tries)
+    return f"{successes} of {tries}{' ' + what if what else ''} ({100 * low:.0f}-{100 * high:.0f} % at 95 %)"
+
+
 def mm(value) -> str:
     """Metres as millimetres to 0.1 (None: not measured, a dash)."""
     return "—" if value is None else f"{1e3 * value:.1f}"
@@ -192,11 +213,16 @@ def span(results: list, key: str) -> list:
 
 
 def spread(results: list) -> dict:
-    """How a set of seeded runs came out: how many ended done, and the range of the figures that matter."""
-    return {"runs": len(results), "done": sum(r["outcome"] == "done" for r in results),
+    """How a set of seeded runs came out: how many ended done (with the rate's 95 % interval), the range of
+    the figures that matter, and the speed's mean with the 95 % interval of the mean."""
+    from flipwalker.experiments.harness import mean_interval, rate_interval
+
+    done = sum(r["outcome"] == "done" for r in results)
+    return {"runs": len(results), "done": done, "done_interval_95": list(rate_interval(done, len(results))),
             "flips_failed": sum(r["flips_failed"] for r in results),
             "advance_per_cycle_m": span(results, "advance_per_cycle_m"),
             "speed_bl_per_s": span(results, "speed_bl_per_s"),
+            "speed_bl_per_s_mean_95": list(mean_interval([r["speed_bl_per_s"] for r in results])),
             "max_joint_error_m": max(r["max_joint_error_m"] for r in results),
             "failures": {r["seed"]: r["outcome"] for r in results if r["outcome"] != "done"}}
 
@@ -207,8 +233,11 @@ def _print_spread(design, terrain, mode, results, as_json):
         echo_json({"summary": summary, "runs": results})
         return
     seeds = f"seeds {results[0]['seed']}-{results[-1]['seed']}"
+    low, high = summary["done_interval_95"]
+    mean, lo, hi = summary["speed_bl_per_s_mean_95"]
     lines = [f"FlipWalker {design.name} on the {terrain}, {mode}, {seeds}: {summary['done']} of {summary['runs']} "
-             f"done, {summary['flips_failed']} flips failed",
+             f"done ({100 * low:.0f}-{100 * high:.0f} % at 95 %), {summary['flips_failed']} flips failed; mean speed "
+             f"{mean:.3f} BL/s ({lo:.3f}-{hi:.3f} at 95 %)",
              "  advance per cycle %.4f-%.4f m (%.3f-%.3f segment lengths), %.3f-%.3f BL/s, joint error <= %.3f mm" % (
                  *summary["advance_per_cycle_m"], *(a / design.segment_length for a in summary["advance_per_cycle_m"]),
                  *summary["speed_bl_per_s"], 1e3 * summary["max_joint_error_m"])]

@@ -16,7 +16,7 @@ from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
 from flipwalker.cli.lengths import check_mm
-from flipwalker.cli.run import (AS_JSON, SEED, _check_choice, _frame_hooks, _table, one_line_failures,
+from flipwalker.cli.run import (AS_JSON, SEED, _check_choice, _frame_hooks, _table, of, one_line_failures,
                                 run_app, seeded_bars)
 from flipwalker.experiments.terrain import SURFACES, WAYS  # MuJoCo loads only when a run builds its twin
 MODE = Annotated[str, typer.Option(help="flip (the flip-walk cycle), drive (the wheels at full duty) or travel "
@@ -59,7 +59,7 @@ def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json
     if as_json:
         echo_json({"summary": s, "runs": [r.as_dict() for r in results]})
         return
-    typer.echo(f"{title}, seeds {seed}-{seed + seeds - 1}: {s['successes']} of {s['runs']} reached the line "
+    typer.echo(f"{title}, seeds {seed}-{seed + seeds - 1}: {of(s['successes'], s['runs'], 'reached the line')} "
                f"{results[0].line_m:.2f} m ahead within {results[0].limit_s:.0f} s")
     typer.echo(f"  mean {figure(s['mean_speed_bl_per_s'], '%.3f')} BL/s, {figure(s['mean_energy_j'], '%.0f')} J, "
                f"CoT {figure(s['mean_cost_of_transport'], '%.2f')}; time to the line "

@@ -30,6 +30,32 @@ def holds(successes: int, tries: int) -> bool:
     return tries > 0 and successes >= math.ceil(CLAIM_SHARE * tries - 1e-9)
 
 
+Z95 = 1.959963984540054  # the standard normal's two-sided 95 % quantile
+T95 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228)  # Student's t, 1-10 degrees of freedom
+
+
+def rate_interval(successes: int, tries: int) -> tuple:
+    """(low, high): the Wilson score 95 % interval of a success rate (sound at 0 of n and n of n)."""
+    if tries <= 0:
+        return (0.0, 1.0)
+    p, z2 = successes / tries, Z95 * Z95
+    centre = (p + z2 / (2 * tries)) / (1 + z2 / tries)
+    half = Z95 * math.sqrt(p * (1 - p) / tries + z2 / (4 * tries * tries)) / (1 + z2 / tries)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def mean_interval(values) -> tuple:
+    """(mean, low, high): the mean of `values` and its 95 % interval (Student's t; a point for one value)."""
+    values = list(values)
+    n = len(values)
+    mean = sum(values) / n
+    if n < 2:
+        return (mean, mean, mean)
+    sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
+    half = (T95[n - 2] if n - 1 <= len(T95) else Z95) * sd / math.sqrt(n)
+    return (mean, mean - half, mean + half)
+
+
 def over_seeds(attempt, seeds, key: str) -> dict:
     """attempt(seed) (a Record) for each of `seeds`, as dicts under "tries", with how many succeeded by their
     `key` and whether that carries the claim (holds) as `key`."""
@@ -50,6 +76,20 @@ def keep_twins(on: bool = True):
     _kept.on = on
 
 
+_drawn = threading.local()  # .on: Runs in this thread draw their robot from the seed (sim.trials)
+
+
+def draw_robots(on: bool = True):
+    """From now on (in this thread), every Run whose `spread` is left None draws its robot from its seed:
+    `flipwalker run --spread ...` sets it once for whichever experiment the command runs."""
+    _drawn.on = on
+
+
+def drawing() -> bool:
+    """Whether Runs in this thread draw their robots (draw_robots)."""
+    return getattr(_drawn, "on", False)
+
+
 @contextlib.contextmanager
 def reusing_twins():
     """keep_twins() for the runs inside it."""
@@ -60,13 +100,14 @@ def reusing_twins():
         keep_twins(False)
 
 
-def _twin(design, terrain, seed, sensing):
-    """A Twin for a Run: the kept one rewound where it shows the same world, else a new one."""
+def _twin(design, terrain, seed, sensing, trial):
+    """A Twin for a Run: the kept one rewound where it shows the same world, else a new one (always, for a
+    drawn robot: its model is its own)."""
     from flipwalker.sim import Twin
     from flipwalker.sim.terrain import terrain_xml
 
-    if not getattr(_kept, "on", False):
-        return Twin(design=design, terrain=terrain, seed=seed, sensing=sensing)
+    if trial is not None or not getattr(_kept, "on", False):
+        return Twin(design=design, terrain=terrain, seed=seed, sensing=sensing, trial=trial)
     world = (design, terrain_xml(terrain, seed), sensing)
     if world != _kept.world:
         _kept.world, _kept.twin = world, Twin(design=design, terrain=terrain, seed=seed, sensing=sensing)
@@ -86,14 +127,16 @@ class Record:
 class Run:
     """A Twin with the shared Sequencer, ticked at the gait rate; `frame_hook(twin)` sees every tick, and
     `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait,
-    `sensing` is the Twin's (sim.body.SENSING).
+    `sensing` is the Twin's (sim.body.SENSING), and `spread` makes the seed a physical trial: the robot's
+    uncertain parameters drawn from their ranges (sim.trials; `trial` holds them), not the datasheet robot
+    (None: as draw_robots says, off unless set).
 
     A `recorder` (flipwalker.recording.Recorder) logs the run: the gait talks to the twin through its tap
     (so it logs the readings the gait got without drawing new sensor noise: the walk stays the same), and
     it hears of every command, every outcome and every tick."""
 
     def __init__(self, design: Design = MODEL_L, terrain="floor", seed: int = 0, frame_hook=None,
-                 gait: dict | None = None, recorder=None, sensing: str = "robot"):
+                 gait: dict | None = None, recorder=None, sensing: str = "robot", spread: bool | None = None):
         from flipwalker.gait.sequencer import DEFAULTS, Sequencer
         from flipwalker.sim import gait_settings
 
@@ -101,7 +144,10 @@ class Run:
         if unknown:
             raise ValueError("unknown gait setting %s; known: %s" % (", ".join(unknown), ", ".join(sorted(DEFAULTS))))
         self.design, self.seed = design, seed
-        self.twin = _twin(design, terrain, seed, sensing)
+        from flipwalker.sim.trials import draw
+
+        self.trial = draw(seed) if (drawing() if spread is None else spread) else None
+        self.twin = _twin(design, terrain, seed, sensing, self.trial)
         body = self.twin if recorder is None else recorder.tap(self.twin)
         self.sequencer = Sequencer(body, {**gait_settings(design), **(gait or {})})
         self.hook, self.recorder = frame_hook, recorder  # an experiment may put its own hook in
@@ -175,6 +221,7 @@ class RunResult(Record):
     wall_seconds: float
     max_joint_error_m: float
     outcome: str
+    trial: dict | None = None  # the drawn robot's parameters (sim.trials), None for the datasheet robot
 
 
 class Measured:
@@ -199,7 +246,7 @@ class Measured:
             cost_of_transport=transport.cost_of_transport(energy, design.mass, distance) if distance > 1e-6
             else float("inf"),
             sim_seconds=sim, wall_seconds=time.perf_counter() - self.wall0,
-            max_joint_error_m=twin.max_joint_error, outcome=outcome)
+            max_joint_error_m=twin.max_joint_error, outcome=outcome, trial=run.trial)
 
 
 PATIENCE = 2  # grid values in a row that must fail above a success before a search's scan stops

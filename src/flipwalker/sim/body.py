@@ -83,7 +83,7 @@ class RobotBody(Body):
         self._servo = {s: m.actuator(p + "servo_" + s).id for s in "ab"}
         self._servo_q = {s: int(m.jnt_qposadr[m.joint(p + s + "_servo").id]) for s in "ab"}
         self._servo_v = {s: int(m.jnt_dofadr[m.joint(p + s + "_servo").id]) for s in "ab"}
-        self._servo_damping = float(m.dof_damping[self._servo_v["a"]])
+        self._servo_damping = {s: float(m.dof_damping[self._servo_v[s]]) for s in "ab"}  # a trial's may differ
         self._wheel = [m.actuator(p + n).id for n in ("wheel_left", "wheel_right")]
         self._wheel_v = [int(m.jnt_dofadr[m.joint(p + n).id]) for n in ("wheel_left", "wheel_right")]
         self._motors = itemgetter(self._servo["a"], self._servo["b"], *self._wheel)  # actuator forces
@@ -148,8 +148,8 @@ class RobotBody(Body):
         """Electrical power on the 5 V rail now, W (servo torque is the actuator's less its back-EMF)."""
         ta, tb, tl, tr = self._motors(self.data.actuator_force.tolist())
         wa, wb, wl, wr = self._speeds(self.data.qvel.tolist())
-        c = self._servo_damping
-        return self.power.rail_power(((ta - c * wa, wa), (tb - c * wb, wb), (tl, wl), (tr, wr)))
+        ca, cb = self._servo_damping["a"], self._servo_damping["b"]
+        return self.power.rail_power(((ta - ca * wa, wa), (tb - cb * wb, wb), (tl, wl), (tr, wr)))
 
     # -- where it is, what it sees -------------------------------------------------------------------
 

@@ -10,6 +10,7 @@ import threading
 import mujoco
 
 from flipwalker.design.params import MODEL_L
+from flipwalker.sim import trials
 from flipwalker.sim.body import RobotBody
 from flipwalker.sim.model import compile_model
 from flipwalker.sim.physics import World
@@ -18,8 +19,11 @@ from flipwalker.sim.physics import World
 class Twin(World, RobotBody):
     """A FlipWalker in MuJoCo: a World whose one robot is itself. Units SI; see gait.body.Body."""
 
-    def __init__(self, design=MODEL_L, terrain="floor", seed=0, sensing="robot"):
+    def __init__(self, design=MODEL_L, terrain="floor", seed=0, sensing="robot", trial=None):
+        """trial: the robot's drawn physical parameters (sim.trials.draw), None for the datasheet robot."""
         model = compile_model(design, terrain, seed)
+        if trial is not None:
+            trials.apply(model, "", trial)
         data, lock = mujoco.MjData(model), threading.RLock()
         RobotBody.__init__(self, design, sensing, model, data, lock, "", seed)
         self._hold(design, terrain, seed, model, data, lock, [self])
