@@ -44,6 +44,7 @@ WRONG_TOKENS_ALL = 100  # this many from all addresses together within the windo
 READ_TIMEOUT_S = 5.0  # a request (line, headers, body) must arrive whole within this after it begins
 JSON_TYPE = "application/json"  # the only media type POST /api/command accepts (else 415)
 LEG_LIMIT_DEG = 135.0  # the DS3225's 270 degree range, either side of neutral
+GRAVITY = 9.81  # m/s^2, local gravity: MuJoCo's, the design model's, and what a still IMU reads
 
 SEGMENTS = ("a", "b")
 DIRECTIONS = ("forward", "backward")

@@ -31,8 +31,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from flipwalker.design.params import Design, DesignError
+from flipwalker.protocol import GRAVITY
 
-G = 9.81
+G = GRAVITY
 """Gravitational acceleration, m/s^2 (the paper's value in eq. (17))."""
 
 

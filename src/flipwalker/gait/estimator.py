@@ -8,7 +8,9 @@ direction, and so which segment leads once the robot lies flat again. MicroPytho
 
 import math
 
-G = 9.81
+from flipwalker import protocol
+
+G = protocol.GRAVITY
 UP = 0.75  # a segment is face up (or face down) when gravity's normal component exceeds this share of g
 STILL_RATE = 0.35  # rad/s: a segment whose gyro reads below this is at rest
 STILL_ACC = 2.5  # m/s^2: and whose specific force differs from g by less than this
