@@ -158,6 +158,7 @@ class FlipWalkerEnv(gym.Env):
         self.twin.reset(seed=int(self.np_random.integers(2**31 - 1)))
         self._ended = False
         self._start, self._clock0 = self.twin.centroid(), self.twin.now()
+        self._here = self._start  # where the last step (or the reset) left the robot: the next step's x0
         if self.render_mode == "human":
             self._human().clock.restart()
             self.render()
@@ -174,25 +175,25 @@ class FlipWalkerEnv(gym.Env):
             raise ValueError(f"action of shape {a.shape}: expected (4,) = leg a, leg b, wheel left, wheel right")
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action {a.tolist()}: every entry must be finite")
-        a = np.clip(a, -1.0, 1.0)
+        a0, a1, a2, a3 = (min(1.0, max(-1.0, v)) for v in a.tolist())  # into the box
         limit = self.twin.leg_limit  # |a| <= 1, so |a * limit| <= limit exactly
-        return a[0] * limit, a[1] * limit, a[2], a[3]
+        return a0 * limit, a1 * limit, a2, a3
 
     def step(self, action):
         if self._ended:
             raise RuntimeError("the episode has ended: call reset() first")
         leg_a, leg_b, left, right = self._targets(action)
         t = self.twin
-        x0, e0 = self.twin.centroid()[0], t.power.energy
-        t.set_leg("a", float(leg_a))
-        t.set_leg("b", float(leg_b))
-        t.set_wheels(float(left), float(right))
+        x0, e0 = self._here[0], t.power.energy
+        t.set_leg("a", leg_a)
+        t.set_leg("b", leg_b)
+        t.set_wheels(left, right)
         try:
             self.loop.tick()
         except SimulationError as e:
             self._ended = True
             return self._obs_safe(), 0.0, True, False, {"error": str(e)}
-        centroid = self.twin.centroid()
+        centroid = self._here = self.twin.centroid()
         x, y, z = centroid
         cost = ENERGY_WEIGHT * (t.power.energy - e0) / (self.design.mass * G)
         reward = float(x - x0 - cost)

@@ -157,12 +157,13 @@ class RobotBody(Body):
         """(position xyz m, quaternion wxyz) of segment 'a' or 'b' in the world."""
         check_segment(segment)
         b = self._body[segment]
-        return tuple(float(v) for v in self.data.xpos[b]), tuple(float(v) for v in self.data.xquat[b])
+        return tuple(self.data.xpos[b].tolist()), tuple(self.data.xquat[b].tolist())
 
     def centroid(self):
         """The mean of the two segments' centres (x, y, z), m: where the robot as a whole is."""
-        (a, _), (b, _) = self.segment_pose("a"), self.segment_pose("b")
-        return tuple(0.5 * (p + q) for p, q in zip(a, b))
+        xpos = self.data.xpos
+        a, b = xpos[self._body["a"]].tolist(), xpos[self._body["b"]].tolist()
+        return (0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2]))
 
     def camera_frame(self, width=320, height=240):
         """The onboard camera's view, uint8 (height, width, 3); one renderer per calling thread and size."""
