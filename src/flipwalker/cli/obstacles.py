@@ -213,12 +213,12 @@ def step(
 
 def _approach(text, plain: bool, height) -> float | None:
     """--approach in m (None: random), checked against --plain and a search."""
-    from flipwalker.experiments.step import FARTHEST
+    from flipwalker.experiments.step import APPROACH, FARTHEST
 
     if text is None or text == "random":
         if plain and text == "random":
             fail("--approach random: the plain cycle starts where it is put; give --approach in mm")
-        return 0.08 if plain else None
+        return APPROACH if plain else None
     try:
         value = float(text)
     except ValueError:

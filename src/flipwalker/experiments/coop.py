@@ -28,13 +28,13 @@ from dataclasses import dataclass, field
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, counted, drawing, highest
-from flipwalker.experiments.step import APPROACHES, MANEUVER_TIMEOUT_S, on_top_above, run_step
+from flipwalker.experiments.step import APPROACH, APPROACHES, MANEUVER_TIMEOUT_S, on_top_above, run_step
 from flipwalker.sim.model import WHEEL_DROP
 
 OBSTACLES = ("stage", "frame")
 FACE = 0.6  # m: where the obstacle's face stands (the assistant starts ASSIST_GAP short of it)
 ASSIST_GAP = 0.05  # m between the assistant's front and the face at the start
-CLIMB_GAP = 0.08  # m between the climber's front and the assistant's rear at the start (step.py's default)
+CLIMB_GAP = APPROACH  # m between the climber's front and the assistant's rear at the start (step.py's default)
 PRESSED_S = 0.3  # s the assistant must lie still with its wheels on to count as pressed against the face
 DRIVE_LIMIT_S = 3.0  # s of driving to the face before the planner gives up
 MAX_FLIPS = 16  # per climb

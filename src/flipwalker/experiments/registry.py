@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 import os
 
+from flipwalker.experiments.gap import PLACEMENT
 from flipwalker.experiments.spec import MM, Experiment, Measure, Option
 from flipwalker.protocol import DONE
 
@@ -145,7 +146,7 @@ STEP = register(Experiment("step", (
     Measure("height_m", "highest step", **_HEIGHT), _step, "the highest step flip-walked onto (run step)"))
 GAP = register(Experiment("gap", (
     Option("width", "width_m", float, 0.18, "mm", MM, "the gap's width", low=0.0, high=0.5),
-    Option("placement", "placement_m", float, 0.02, "mm", MM, "start this far short of the near edge",
+    Option("placement", "placement_m", float, PLACEMENT, "mm", MM, "start this far short of the near edge",
            low=0.0, high=0.2, closed=True)),
     (("crossed", "float64"), ("flips_ok", "int64"), ("flips_failed", "int64"), ("sim_seconds", "float64")),
     Measure("crossed", "share of seeds across", ""), _gap, "cross a gap by the cross_gap maneuver (run gap)"))

@@ -17,6 +17,7 @@ from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments.harness import SEEDS, STEP, STEP_TIMEOUT_S, Record, Run, counted, highest, over_seeds
 
 APPROACHES = (0.0, 0.04, 0.08, 0.12)  # m between the robot's front and the step's face, searched
+APPROACH = APPROACHES[2]  # m: one run's default start, one of those searched
 FARTHEST = 0.6  # m: a random approach lies up to this far from the face (more than two segments)
 SEARCH_M = 1.0  # m the maneuver may drive looking for the face: past FARTHEST, with room for its slow start
 MANEUVER_TIMEOUT_S = 60.0  # body time the maneuver may take
@@ -58,7 +59,7 @@ def on_top_above(design: Design, height: float) -> float:
     return geometry(design).end_radius + 0.75 * height
 
 
-def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = 0.08, seed: int = 0,
+def run_step(design: Design = MODEL_L, height: float = 0.05, approach: float = APPROACH, seed: int = 0,
              max_flips: int = 12, ground: str = "floor", maneuver: bool = False, obstacle=None,
              frame_hook=None) -> StepResult:
     """At a step `height` m high whose face is `approach` m ahead of the robot: the `climb_step` maneuver

@@ -17,6 +17,7 @@ from flipwalker import paper, protocol
 from flipwalker.design import transport
 from flipwalker.design.params import PRESETS, Design
 from flipwalker.design.report import EXPLANATION, climbing_section, flip_section
+from flipwalker.experiments.step import APPROACHES
 from flipwalker.report.cooperation import coop_runs, section_iv_b
 from flipwalker.report.markdown import markdown, stale, windows  # noqa: F401 (the report's public face)
 
@@ -24,7 +25,7 @@ COMMAND = "flipwalker report --out docs/reproduction.md"
 
 FULL, QUICK = 2.5, 0.5  # m of floor per twin run: the paper's 10 body lengths; a short run for tests
 CLIMB_SEARCH = {False: (0.01, 0.0005), True: (0.02, 0.004)}  # ledge scan step and bisection resolution, m
-STEP_SEARCH = {False: ((0.0, 0.04, 0.08, 0.12), 0.01, 0.001), True: ((0.04, 0.08), 0.02, 0.005)}  # approaches,
+STEP_SEARCH = {False: (APPROACHES, 0.01, 0.001), True: (APPROACHES[1:3], 0.02, 0.005)}  # approaches,
 # step scan and resolution, m
 CAUSE = {
     "input": "input: the Design preset's value, checked against the printed table",
