@@ -143,12 +143,12 @@ def test_legs_follow_the_normalised_targets(env):
 
 def test_leaving_the_arena_truncates():
     small = FlipWalkerEnv(arena=0.1)
-    small.reset(seed=0)
+    _, info = small.reset(seed=0)
     for step in range(100):
         _, _, terminated, truncated, _ = small.step(DRIVE)
         if terminated or truncated:
             break
-    assert truncated and not terminated and 0.1 < small.twin.centroid()[0] - small._start[0] < 0.2
+    assert truncated and not terminated and 0.1 < small.twin.centroid()[0] - info["centroid"][0] < 0.2
     with pytest.raises(RuntimeError, match="reset"):
         small.step(DRIVE)
 

@@ -285,13 +285,13 @@ def test_every_command_gets_exactly_one_final_outcome():
             {"cmd": "drive", "left": 0.3, "right": -0.3, "duration": 0.3}, {"cmd": "estop"}, {"cmd": "clear"},
             {"cmd": "flip_backward", "steps": 1}, {"cmd": "leg", "segment": "b", "angle": 999}, "junk"]
     seed = 12345
-    finals = {}
+    finals, ids = {}, [0]
     for _ in range(400):
         seed = (seed * 1103515245 + 12345) % 2147483648  # a seeded LCG: same run every time
         if seed % 3:
-            controller.submit(menu[seed % len(menu)])
+            ids.append(controller.submit(menu[seed % len(menu)])["id"])
         run(controller, body, DT * (seed % 7))
-        for command_id in range(1, controller._kept.next_id):
+        for command_id in range(1, max(ids) + 1):
             out = controller.outcome(command_id)
             if out is None:
                 continue
@@ -299,8 +299,8 @@ def test_every_command_gets_exactly_one_final_outcome():
                 assert out == finals[command_id], "a final outcome changed: %r -> %r" % (finals[command_id], out)
             elif out["status"] in protocol.FINAL:
                 finals[command_id] = out
-    controller.submit({"cmd": "stop"})
-    for command_id in range(1, controller._kept.next_id):
+    ids.append(controller.submit({"cmd": "stop"})["id"])
+    for command_id in range(1, max(ids) + 1):
         out = controller.outcome(command_id)
         assert out is None or out["status"] in protocol.FINAL, out
 

@@ -272,7 +272,7 @@ def test_commands_are_503_while_the_twin_is_unhealthy_but_stop_and_estop_are_tak
             raise SystemExit("the physics thread ends")
 
         runner.twin.step = dying
-        assert wait_for(lambda: not runner._threads[0].is_alive(), 5)
+        assert wait_for(lambda: not runner.alive, 5)
         state = http.get("/api/twin").json()
         assert state["healthy"] is False and "stopped" in state["trouble"]
         for body in ({"cmd": "leg", "segment": "a", "angle": 0}, {"cmd": "clear"}, {"cmd": "keepalive"}):
