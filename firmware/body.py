@@ -8,7 +8,7 @@ from flipwalker.gait.open_loop import wheel_speed
 
 
 class RobotBody(Body):
-    def __init__(self, servos, left, right, power, imus=None, wheel_rad_s=15.7):
+    def __init__(self, servos, left, right, power, imus=None, wheel_rad_s=17.45):
         self.servos, self.left, self.right, self.power = servos, left, right, power
         self.imus = imus or {}
         self.wheel_rad_s = wheel_rad_s

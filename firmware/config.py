@@ -22,7 +22,8 @@ DEFAULTS = {
     "gait_hz": protocol.GAIT_HZ,
     "servos": {"a": {"pin": 13}, "b": {"pin": 14}},  # each may add min_us, max_us, trim_deg, invert
     "motors": {"left": {"pwm": 25, "dir": 26, "dir2": 32}, "right": {"pwm": 27, "dir": 33, "dir2": 4}},
-    "wheel_rad_s": 15.7,  # no-load wheel speed at duty 1 (yellow TT gearmotor at 5 V, about 150 rpm)
+    "wheel_rad_s": 17.45,  # no-load wheel speed at duty 1, rad/s: the twin's TT motor (sim.power.tt_motor: 200
+    # rpm at 6 V on the 5 V rail, 167 rpm); tests/sim/test_sensing.py holds the two equal
     "i2c": {"id": 0, "scl": 22, "sda": 21, "freq": 400000},
     "ina226": {"address": 0x40, "shunt_ohms": 0.1, "max_amps": 3.2},
     "imu": {"a": {"address": 0x68}, "b": {"address": 0x69}},  # one MPU-6050 per segment (AD0 high on b)

@@ -88,3 +88,15 @@ def test_the_gait_walks_on_the_robots_sensing(terrain, low, high, seed):
     advance = (run.twin.centroid()[0] - x0) / 2 / MODEL_L.segment_length
     assert low < advance < high, advance  # segment lengths per cycle (kinematic ideal: 2; stones add or take)
     assert max(gap) > math.radians(10)  # it walked on the estimate, which is not where the legs were
+
+
+def test_the_firmware_estimates_wheel_speed_with_the_twins_motor():
+    # the robot has no wheel encoders: both bodies report duty x no-load speed, with one motor's figure
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "firmware" / "config.py"
+    spec = importlib.util.spec_from_file_location("firmware_config", path)
+    config = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(config)
+    assert config.DEFAULTS["wheel_rad_s"] == pytest.approx(tt_motor()[1], abs=0.005)
