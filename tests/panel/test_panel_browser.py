@@ -166,9 +166,13 @@ def test_estop_stops_and_latches_until_clear(panel):
     record = status(client)
     assert record["estop"] is True and record["current"] is None
     legs = record["legs"]
-    pose = segments(client)
     time.sleep(0.8)
     assert status(client)["legs"] == pytest.approx(legs, abs=3.0)  # the servos hold where they were
+    # a segment the e-stop caught part-lifted may still settle under gravity: judge the refused command from rest
+    poses = [segments(client)]
+    assert wait_for(lambda: poses.append(segments(client)) or all(
+        math.dist(poses[-1][s]["pos"], poses[-2][s]["pos"]) < 0.002 for s in "ab"), 5, period=0.3)
+    pose = poses[-1]
     page.click("button[data-cmd=flip_forward]")
     page.wait_for_selector("#log li:first-child:text('emergency stop')", timeout=5000)
     assert status(client)["current"] is None
