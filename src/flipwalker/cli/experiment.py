@@ -85,14 +85,11 @@ def command(experiment):
         inspect.Parameter("as_json", KEYWORD, default=False, annotation=Annotated[bool, typer.Option(
             "--json", help="print one JSON object: every run's row")])]
 
-    def entry(design, **kwargs):
-        return run(design, **kwargs)
-
-    entry.__signature__ = inspect.Signature([inspect.Parameter("design", KEYWORD)] + own)
-    entry.__annotations__ = {p.name: p.annotation for p in own}
-    entry.__doc__ = f"{experiment.help[:1].upper()}{experiment.help[1:]} (the registered experiment " \
-                    f"{experiment.name!r}); prints its measure per seed."
-    return click_command(experiment.name, with_design(entry))
+    run.__signature__ = inspect.Signature([inspect.Parameter("design", KEYWORD)] + own)
+    run.__annotations__ = {p.name: p.annotation for p in own}
+    run.__doc__ = f"{experiment.help[:1].upper()}{experiment.help[1:]} (the registered experiment " \
+                  f"{experiment.name!r}); prints its measure per seed."
+    return click_command(experiment.name, with_design(run))
 
 
 class Registered(Group):

@@ -77,10 +77,9 @@ def apply(model, prefix: str, trial: dict) -> None:
     import mujoco
 
     check(trial)
-    a = model.body(prefix + "a").id
-    robot = [i for i in range(model.nbody) if _under(model, i, a)]
+    a = model.body(prefix + "a").id  # the robot's root: every part of it has a as its root body
     for g in range(model.ngeom):
-        if model.geom_bodyid[g] in robot and (model.geom_contype[g] or model.geom_conaffinity[g]):
+        if model.body_rootid[model.geom_bodyid[g]] == a and (model.geom_contype[g] or model.geom_conaffinity[g]):
             model.geom_friction[g, 0] *= trial["friction"]
     for s in "ab":
         body = model.body(prefix + s).id
@@ -100,12 +99,3 @@ def apply(model, prefix: str, trial: dict) -> None:
     mujoco.mju_mulQuat(rotated, turn, model.qpos0[q:q + 4].copy())
     model.qpos0[q:q + 4] = rotated
     mujoco.mj_setConst(model, mujoco.MjData(model))  # derived quantities (e.g. body masses' sums) follow
-
-
-def _under(model, body, root) -> bool:
-    """Whether `body` is `root` or hangs below it."""
-    while body > 0:
-        if body == root:
-            return True
-        body = model.body_parentid[body]
-    return False
