@@ -51,8 +51,9 @@ def test_presets_match_the_printed_table_and_the_twin_ran(quick):
     assert h["paper"] == 78.0 and h["ours"] == pytest.approx((173.5 - 32) / math.sqrt(2) - 26.8, abs=1e-3)
     cot = r[("Section IV-C, cost of transport, Model L", "CoT flipping (twin)")]
     assert cot["paper"] == 16.98 and cot["ours"] > 0
+    operated = r[("Section IV-C, cost of transport, Model L", "CoT flipping with the paper's operator (twin)")]
     table_2 = r[("Table 2, CoT and weight", "FlipWalker (flipping): CoT (twin)")]
-    assert table_2["ours"] == cot["ours"]
+    assert table_2["ours"] == operated["ours"] > cot["ours"]  # the paper's run: the operator's waits cost idle
     ground = [v for (s, _), v in r.items() if s.startswith("Terrains")]
     assert [v["quantity"].split(":")[0] for v in ground] == list(report.TERRAIN_TRIALS)
     assert all(re.search(r"\b[01] of 1 seeded runs walked all 4 flips", v["status"]) and isinstance(v["paper"], str)

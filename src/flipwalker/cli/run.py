@@ -37,13 +37,24 @@ run_app = typer.Typer(cls=Experiments, no_args_is_help=True,
 def robots(ctx: typer.Context, spread: Annotated[bool, typer.Option(
         "--spread", help="make each seed a physical trial: it draws the robot's frictions, masses, centres of "
         "mass, servo and motor spreads and heading from their ranges (docs/calibration.md), as well as its "
-        "sensor noise; without it every seed runs the datasheet robot")] = False) -> None:
+        "sensor noise; without it every seed runs the datasheet robot")] = False,
+        operator: Annotated[float, typer.Option(
+            min=0.0, max=60.0, metavar="SECONDS",
+            help="an operator waits this long between one command's end and the next, as the paper's runs "
+            "were teleoperated (Fig. 5 reads 2 s; drawn per command within +-0.5 s with --spread); 0: the "
+            "robot's own capability")] = 0.0) -> None:
     """Measured, seeded runs of the twin (the paper's Section IV trials). `flipwalker run --spread NAME ...`
-    draws a robot per seed."""
-    from flipwalker.experiments.harness import draw_robots
+    draws a robot per seed; `flipwalker run --operator 2 NAME ...` puts the paper's operator between commands."""
+    from flipwalker.experiments.harness import draw_robots, operate
 
     draw_robots(spread)
-    ctx.call_on_close(lambda: draw_robots(False))  # for this command only (a test may run the next in-process)
+    operate(operator)
+
+    def restore():  # for this command only (a test may run the next in-process)
+        draw_robots(False)
+        operate(0.0)
+
+    ctx.call_on_close(restore)
 
 
 def of(successes: int, tries: int, what: str = "") -> str:
@@ -252,7 +263,8 @@ def cot(design, seed: SEED = 0,
                                            "the mean and spread (--json: every run and the summary)")] = 1,
         as_json: AS_JSON = False) -> None:
     """Predict the cost of transport over 2.5 m, flipping and driving, beside the paper's figures (which
-    are Model L's).
+    are Model L's): flipping as the robot can ("flip") and as the paper's teleoperated run went, an operator
+    waiting between flips ("operated": `run --operator S`, else Fig. 5's 2 s).
 
     No --video: this is two runs, a flip-walk and a drive; `run flat --video` records either one
     (`--distance 2500`, or `--mode drive`)."""
@@ -304,7 +316,8 @@ def _cot_table(design, data: dict) -> None:
     for col in ("mode", "twin CoT", "paper CoT", "gap", "twin BL/s", "paper BL/s", "idle J", "motors J"):
         table.add_column(col, justify="right")
     for mode, r in data.items():
-        table.add_row(mode, f"{r['twin_cot']:.2f}", f"{r['paper_cot']:.2f}", f"{r['gap']:+.0%}",
+        label = f"flip, operator {r['operator_seconds']:.0f} s of {r['sim_seconds']:.0f} s" if mode == "operated" else mode
+        table.add_row(label, f"{r['twin_cot']:.2f}", f"{r['paper_cot']:.2f}", f"{r['gap']:+.0%}",
                       f"{r['twin_speed_bl_per_s']:.2f}", f"{r['paper_speed_bl_per_s']:.2f}",
                       f"{r['idle_energy_j']:.0f}", f"{r['motor_energy_j']:.0f}")
     tables().print(table)

@@ -4,29 +4,38 @@ from __future__ import annotations
 
 from flipwalker.design import transport
 from flipwalker.design.params import MODEL_L, PRESETS, Design
+from flipwalker.experiments import operator as operators
 from flipwalker.experiments.drive import run_drive
+from flipwalker.experiments.harness import operator_pause
 from flipwalker.experiments.walk import run_flip
 
 
-def cost_of_transport(design: Design = MODEL_L, seed: int = 0, distance: float = transport.PAPER_DISTANCE) -> dict:
-    """The twin's predicted CoT flipping and driving over `distance`, beside the paper's measurement.
+def cost_of_transport(design: Design = MODEL_L, seed: int = 0, distance: float = transport.PAPER_DISTANCE,
+                      operator: float | None = None) -> dict:
+    """The twin's predicted CoT over `distance`: flip-walking as the robot can ("flip"), flip-walking as the
+    paper's run went, an operator waiting `operator` s between flips ("operated"; None: the thread's wait,
+    else Fig. 5's experiments.operator.PAUSE_S), and driving ("drive", one command: no operator), each
+    beside the paper's measurement.
 
     The paper measured Model L only, so its figures (design.transport.PAPER_COT at Table 1's Model L
     speeds) stand beside whichever design runs. A prediction: the power model holds datasheet values and
     the paper's idle draw only, nothing fitted.
     """
+    pause = (operator_pause() or operators.PAUSE_S) if operator is None else operator
     trial = PRESETS["L"].trial
     paper = {"flip": (transport.PAPER_COT["flipping"], trial.flip_speed_bl_per_s),
              "drive": (transport.PAPER_COT["driving"], trial.drive_speed_bl_per_s)}
     out = {}
-    for mode, run in (("flip", run_flip(design, seed=seed, distance=distance)),
+    for mode, run in (("flip", run_flip(design, seed=seed, distance=distance, operator=0.0)),
+                      ("operated", run_flip(design, seed=seed, distance=distance, operator=pause)),
                       ("drive", run_drive(design, distance=distance, seed=seed))):
-        paper_cot, paper_speed = paper[mode]
+        paper_cot, paper_speed = paper["drive" if mode == "drive" else "flip"]
         out[mode] = {"model": design.name, "segment_length_m": design.segment_length,
                      "twin_cot": run.cost_of_transport, "paper_cot": paper_cot,
                      "gap": run.cost_of_transport / paper_cot - 1.0,
                      "twin_speed_bl_per_s": run.speed_bl_per_s, "paper_speed_bl_per_s": paper_speed,
                      "energy_j": run.energy_j, "idle_energy_j": run.idle_energy_j,
                      "motor_energy_j": run.energy_j - run.idle_energy_j,
-                     "sim_seconds": run.sim_seconds, "distance_m": run.distance_m, "outcome": run.outcome}
+                     "sim_seconds": run.sim_seconds, "operator_seconds": run.operator_seconds,
+                     "distance_m": run.distance_m, "outcome": run.outcome}
     return out

@@ -11,8 +11,9 @@ REFRESH_S = 0.25  # s between drive commands: before the deadman, as the panel r
 
 def run_drive(design: Design = MODEL_L, distance: float = 2.5, seed: int = 0, terrain: str = "floor",
               duty: float = 1.0, frame_hook=None, progress=None, timeout: float = 60.0, recorder=None) -> RunResult:
-    """Drive straight at `duty` until the robot has covered `distance` m; progress(metres, distance)."""
-    run = Run(design, terrain, seed, frame_hook, recorder=recorder)
+    """Drive straight at `duty` until the robot has covered `distance` m; progress(metres, distance). The
+    drive is one held command (refreshed as the panel's held button is), so no operator waits in it."""
+    run = Run(design, terrain, seed, frame_hook, recorder=recorder, operator=0.0)
     twin = run.twin
     start = Measured(run)
     outcome = protocol.DONE

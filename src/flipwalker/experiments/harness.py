@@ -16,6 +16,7 @@ from dataclasses import asdict, dataclass
 from flipwalker import protocol
 from flipwalker.design import transport
 from flipwalker.design.params import MODEL_L, Design
+from flipwalker.experiments.operator import Operator
 from flipwalker.sim.loop import GaitLoop
 
 
@@ -76,18 +77,30 @@ def keep_twins(on: bool = True):
     _kept.on = on
 
 
-_drawn = threading.local()  # .on: Runs in this thread draw their robot from the seed (sim.trials)
+_defaults = threading.local()  # .spread, .operator: what a Run in this thread takes where it is not told
 
 
 def draw_robots(on: bool = True):
     """From now on (in this thread), every Run whose `spread` is left None draws its robot from its seed:
     `flipwalker run --spread ...` sets it once for whichever experiment the command runs."""
-    _drawn.on = on
+    _defaults.spread = on
 
 
 def drawing() -> bool:
     """Whether Runs in this thread draw their robots (draw_robots)."""
-    return getattr(_drawn, "on", False)
+    return getattr(_defaults, "spread", False)
+
+
+def operate(pause_s: float = 0.0):
+    """From now on (in this thread), every Run whose `operator` is left None waits `pause_s` s before each
+    command after its first, as the paper's operator did (experiments.operator; 0: no operator, the robot's
+    own capability): `flipwalker run --operator S ...` sets it once for whichever experiment it runs."""
+    _defaults.operator = pause_s
+
+
+def operator_pause() -> float:
+    """The operator's wait Runs in this thread take (operate), s."""
+    return getattr(_defaults, "operator", 0.0)
 
 
 @contextlib.contextmanager
@@ -129,14 +142,17 @@ class Run:
     `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait,
     `sensing` is the Twin's (sim.body.SENSING), and `spread` makes the seed a physical trial: the robot's
     uncertain parameters drawn from their ranges (sim.trials; `trial` holds them), not the datasheet robot
-    (None: as draw_robots says, off unless set).
+    (None: as draw_robots says, off unless set), and `operator` is the operator's wait between one command's
+    end and the next, s (experiments.operator; drawn per command where the robot is; None: as operate says,
+    0 unless set; `operator_s` sums the waits).
 
     A `recorder` (flipwalker.recording.Recorder) logs the run: the gait talks to the twin through its tap
     (so it logs the readings the gait got without drawing new sensor noise: the walk stays the same), and
     it hears of every command, every outcome and every tick."""
 
     def __init__(self, design: Design = MODEL_L, terrain="floor", seed: int = 0, frame_hook=None,
-                 gait: dict | None = None, recorder=None, sensing: str = "robot", spread: bool | None = None):
+                 gait: dict | None = None, recorder=None, sensing: str = "robot", spread: bool | None = None,
+                 operator: float | None = None):
         from flipwalker.gait.sequencer import DEFAULTS, Sequencer
         from flipwalker.sim import gait_settings
 
@@ -148,6 +164,9 @@ class Run:
 
         self.trial = draw(seed) if (drawing() if spread is None else spread) else None
         self.twin = _twin(design, terrain, seed, sensing, self.trial)
+        pause = operator_pause() if operator is None else operator
+        self.operator = Operator(pause, seed if self.trial is not None else None) if pause > 0 else None
+        self.operator_s, self._commands = 0.0, 0
         body = self.twin if recorder is None else recorder.tap(self.twin)
         self.sequencer = Sequencer(body, {**gait_settings(design), **(gait or {})})
         self.hook, self.recorder = frame_hook, recorder  # an experiment may put its own hook in
@@ -168,8 +187,16 @@ class Run:
         return self.loop.tick()[0]
 
     def start(self, obj):
-        """Hand one protocol command to the sequencer (the recorder notes it)."""
+        """Hand one protocol command to the sequencer (the recorder notes it), after the operator's wait where
+        a command came before it."""
         command = protocol.parse_command(obj)
+        if self.operator is not None and self._commands:
+            wait = self.operator.wait()
+            end = self.twin.now() + wait
+            while self.twin.now() < end - 1e-9:
+                self.tick()
+            self.operator_s += wait
+        self._commands += 1
         if self.recorder is not None:
             self.recorder.command(command)
         self.sequencer.start(command)
@@ -222,6 +249,7 @@ class RunResult(Record):
     max_joint_error_m: float
     outcome: str
     trial: dict | None = None  # the drawn robot's parameters (sim.trials), None for the datasheet robot
+    operator_seconds: float = 0.0  # of sim_seconds, the operator's waits between commands (experiments.operator)
 
 
 class Measured:
@@ -246,7 +274,8 @@ class Measured:
             cost_of_transport=transport.cost_of_transport(energy, design.mass, distance) if distance > 1e-6
             else float("inf"),
             sim_seconds=sim, wall_seconds=time.perf_counter() - self.wall0,
-            max_joint_error_m=twin.max_joint_error, outcome=outcome, trial=run.trial)
+            max_joint_error_m=twin.max_joint_error, outcome=outcome, trial=run.trial,
+            operator_seconds=run.operator_s)
 
 
 PATIENCE = 2  # grid values in a row that must fail above a success before a search's scan stops

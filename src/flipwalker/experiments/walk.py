@@ -9,9 +9,10 @@ from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Measured, Run, 
 
 def run_flip(design: Design = MODEL_L, cycles: int = 4, seed: int = 0, terrain: str = "floor",
              distance: float | None = None, frame_hook=None, progress=None, gait: dict | None = None,
-             recorder=None) -> RunResult:
-    """Flip-walk `cycles` full cycles (or until `distance` m); progress(done, total) after each flip."""
-    run = Run(design, terrain, seed, frame_hook, gait, recorder)
+             recorder=None, operator: float | None = None) -> RunResult:
+    """Flip-walk `cycles` full cycles (or until `distance` m); progress(done, total) after each flip. A flip
+    is one command, so `operator` (s; None: the thread's, experiments.harness.operate) waits between flips."""
+    run = Run(design, terrain, seed, frame_hook, gait, recorder, operator=operator)
     start = Measured(run)
     outcome, flips, total = protocol.DONE, 0, 4 * cycles
     while (distance is None and flips < total) or (distance is not None and run.twin.centroid()[0] - start.x0 < distance):

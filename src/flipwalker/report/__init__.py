@@ -50,14 +50,19 @@ def _input(section, quantity, unit, paper, ours):
 
 
 def twin_runs(design: Design, distance: float, seed: int = 0, progress=None) -> dict:
-    """Flip-walk and drive `design` over `distance` m of floor; {"flip": RunResult, "drive": RunResult}.
+    """Flip-walk and drive `design` over `distance` m of floor: {"flip": RunResult, "operated": RunResult,
+    "drive": RunResult}, "operated" the flip-walk with the paper's operator between flips (Fig. 5's wait,
+    experiments.operator.PAUSE_S), "flip" the robot's own.
 
     progress(label, done, total) after each flip (total None: until the distance) or drive tick (metres).
     """
     from flipwalker import experiments
+    from flipwalker.experiments.operator import PAUSE_S
 
-    return {"flip": experiments.run_flip(design, seed=seed, distance=distance,
+    return {"flip": experiments.run_flip(design, seed=seed, distance=distance, operator=0.0,
                                        progress=_labelled(progress, f"{design.name}: flip-walk {distance:g} m")),
+            "operated": experiments.run_flip(design, seed=seed, distance=distance, operator=PAUSE_S, progress=_labelled(
+                progress, f"{design.name}: flip-walk {distance:g} m, an operator {PAUSE_S:g} s between flips")),
             "drive": experiments.run_drive(design, distance=distance, seed=seed,
                                          progress=_labelled(progress, f"{design.name}: drive {distance:g} m"))}
 
@@ -147,6 +152,9 @@ def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -
     flip, drive = runs["flip"], runs["drive"]
     rows.append(_row(s, "maximum flipping speed (twin)", "BL/s", p["flip_speed"], flip.speed_bl_per_s, "twin",
                      _run_status(flip, _flip_cause(design, flip))))
+    operated = runs["operated"]
+    rows.append(_row(s, "flipping speed with the paper's operator (twin)", "BL/s", p["flip_speed"],
+                     operated.speed_bl_per_s, "twin", _run_status(operated, _operator_cause(operated))))
     bound = model["flip_walk_bound_bl_s"]
     rows.append(_row(s, "flip-walk speed bound (design model: 4 flips + return strokes)", "BL/s",
                      p["flip_speed"], bound, "model",
@@ -163,6 +171,15 @@ def _flip_cause(design: Design, run) -> str:
     per_flip = run.sim_seconds / (run.flips_ok + run.flips_failed)
     return (f"twin: {run.advance_per_cycle_m / design.segment_length:.2f} BL per 4-flip cycle, {per_flip:.2f} s per flip; "
             "the paper gives neither its advance per cycle nor its flip timing")
+
+
+def _operator_cause(run) -> str:
+    """How much of an operated run the operator took (experiments.operator)."""
+    from flipwalker.experiments.operator import PAUSE_S
+
+    return (f"the paper's runs were teleoperated: an operator waits {PAUSE_S:g} s between flips (Fig. 5's waits "
+            f"between commands), {run.operator_seconds:.0f} s of the run's {run.sim_seconds:.0f} s; the robot's "
+            "own speed is the row above")
 
 
 def _run_status(run, cause: str) -> str:
@@ -195,8 +212,9 @@ def section_iv_c(design: Design, runs: dict) -> list[dict]:
     predicted = {p.mode: p for p in transport.predictions(PRESETS["L"], transport.PAPER_DISTANCE)}
     rows = [_row(s, "idle power (input to the twin's power model)", "W", paper.IDLE_POWER.value, design.idle_power,
                  "input", "input: measured by the paper, used as is")]
-    for mode, run in (("flipping", runs["flip"]), ("driving", runs["drive"])):
-        p = predicted[mode]
+    for mode, run in (("flipping", runs["flip"]), ("flipping with the paper's operator", runs["operated"]),
+                      ("driving", runs["drive"])):
+        p = predicted["driving" if mode == "driving" else "flipping"]
         idle = run.idle_energy_j
         scale = run.distance_m / p.distance  # the paper's energies over the distance the twin covered
         cause = (f"twin {run.speed_bl_per_s:.2f} vs paper {p.speed / PRESETS['L'].segment_length:.2f} BL/s: "
@@ -223,9 +241,9 @@ def table_2(design: Design, runs: dict) -> list[dict]:
         if peer.name != "FlipWalker":
             rows.append(_row(s, f"{name}: CoT, {peer.mass:g} kg", "-", cot, None, "data", "data: another robot"))
             continue
-        run = runs["flip" if peer.note == "flipping" else "drive"]
+        run = runs["operated" if peer.note == "flipping" else "drive"]
         rows.append(_row(s, f"{name}: CoT (twin)", "-", cot, run.cost_of_transport, "twin",
-                         "the twin's run of Section IV-C"))
+                         "the twin's run of Section IV-C" + (", with the paper's operator" if peer.note == "flipping" else "")))
     rows.append(_row(s, "FlipWalker: weight", "kg", paper.table_2("FlipWalker", "flipping").mass, design.mass, "input",
                      f"input; Table 2 rounds Table 1's {paper.TABLE_1['L']['weight'].value:g} g to "
                      f"{paper.table_2('FlipWalker', 'flipping').mass:g} kg"))

@@ -84,9 +84,11 @@ class RobotBody(Body):
         self._servo_q = {s: int(m.jnt_qposadr[m.joint(p + s + "_servo").id]) for s in "ab"}
         self._servo_v = {s: int(m.jnt_dofadr[m.joint(p + s + "_servo").id]) for s in "ab"}
         self._servo_damping = {s: float(m.dof_damping[self._servo_v[s]]) for s in "ab"}  # a trial's may differ
+        self._servo_stall = {s: float(m.actuator_forcerange[self._servo[s], 1]) for s in "ab"}  # and its torque
         self._wheel = [m.actuator(p + n).id for n in ("wheel_left", "wheel_right")]
         self._wheel_v = [int(m.jnt_dofadr[m.joint(p + n).id]) for n in ("wheel_left", "wheel_right")]
         self._motors = itemgetter(self._servo["a"], self._servo["b"], *self._wheel)  # actuator forces
+        self._duties = itemgetter(*self._wheel)  # the driver's duty of each wheel motor
         self._speeds = itemgetter(self._servo_v["a"], self._servo_v["b"], *self._wheel_v)  # and their speeds
         self._sensor = {}
         for s in "ab":  # acc then gyro of one segment: one slice of six readings
@@ -145,11 +147,15 @@ class RobotBody(Body):
         return ahead
 
     def _rail_power(self):
-        """Electrical power on the 5 V rail now, W (servo torque is the actuator's less its back-EMF)."""
+        """Electrical power on the 5 V rail now, W: a servo's motor torque is its actuator's less its back-EMF, its
+        duty that actuator torque over its stall torque; a wheel's duty is the driver's (its control)."""
         ta, tb, tl, tr = self._motors(self.data.actuator_force.tolist())
         wa, wb, wl, wr = self._speeds(self.data.qvel.tolist())
+        dl, dr = self._duties(self.data.ctrl.tolist())
         ca, cb = self._servo_damping["a"], self._servo_damping["b"]
-        return self.power.rail_power(((ta - ca * wa, wa), (tb - cb * wb, wb), (tl, wl), (tr, wr)))
+        sa, sb = self._servo_stall["a"], self._servo_stall["b"]
+        return self.power.rail_power(((ta / sa, ta - ca * wa, wa), (tb / sb, tb - cb * wb, wb), (dl, tl, wl),
+                                      (dr, tr, wr)))
 
     # -- where it is, what it sees -------------------------------------------------------------------
 

@@ -57,6 +57,14 @@ def open_circuit_voltage(soc):
     return v0 + slope * (min(1.0, max(0.0, soc)) - s0)
 
 
+def _supplied(duty, tau, w, kt, w0, no_load_a):
+    """Amps the rail supplies one PWM-driven motor: the duty's share of its winding current while driven,
+    none while it brakes (duty and motor torque of opposite signs, or duty zero)."""
+    if duty * tau < 0.0 or duty == 0.0:
+        return 0.0
+    return abs(duty) * (abs(tau) / kt + no_load_a * min(1.0, abs(w) / w0))
+
+
 class PowerModel:
     """Integrates the energy drawn from the cell; read volts/amps like the INA226 at the cell."""
 
@@ -78,14 +86,12 @@ class PowerModel:
         self.amps = self.idle_w / self.volts
 
     def rail_power(self, motors):
-        """Electrical power on the 5 V rail, W, for (torque N m, speed rad/s) of the two servos then the two
-        wheel motors."""
-        (ta, wa), (tb, wb), (tl, wl), (tr, wr) = motors
-        kt, w0 = self.servo_kt, self.servo_w0
-        amps = (abs(ta) + abs(tb)) / kt + SERVO_NO_LOAD_A * (min(1.0, abs(wa) / w0) + min(1.0, abs(wb) / w0))
-        for tau, w in ((tl, wl), (tr, wr)):
-            if tau != 0.0 or w != 0.0:
-                amps += abs(tau) / self.tt_kt + TT_NO_LOAD_A * min(1.0, abs(w) / self.tt_w0)
+        """Electrical power on the 5 V rail, W, for (duty -1..1, motor torque N m, speed rad/s) of the two
+        servos then the two wheel motors."""
+        (da, ta, wa), (db, tb, wb), (dl, tl, wl), (dr, tr, wr) = motors
+        kt, w0, tt_kt, tt_w0 = self.servo_kt, self.servo_w0, self.tt_kt, self.tt_w0
+        amps = (_supplied(da, ta, wa, kt, w0, SERVO_NO_LOAD_A) + _supplied(db, tb, wb, kt, w0, SERVO_NO_LOAD_A)
+                + _supplied(dl, tl, wl, tt_kt, tt_w0, TT_NO_LOAD_A) + _supplied(dr, tr, wr, tt_kt, tt_w0, TT_NO_LOAD_A))
         return RAIL_V * amps
 
     def draw(self, rail_w, dt):

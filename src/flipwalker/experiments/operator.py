@@ -1,0 +1,36 @@
+"""The operator of the paper's runs: FlipWalker was teleoperated, one button press per command (Section II-B),
+so every timed figure the paper gives holds the operator's time between one command's end and the next.
+
+The paper's Fig. 5 times the 180 mm gap crossing in whole seconds: the drive ends at t = 2 s and the flip
+starts at 4 s; the repositioning ends at 15 s and the last flip starts at 17 s. Both waits read 2 s, and
+at whole-second resolution each lies in 1.5-2.5 s. That is the operator here: PAUSE_S between commands,
+or, where the robots are drawn (`run --spread`), a wait per command drawn uniform in PAUSE_S +- SPREAD_S
+from a stream of the seed's own. The robot's own capability is the run without an operator (pause 0);
+the CLI and the report print the two side by side, never one for the other.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+PAUSE_S = 2.0  # Fig. 5: 2 s -> 4 s and 15 s -> 17 s between one command's end and the next
+SPREAD_S = 0.5  # Fig. 5 gives whole seconds: each wait of 2 s lies within +- 0.5 s
+STREAM = 20261224  # the spawn key of the operator's random stream (the robot's is sim.trials.STREAM)
+MOST_S = 60.0  # a longer wait is no operator at a panel but a run left alone
+
+
+class Operator:
+    """The waits of one operator before each command after the first, s: `pause_s` each, or drawn per
+    command uniform in pause_s +- SPREAD_S (never below 0) when `seed` is given."""
+
+    def __init__(self, pause_s: float = PAUSE_S, seed: int | None = None):
+        if not (isinstance(pause_s, (int, float)) and 0.0 <= pause_s <= MOST_S):
+            raise ValueError(f"operator pause {pause_s!r} s: allowed 0 to {MOST_S:g} s")
+        self.pause_s, self.seed = float(pause_s), seed
+        self._rng = None if seed is None else np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(STREAM,)))
+
+    def wait(self) -> float:
+        """The time this operator takes before the next command, s."""
+        if self._rng is None:
+            return self.pause_s
+        return max(0.0, self.pause_s + float(self._rng.uniform(-SPREAD_S, SPREAD_S)))

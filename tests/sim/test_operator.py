@@ -1,0 +1,65 @@
+"""experiments.operator: the paper's teleoperated runs wait between commands; the robot's own runs do not."""
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from flipwalker import experiments
+from flipwalker.cli import app
+from flipwalker.design.params import MODEL_L
+from flipwalker.experiments.harness import draw_robots, operate, operator_pause
+from flipwalker.experiments.operator import PAUSE_S, SPREAD_S, Operator
+
+
+def test_an_operator_adds_its_waits_between_flips_and_nothing_else():
+    own = experiments.run_flip(MODEL_L, cycles=1, seed=0)
+    operated = experiments.run_flip(MODEL_L, cycles=1, seed=0, operator=2.0)
+    assert own.operator_seconds == 0.0 and operated.operator_seconds == pytest.approx(3 * 2.0)  # 4 flips, 3 waits
+    assert operated.sim_seconds == pytest.approx(own.sim_seconds + 6.0, abs=0.05)
+    assert operated.distance_m == pytest.approx(own.distance_m, abs=2e-3)  # it waits at rest: the flips are the same
+    assert operated.energy_j - own.energy_j == pytest.approx(MODEL_L.idle_power * 6.0, rel=0.05)  # the idle draw
+
+
+def test_a_drawn_robot_has_an_operator_whose_waits_differ_but_repeat():
+    waits = [Operator(PAUSE_S, seed).wait() for seed in (0, 0, 1)]
+    assert waits[0] == waits[1] != waits[2]
+    many = Operator(PAUSE_S, 3)
+    drawn = [many.wait() for _ in range(200)]
+    assert PAUSE_S - SPREAD_S <= min(drawn) < max(drawn) <= PAUSE_S + SPREAD_S
+    assert Operator(PAUSE_S).wait() == PAUSE_S  # the mean operator, every time
+    draw_robots(True)
+    try:
+        run = experiments.run_flip(MODEL_L, cycles=1, seed=4, operator=2.0)
+    finally:
+        draw_robots(False)
+    assert run.operator_seconds != pytest.approx(6.0) and 4.5 <= run.operator_seconds <= 7.5
+
+
+@pytest.mark.parametrize("pause", [-1.0, 61.0, "2"])
+def test_an_impossible_operator_is_refused(pause):
+    with pytest.raises(ValueError, match="operator pause"):
+        Operator(pause)
+
+
+def test_run_operator_is_for_its_command_only_and_the_drive_ignores_it():
+    result = CliRunner().invoke(app, ["run", "--operator", "1", "flat", "--cycles", "1", "--json"])
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.output)["operator_seconds"] == pytest.approx(3.0)
+    assert operator_pause() == 0.0
+    operate(1.0)
+    try:
+        drive = experiments.run_drive(MODEL_L, distance=0.3)
+    finally:
+        operate(0.0)
+    assert drive.operator_seconds == 0.0  # a held drive button is one command
+
+
+def test_run_cot_puts_the_papers_run_beside_the_robots_own():
+    result = CliRunner().invoke(app, ["run", "cot", "--json"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    own, operated = data["flip"], data["operated"]
+    assert own["operator_seconds"] == 0.0 and operated["operator_seconds"] > 0.5 * operated["sim_seconds"]
+    assert operated["twin_speed_bl_per_s"] < own["twin_speed_bl_per_s"] and operated["twin_cot"] > own["twin_cot"]
+    assert operated["paper_cot"] == own["paper_cot"] == 16.98
