@@ -82,6 +82,55 @@ class TwinBackend:
         await to_thread.run_sync(self.runner.close)
 
 
+MAX_REPLY_BYTES = 64 * 1024  # a robot's JSON answer is a few hundred bytes: more is no answer of the firmware's
+MAX_REPLY_DEPTH = 16  # its records nest three deep
+ROBOT_STATUSES = frozenset((200, 202, 400, 403, 404, 405, 408, 409, 413, 415, 429, 503))  # what the firmware
+# answers and this server passes on as it came; a 401 is about our token (502 with why), anything else 502
+
+
+def _depth(value) -> int:
+    """How deep `value` (parsed JSON) nests, counted without recursion."""
+    deepest, todo = 0, [(value, 1)]
+    while todo:
+        node, level = todo.pop()
+        if isinstance(node, (dict, list)):
+            deepest = max(deepest, level)
+            todo.extend((child, level + 1) for child in (node.values() if isinstance(node, dict) else node))
+    return deepest
+
+
+def _no_constant(name):
+    raise ValueError("%s is not JSON" % name)
+
+
+def _finite(text):
+    value = float(text)
+    if value != value or value in (float("inf"), float("-inf")):
+        raise ValueError("%s is out of a float's range" % text[:20])
+    return value
+
+
+def robot_reply(where: str, code: int, raw: bytes) -> dict:
+    """The JSON object a robot answered `where` with, checked: strict JSON (no NaN), an object, nested at
+    most MAX_REPLY_DEPTH deep, with a status the firmware sends. BackendError 502 with the reason else."""
+    try:
+        body = json.loads(raw.decode("utf-8"), parse_constant=_no_constant, parse_float=_finite)
+    except (ValueError, RecursionError) as error:
+        why = "nesting too deep" if isinstance(error, RecursionError) else "non-JSON (%s)" % str(error)[:60]
+        raise BackendError(502, "robot answered %s with %s, HTTP %d" % (where, why, code)) from None
+    if not isinstance(body, dict):
+        raise BackendError(502, "robot answered %s with JSON that is no object, HTTP %d" % (where, code))
+    if _depth(body) > MAX_REPLY_DEPTH:
+        raise BackendError(502, "robot answered %s with JSON nested over %d deep" % (where, MAX_REPLY_DEPTH))
+    if code == 401:  # the robot's token, not the panel's: never pass it on as a 401
+        error = body.get("error")
+        raise BackendError(502, "the robot refused our token (check --robot-token): %s"
+                           % (error if isinstance(error, str) else "no reason given"))
+    if code not in ROBOT_STATUSES:
+        raise BackendError(502, "robot answered %s with HTTP %d, which its firmware never sends" % (where, code))
+    return body
+
+
 class RobotBackend:
     """The same API forwarded to a real robot at `url` (its firmware serves protocol.ROUTES)."""
 
@@ -127,18 +176,19 @@ class RobotBackend:
             await asyncio.sleep(1.0)  # cut off: try again
 
     async def _request(self, method, path, **kwargs):
+        """(status, JSON object) of the robot's answer, read up to MAX_REPLY_BYTES and checked (robot_reply)."""
+        where = "%s %s" % (method, path)
         try:
-            response = await self.client.request(method, path, **kwargs)
+            async with self.client.stream(method, path, **kwargs) as response:
+                raw = bytearray()
+                async for chunk in response.aiter_bytes():
+                    raw += chunk
+                    if len(raw) > MAX_REPLY_BYTES:
+                        raise BackendError(502, "robot answered %s with over %d bytes: no answer of its firmware"
+                                           % (where, MAX_REPLY_BYTES))
         except httpx.HTTPError as error:
             raise BackendError(502, "robot at %s unreachable: %s" % (self.url, str(error) or type(error).__name__))
-        try:
-            body = response.json()
-        except ValueError:
-            raise BackendError(502, "robot answered %s %s with non-JSON (HTTP %d)"
-                               % (method, path, response.status_code))
-        if response.status_code == 401:  # the robot's token, not the panel's: never pass it on as a 401
-            raise BackendError(502, "the robot refused our token (check --robot-token): %s" % body.get("error"))
-        return response.status_code, body
+        return response.status_code, robot_reply(where, response.status_code, bytes(raw))
 
     async def command(self, obj, holder=None):
         """Forwarded as it came (the robot sees this server as the lease's holder)."""
