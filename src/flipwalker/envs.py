@@ -83,6 +83,8 @@ class FlipWalkerEnv(gym.Env):
     | `camera`      | **str**         | `"onboard"` | what rgb_array shows: "onboard" (segment a's) or "chase"               |
     | `width`       | **int**         | `320`       | rgb_array frame width, px (up to 640)                                  |
     | `height`      | **int**         | `240`       | rgb_array frame height, px (up to 480)                                 |
+    | `calibration` | **str or dict** | `None`      | the robot's calibration profile: a file, a shipped name or factors     |
+    |               |                 |             | (flipwalker.sim.profile; None: the datasheet twin)                     |
 
     ## Checking
     `gymnasium.utils.env_checker.check_env` opens every declared render mode, "human" too, which needs a
@@ -96,7 +98,8 @@ class FlipWalkerEnv(gym.Env):
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": round(1.0 / GAIT_DT)}
 
     def __init__(self, design: Design = MODEL_L, terrain: str = "floor", arena: float = 3.0, fall: float = 0.05,
-                 render_mode: str | None = None, camera: str = "onboard", width: int = 320, height: int = 240):
+                 render_mode: str | None = None, camera: str = "onboard", width: int = 320, height: int = 240,
+                 calibration: str | dict | None = None):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode {render_mode!r}: allowed None, 'human' or 'rgb_array'")
         if camera not in CAMERAS:
@@ -106,6 +109,7 @@ class FlipWalkerEnv(gym.Env):
         if render_mode == "human" and not has_display():
             raise RuntimeError("render_mode='human' needs a desktop display (DISPLAY is not set); "
                                "use render_mode='rgb_array'")
+        self.profile = _profile(calibration)
         self.render_mode, self.camera, self.size = render_mode, camera, (width, height)
         self.arena, self.fall = arena, fall
         self._views = {}  # "chase" -> ChaseCamera, "human" -> PacedViewer, made on first use
@@ -116,7 +120,7 @@ class FlipWalkerEnv(gym.Env):
 
     def _build(self, design, terrain, terrain_seed):
         """A fresh Twin of `design` on `terrain` laid out from `terrain_seed` (the old one's views closed)."""
-        twin = Twin(design=design, terrain=terrain, seed=terrain_seed)  # an unknown terrain raises here
+        twin = Twin(design=design, terrain=terrain, seed=terrain_seed, profile=self.profile)  # an unknown terrain raises
         if hasattr(self, "twin"):
             self._close_views()
         self.twin, self.design, self.terrain_seed = twin, design, terrain_seed
@@ -246,6 +250,20 @@ def _design(model) -> Design:
     if design is None:
         raise ValueError(f"model {model!r}: allowed 'S', 'L' (Table 1) or a flipwalker Design")
     return design
+
+
+def _profile(calibration) -> dict | None:
+    """The profile's factors from the `calibration` argument: None, a file or shipped name, or factors."""
+    from flipwalker.sim import profile
+
+    if calibration is None:
+        return None
+    if isinstance(calibration, str):
+        return profile.load(calibration)
+    if not isinstance(calibration, dict):
+        raise ValueError(f"calibration {calibration!r}: a profile file, a shipped name or a dict of factors")
+    profile.check(calibration)
+    return dict(calibration)
 
 
 def _seeded(terrain) -> bool:

@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 from flipwalker import experiments
 from flipwalker.cli import app
 from flipwalker.design.params import MODEL_L
-from flipwalker.experiments.harness import draw_robots, operate, operator_pause
+from flipwalker.experiments.harness import Conditions, conditions, under
 from flipwalker.experiments.operator import PAUSE_S, SPREAD_S, Operator
 
 
@@ -28,11 +28,8 @@ def test_a_drawn_robot_has_an_operator_whose_waits_differ_but_repeat():
     drawn = [many.wait() for _ in range(200)]
     assert PAUSE_S - SPREAD_S <= min(drawn) < max(drawn) <= PAUSE_S + SPREAD_S
     assert Operator(PAUSE_S).wait() == PAUSE_S  # the mean operator, every time
-    draw_robots(True)
-    try:
+    with under(Conditions(spread=True)):
         run = experiments.run_flip(MODEL_L, cycles=1, seed=4, operator=2.0)
-    finally:
-        draw_robots(False)
     assert run.operator_seconds != pytest.approx(6.0) and 4.5 <= run.operator_seconds <= 7.5
 
 
@@ -46,12 +43,9 @@ def test_run_operator_is_for_its_command_only_and_the_drive_ignores_it():
     result = CliRunner().invoke(app, ["run", "--operator", "1", "flat", "--cycles", "1", "--json"])
     assert result.exit_code == 0, result.output
     assert json.loads(result.output)["operator_seconds"] == pytest.approx(3.0)
-    assert operator_pause() == 0.0
-    operate(1.0)
-    try:
+    assert conditions().operator_s == 0.0
+    with under(Conditions(operator_s=1.0)):
         drive = experiments.run_drive(MODEL_L, distance=0.3)
-    finally:
-        operate(0.0)
     assert drive.operator_seconds == 0.0  # a held drive button is one command
 
 

@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 from flipwalker import experiments
 from flipwalker.cli import app
 from flipwalker.design.params import MODEL_L, MODEL_S
-from flipwalker.experiments.harness import draw_robots, drawing, mean_interval, rate_interval
+from flipwalker.experiments.harness import Conditions, conditions, mean_interval, rate_interval, under
 from flipwalker.sim import Twin, trials
 
 STEP = {"cmd": "step", "direction": "forward"}
@@ -48,11 +48,8 @@ def test_the_nominal_trial_is_the_datasheet_twin_bit_for_bit():
 def test_seeds_are_physical_trials_only_when_asked():
     datasheet = [experiments.run_flip(MODEL_L, cycles=1, seed=s) for s in (0, 1)]
     assert datasheet[0].distance_m == datasheet[1].distance_m and datasheet[0].trial is None
-    draw_robots(True)
-    try:
+    with under(Conditions(spread=True)):
         drawn = [experiments.run_flip(MODEL_L, cycles=1, seed=s) for s in (0, 1, 0)]
-    finally:
-        draw_robots(False)
     assert drawn[0].distance_m != drawn[1].distance_m and drawn[0].trial == trials.draw(0)
     assert drawn[0].distance_m == drawn[2].distance_m  # a trial is reproducible from its seed
     assert all(r.flips_failed == 0 for r in drawn)
@@ -61,7 +58,7 @@ def test_seeds_are_physical_trials_only_when_asked():
 def test_run_spread_prints_the_rates_and_means_with_their_intervals():
     out = CliRunner().invoke(app, ["run", "--spread", "flat", "--cycles", "1", "--seeds", "3"])
     assert out.exit_code == 0, out.output
-    assert not drawing()  # the command's robots were its own
+    assert conditions() == Conditions()  # the command's robots were its own
     assert "3 of 3 done (44-100 % at 95 %)" in out.output and "mean speed" in out.output
     low, high = [float(x) for x in out.output.split("mean speed")[1].split("(")[1].split(" at")[0].split("-")]
     assert low < high  # three robots, three speeds

@@ -42,19 +42,20 @@ def robots(ctx: typer.Context, spread: Annotated[bool, typer.Option(
             min=0.0, max=60.0, metavar="SECONDS",
             help="an operator waits this long between one command's end and the next, as the paper's runs "
             "were teleoperated (Fig. 5 reads 2 s; drawn per command within +-0.5 s with --spread); 0: the "
-            "robot's own capability")] = 0.0) -> None:
+            "robot's own capability")] = 0.0,
+        calibration: Annotated[Optional[str], typer.Option(
+            metavar="FILE|NAME", help="run the robot a calibration profile describes: a JSON file `flipwalker "
+            "calibrate` wrote, or a shipped name (datasheet: every factor 1, the default)")] = None) -> None:
     """Measured, seeded runs of the twin (the paper's Section IV trials). `flipwalker run --spread NAME ...`
     draws a robot per seed; `flipwalker run --operator 2 NAME ...` puts the paper's operator between commands."""
-    from flipwalker.experiments.harness import draw_robots, operate
+    from flipwalker.experiments.harness import Conditions, under
+    from flipwalker.sim.profile import load
 
-    draw_robots(spread)
-    operate(operator)
-
-    def restore():  # for this command only (a test may run the next in-process)
-        draw_robots(False)
-        operate(0.0)
-
-    ctx.call_on_close(restore)
+    try:
+        profile = None if calibration is None else load(calibration)
+    except ValueError as e:
+        fail(f"--calibration: {e}")
+    ctx.with_resource(under(Conditions(spread, operator, profile)))  # for this command only
 
 
 def of(successes: int, tries: int, what: str = "") -> str:

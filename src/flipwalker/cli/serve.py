@@ -44,20 +44,19 @@ def register(app: typer.Typer) -> None:
         foxglove_port: int = typer.Option(None, "--foxglove-port", min=0, max=65535,
                                           help="port of --foxglove (default 8765; 0 picks a free one; implies "
                                           "--foxglove)"),
+        calibration: str = typer.Option(None, "--calibration", metavar="FILE|NAME",
+                                        help="build the twin's robot on this calibration profile (a JSON "
+                                        "`flipwalker calibrate` wrote, or a shipped name; default: datasheet)"),
     ) -> None:
         """Serve the control panel and the robot's HTTP API over the simulated robot, in real time."""
         from flipwalker.cli.logs import open_serve_logs
-        from flipwalker.server.app import create_app, listening_socket, new_token
+        from flipwalker.server.app import listening_socket, new_token
 
         token = token or new_token()
         design = preset(model)
         if robots > 1 and (robot or log is not None or foxglove or foxglove_port is not None):
             fail("--robots: a world of twins only, unrecorded (leave out --robot, --log and --foxglove)")
-        try:
-            state = state or default_state()
-            state.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as error:
-            fail("cannot keep the state in %s: %s" % (state, error.strerror or error))
+        profile, state = _profile(calibration, robot), _state_file(state)
         if foxglove and foxglove_port is None:
             from flipwalker.recording.live import DEFAULT_PORT
 
@@ -69,7 +68,7 @@ def register(app: typer.Typer) -> None:
         recorder, path = open_serve_logs(log, foxglove_port, {
             "body": "robot at " + robot if robot else "twin", "model": design.name, "terrain": terrain, "seed": seed})
         try:
-            backend = _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder, robots)
+            backend = _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder, robots, profile)
         except ImportError as error:
             _close(recorder)
             fail("the twin needs the [sim] extra (%s); try: python3 scripts/run.py" % error)
@@ -82,15 +81,44 @@ def register(app: typer.Typer) -> None:
         if foxglove_port is not None:
             live = next(s for s in recorder.sinks if hasattr(s, "url"))
             notes.append("Foxglove WebSocket: %s" % live.url)
-        names = [h.lower() for h in allow_host]
-        if robots > 1:
-            from flipwalker.server.robots import Robots
-
-            app, notes = Robots(backend, token, names), notes + ["robots: " + ", ".join(
-                "/r%d/" % (i + 1) for i in range(robots)) + " (the panel's selector switches between them)"]
-        else:
-            app = create_app(backend, token, names=names)
+        app, notes = _app(backend, token, [h.lower() for h in allow_host], robots, notes)
         _serve(app, sock, token, robot, notes)
+
+
+def _profile(calibration, robot):
+    """The twin's calibration profile (sim.profile) that --calibration names; one line, exit 2, if unusable."""
+    if calibration is None:
+        return None
+    if robot:
+        fail("--calibration builds the twin; a real robot (--robot) is its own")
+    from flipwalker.sim.profile import load
+
+    try:
+        return load(calibration)
+    except ValueError as error:
+        fail(f"--calibration: {error}")
+
+
+def _state_file(state):
+    """The state file (--state, else default_state()), its folder made; one line, exit 2, if it cannot be."""
+    try:
+        state = state or default_state()
+        state.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        fail("cannot keep the state in %s: %s" % (state, error.strerror or error))
+    return state
+
+
+def _app(backend, token, names, robots, notes):
+    """(the ASGI app over `backend`, the notes to print): one robot's, or --robots N's under /rN/."""
+    from flipwalker.server.app import create_app
+
+    if robots == 1:
+        return create_app(backend, token, names=names), notes
+    from flipwalker.server.robots import Robots
+
+    return Robots(backend, token, names), notes + ["robots: " + ", ".join(
+        "/r%d/" % (i + 1) for i in range(robots)) + " (the panel's selector switches between them)"]
 
 
 def default_state():
@@ -99,9 +127,9 @@ def default_state():
     return Path(root) / "flipwalker" / "state.json"
 
 
-def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder=None, robots=1):
-    """A RobotBackend for --robot, else a TwinBackend over a started TwinRunner; both log to `recorder`.
-    With `robots` > 1: a list of TwinBackends, one per robot of one World."""
+def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder=None, robots=1, profile=None):
+    """A RobotBackend for --robot, else a TwinBackend over a started TwinRunner (its robot on `profile`); both
+    log to `recorder`. With `robots` > 1: a list of TwinBackends, one per robot of one World."""
     from flipwalker.server.backends import RobotBackend, TwinBackend
 
     if robot:
@@ -111,10 +139,11 @@ def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recor
     from flipwalker.server.runner import TwinRunner
 
     if robots > 1:
-        runners = TwinRunner.build_world(design, robots, terrain=terrain, seed=seed, speed=speed, fps=fps, state=state)
+        runners = TwinRunner.build_world(design, robots, terrain=terrain, seed=seed, speed=speed, fps=fps, state=state,
+                                         profile=profile)
         return [TwinBackend(r.start()) for r in runners]
     runner = TwinRunner.build(design, terrain=terrain, seed=seed, speed=speed, fps=fps, state=state,
-                              recorder=recorder)
+                              recorder=recorder, profile=profile)
     return TwinBackend(runner.start())
 
 

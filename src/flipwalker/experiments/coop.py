@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
-from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, counted, drawing, highest
+from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, conditions, counted, highest
 from flipwalker.experiments.step import APPROACH, APPROACHES, MANEUVER_TIMEOUT_S, on_top_above, run_step
 from flipwalker.sim.model import WHEEL_DROP
 
@@ -88,8 +88,9 @@ class Crew:
         from flipwalker.sim.physics import SEED_STRIDE
         from flipwalker.sim.trials import draw
 
-        trials = [draw(seed + SEED_STRIDE * i) for i in range(len(starts))] if drawing() else None
-        self.world = World(design, terrain, seed, starts, trials=trials)
+        now = conditions()
+        trials = [draw(seed + SEED_STRIDE * i) for i in range(len(starts))] if now.spread else None
+        self.world = World(design, terrain, seed, starts, trials=trials, profile=now.profile)
         self.sequencers = [Sequencer(r, gait_settings(design)) for r in self.world.robots]
         hooks = [] if hook is None else [lambda outcomes: hook(self.world)]
         self.loop = GaitLoop(self.world, self.sequencers, hooks=hooks)

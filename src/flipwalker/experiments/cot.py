@@ -6,7 +6,7 @@ from flipwalker.design import transport
 from flipwalker.design.params import MODEL_L, PRESETS, Design
 from flipwalker.experiments import operator as operators
 from flipwalker.experiments.drive import run_drive
-from flipwalker.experiments.harness import operator_pause
+from flipwalker.experiments.harness import conditions
 from flipwalker.experiments.walk import run_flip
 
 
@@ -21,7 +21,7 @@ def cost_of_transport(design: Design = MODEL_L, seed: int = 0, distance: float =
     speeds) stand beside whichever design runs. A prediction: the power model holds datasheet values and
     the paper's idle draw only, nothing fitted.
     """
-    pause = (operator_pause() or operators.PAUSE_S) if operator is None else operator
+    pause = (conditions().operator_s or operators.PAUSE_S) if operator is None else operator
     trial = PRESETS["L"].trial
     paper = {"flip": (transport.PAPER_COT["flipping"], trial.flip_speed_bl_per_s),
              "drive": (transport.PAPER_COT["driving"], trial.drive_speed_bl_per_s)}

@@ -77,30 +77,34 @@ def keep_twins(on: bool = True):
     _kept.on = on
 
 
-_defaults = threading.local()  # .spread, .operator: what a Run in this thread takes where it is not told
+@dataclass(frozen=True)
+class Conditions:
+    """What a Run takes where it is not told: whether each seed draws its robot (sim.trials), the operator's
+    wait between one command's end and the next in s (experiments.operator; 0: none, the robot's own
+    capability), and the calibration profile that sets the mean robot (sim.profile; None: the datasheet's)."""
+
+    spread: bool = False
+    operator_s: float = 0.0
+    profile: dict | None = None
 
 
-def draw_robots(on: bool = True):
-    """From now on (in this thread), every Run whose `spread` is left None draws its robot from its seed:
-    `flipwalker run --spread ...` sets it once for whichever experiment the command runs."""
-    _defaults.spread = on
+_conditions = threading.local()  # .now: the Conditions of Runs in this thread
 
 
-def drawing() -> bool:
-    """Whether Runs in this thread draw their robots (draw_robots)."""
-    return getattr(_defaults, "spread", False)
+def conditions() -> Conditions:
+    """The Conditions Runs in this thread take (under)."""
+    return getattr(_conditions, "now", None) or Conditions()
 
 
-def operate(pause_s: float = 0.0):
-    """From now on (in this thread), every Run whose `operator` is left None waits `pause_s` s before each
-    command after its first, as the paper's operator did (experiments.operator; 0: no operator, the robot's
-    own capability): `flipwalker run --operator S ...` sets it once for whichever experiment it runs."""
-    _defaults.operator = pause_s
-
-
-def operator_pause() -> float:
-    """The operator's wait Runs in this thread take (operate), s."""
-    return getattr(_defaults, "operator", 0.0)
+@contextlib.contextmanager
+def under(now: Conditions):
+    """Runs inside it (in this thread) take `now`: `flipwalker run --spread --operator S --calibration F NAME`
+    sets them once for whichever experiment the command runs; the ones before come back after."""
+    before, _conditions.now = conditions(), now
+    try:
+        yield now
+    finally:
+        _conditions.now = before
 
 
 @contextlib.contextmanager
@@ -113,17 +117,18 @@ def reusing_twins():
         keep_twins(False)
 
 
-def _twin(design, terrain, seed, sensing, trial):
+def _twin(design, terrain, seed, sensing, trial, profile):
     """A Twin for a Run: the kept one rewound where it shows the same world, else a new one (always, for a
     drawn robot: its model is its own)."""
     from flipwalker.sim import Twin
     from flipwalker.sim.terrain import terrain_xml
 
     if trial is not None or not getattr(_kept, "on", False):
-        return Twin(design=design, terrain=terrain, seed=seed, sensing=sensing, trial=trial)
-    world = (design, terrain_xml(terrain, seed), sensing)
+        return Twin(design=design, terrain=terrain, seed=seed, sensing=sensing, trial=trial, profile=profile)
+    world = (design, terrain_xml(terrain, seed), sensing, sorted((profile or {}).items()))
     if world != _kept.world:
-        _kept.world, _kept.twin = world, Twin(design=design, terrain=terrain, seed=seed, sensing=sensing)
+        _kept.world, _kept.twin = world, Twin(design=design, terrain=terrain, seed=seed, sensing=sensing,
+                                              profile=profile)
         return _kept.twin
     _kept.twin.terrain = terrain  # the same world, maybe from another Step or Ledge object
     _kept.twin.reset(seed, rewind=True)
@@ -142,9 +147,9 @@ class Run:
     `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait,
     `sensing` is the Twin's (sim.body.SENSING), and `spread` makes the seed a physical trial: the robot's
     uncertain parameters drawn from their ranges (sim.trials; `trial` holds them), not the datasheet robot
-    (None: as draw_robots says, off unless set), and `operator` is the operator's wait between one command's
-    end and the next, s (experiments.operator; drawn per command where the robot is; None: as operate says,
-    0 unless set; `operator_s` sums the waits).
+    (None: as conditions() says, off unless set), `operator` is the operator's wait between one command's end
+    and the next, s (experiments.operator; drawn per command where the robot is; None: as conditions() says,
+    0 unless set; `operator_s` sums the waits), and the calibration profile is conditions()'s.
 
     A `recorder` (flipwalker.recording.Recorder) logs the run: the gait talks to the twin through its tap
     (so it logs the readings the gait got without drawing new sensor noise: the walk stays the same), and
@@ -162,9 +167,11 @@ class Run:
         self.design, self.seed = design, seed
         from flipwalker.sim.trials import draw
 
-        self.trial = draw(seed) if (drawing() if spread is None else spread) else None
-        self.twin = _twin(design, terrain, seed, sensing, self.trial)
-        pause = operator_pause() if operator is None else operator
+        now = conditions()
+        self.trial = draw(seed) if (now.spread if spread is None else spread) else None
+        self.profile = now.profile
+        self.twin = _twin(design, terrain, seed, sensing, self.trial, self.profile)
+        pause = now.operator_s if operator is None else operator
         self.operator = Operator(pause, seed if self.trial is not None else None) if pause > 0 else None
         self.operator_s, self._commands = 0.0, 0
         body = self.twin if recorder is None else recorder.tap(self.twin)

@@ -109,6 +109,18 @@ def _terrain(design, o, seed):
     return TERRAIN.result({**r.as_dict(), "success": float(r.success)}, r.outcome)
 
 
+def _targets(design, o, seed):
+    from flipwalker.experiments.harness import Conditions, under
+    from flipwalker.experiments.targets import TARGETS, loss, measure
+    from flipwalker.sim.profile import FACTORS
+
+    with under(Conditions(spread=bool(o["spread"]), profile={f.name: o[f.name] for f in FACTORS})):
+        found = measure(seed, o["role"])
+    unmeasured = [t.label for t in TARGETS if t.name in found and found[t.name] is None]
+    return TARGETS_RUN.result({**{t.name: found.get(t.name) for t in TARGETS}, "loss": loss(found)},
+                              "failed: " + "; ".join(unmeasured) if unmeasured else DONE)
+
+
 def _search_outcome(found: dict, height: str) -> str:
     """A search for the highest: done where it found a height, else why the lowest try failed."""
     return DONE if found[height] is not None else (found["failure"] or "failed: climbed nothing")
@@ -124,7 +136,8 @@ DRIVE = register(Experiment("drive", (
     _DISTANCE, _TERRAIN, Option("duty", "duty", float, 1.0, help="wheel duty", low=0.0, high=1.0)),
     tuple(o for o in _RUN if o[0] not in _FLIP_ONLY), _DRIVE, _drive,
     "drive straight on the wheels (run flat --mode drive)"))
-COT = register(Experiment("cot", (_DISTANCE,), tuple((f"{mode}_{c}", t) for mode in ("flip", "drive") for c, t in _COT),
+COT = register(Experiment("cot", (_DISTANCE,), tuple((f"{mode}_{c}", t) for mode in ("flip", "operated", "drive")
+                                                    for c, t in _COT),
                           Measure("flip_cot", "cost of transport, flipping", ""), _cot,
                           "cost of transport flipping and driving"))
 CLIMB = register(Experiment("climb", (
@@ -159,6 +172,24 @@ TERRAIN = register(Experiment("terrain", (
      ("flips_ok", "int64"), ("flips_failed", "int64"), ("sim_seconds", "float64")),
     Measure("speed_bl_per_s", "mean speed to the line", "BL/s"), _terrain,
     "to a line on a trial surface, flipping, driving or travelling (run terrain)"))
+
+
+def _target_experiment():
+    from flipwalker.experiments.targets import ROLES, TARGETS
+    from flipwalker.sim.profile import FACTORS
+
+    factors = tuple(Option(f.name, f.name, float, 1.0, help=f"x the datasheet twin's ({f.low:g}-{f.high:g}; docs/calibration.md)", low=f.low,
+                           high=f.high, closed=True) for f in FACTORS)
+    return Experiment("paper_targets", factors + (
+        Option("role", "role", str, "fit", help="which targets: the fit's, the held-out ones, or all", choices=ROLES),
+        Option("spread", "spread", int, 0, help="1: the seed draws the robot around the profile (sim.trials)",
+               low=0, high=1, closed=True)),
+        tuple((t.name, "float64") for t in TARGETS) + (("loss", "float64"),),
+        Measure("loss", "calibration loss (fit targets, squared residuals in tolerances)", ""), _targets,
+        "the paper's measurements on the robot a calibration profile describes (flipwalker calibrate)")
+
+
+TARGETS_RUN = register(_target_experiment())
 
 
 def _plugins() -> list:

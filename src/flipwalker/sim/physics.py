@@ -22,7 +22,7 @@ from flipwalker.design.params import MODEL_L
 from flipwalker.sim.body import RobotBody, steps_in
 from flipwalker.sim.contacts import FLOOR
 from flipwalker.sim.model import robot_xml, scene_xml
-from flipwalker.sim.trials import apply as apply_trial
+from flipwalker.sim.trials import build
 
 SETTLE_S = 0.4  # simulated seconds a world settles in its start pose at construction
 MAX_SPEED = 200.0  # rad/s or m/s: beyond this the simulation has diverged
@@ -78,11 +78,12 @@ class World:
     """Robots in one MuJoCo world; `robots[i]` is robot i's Body. Steps, time and resets are the world's."""
 
     def __init__(self, design=MODEL_L, terrain="floor", seed=0, starts=((0.0, 0.0, 0.0),), sensing="robot",
-                 trials=None):
-        """trials: each robot's drawn physical parameters (sim.trials.draw), None for datasheet robots."""
+                 trials=None, profile=None):
+        """trials: each robot's drawn physical parameters (sim.trials.draw), None for mean robots; profile:
+        the calibration that sets the mean (sim.profile; None: the datasheet's), the same for every robot."""
         model = world_model(design, terrain, seed, starts)
-        for index, trial in enumerate(trials or ()):
-            apply_trial(model, prefix(index), trial)
+        for index in range(len(starts)):
+            build(model, prefix(index), None if trials is None else trials[index], profile)
         data, lock = mujoco.MjData(model), threading.RLock()
         robots = [RobotBody(design, sensing, model, data, lock, prefix(i), seed + SEED_STRIDE * i)
                   for i in range(len(starts))]

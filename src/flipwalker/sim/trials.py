@@ -31,7 +31,7 @@ class Uncertain:
         return 0.0 if self.offset else 1.0
 
 
-_SERVO = "DS3225 datasheet: stall 2.06 N m (6.8 V) and 0.13-0.15 s/60 deg give unit spreads of about +-10 %"
+_SERVO = "DS3225 datasheet: stall 2.06 N m (4.8-5 V) and 0.13-0.15 s/60 deg give unit spreads of about +-10 %"
 _MOTOR = "yellow TT gearmotors: 1:48 units of one batch differ by about +-10 % in no-load speed (datasheets " \
          "quote 200 +-10 % rpm at 6 V)"
 PARAMETERS = (
@@ -72,8 +72,23 @@ def check(trial: dict) -> None:
             raise ValueError(f"trial {name} = {value!r}: allowed {p.low:g} to {p.high:g}")
 
 
+def build(model, prefix: str, trial: dict | None = None, profile: dict | None = None) -> None:
+    """Build the robot named `prefix` into the compiled `model` before anything reads it: the calibration
+    `profile` (sim.profile) moves the mean robot, then `trial` (draw) picks one robot around it."""
+    import mujoco
+
+    from flipwalker.sim import profile as profiles
+
+    if profile:
+        profiles.apply(model, prefix, profile)
+    if trial is not None:
+        apply(model, prefix, trial)
+    if profile or trial is not None:
+        mujoco.mj_setConst(model, mujoco.MjData(model))  # derived quantities (e.g. body masses' sums) follow
+
+
 def apply(model, prefix: str, trial: dict) -> None:
-    """Build `trial` into the compiled `model` for the robot named `prefix`, before anything reads it."""
+    """Build `trial` into the compiled `model` for the robot named `prefix` (build runs mj_setConst after)."""
     import mujoco
 
     check(trial)
@@ -98,4 +113,3 @@ def apply(model, prefix: str, trial: dict) -> None:
     rotated = np.zeros(4)
     mujoco.mju_mulQuat(rotated, turn, model.qpos0[q:q + 4].copy())
     model.qpos0[q:q + 4] = rotated
-    mujoco.mj_setConst(model, mujoco.MjData(model))  # derived quantities (e.g. body masses' sums) follow

@@ -19,11 +19,11 @@ from flipwalker.sim.physics import World
 class Twin(World, RobotBody):
     """A FlipWalker in MuJoCo: a World whose one robot is itself. Units SI; see gait.body.Body."""
 
-    def __init__(self, design=MODEL_L, terrain="floor", seed=0, sensing="robot", trial=None):
-        """trial: the robot's drawn physical parameters (sim.trials.draw), None for the datasheet robot."""
+    def __init__(self, design=MODEL_L, terrain="floor", seed=0, sensing="robot", trial=None, profile=None):
+        """trial: the robot's drawn physical parameters (sim.trials.draw), None for the mean robot; profile:
+        the calibration that sets that mean (sim.profile; None: the datasheet's)."""
         model = compile_model(design, terrain, seed)
-        if trial is not None:
-            trials.apply(model, "", trial)
+        trials.build(model, "", trial, profile)
         data, lock = mujoco.MjData(model), threading.RLock()
         RobotBody.__init__(self, design, sensing, model, data, lock, "", seed)
         self._hold(design, terrain, seed, model, data, lock, [self])

@@ -1,0 +1,161 @@
+"""`flipwalker calibrate --to paper|FILE`: fit a calibration profile to measurements (flipwalker.calibration)
+and write it as JSON, with a plot of each fit target's residual over the trials beside it.
+
+Targets in SI inside; the table shows them in their edge units (mm, BL/s). Errors are one line, exit 2.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from flipwalker.cli.console import tables
+from flipwalker.cli.errors import Command, fail
+from flipwalker.cli.kit import echo_json
+
+
+def _shown(target, value) -> str:
+    if value is None:
+        return "—"
+    return f"{value:.2f}" if target.outcome else f"{value * target.factor:.4g}"
+
+
+def _table(result, title: str) -> None:
+    from rich.table import Table
+
+    from flipwalker.experiments.targets import TARGETS
+
+    table = Table(title=title)
+    for col in ("target", "role", "goal", "fitted (seed)", "over drawn robots", "residual", "tolerance", "met"):
+        table.add_column(col, justify="left" if col in ("target", "role") else "right")
+    for t in TARGETS:
+        checked = result.check.get(t.name, {})
+        measured = result.measured.get(t.name)
+        mean = checked.get("mean")
+        residual = checked.get("residual")
+        if residual is None and measured is not None and t.name in result.to:
+            residual = t.residual(measured) if result.to[t.name] == t.paper else measured / result.to[t.name] - 1
+        table.add_row(f"{t.label}{' (' + t.unit + ')' if t.unit and not t.outcome else ''}", t.role,
+                      _shown(t, result.to.get(t.name, t.paper)), _shown(t, measured), _shown(t, mean),
+                      "—" if residual is None else (f"{residual:+.2f}" if t.outcome else f"{residual:+.0%}"),
+                      "equal" if t.outcome else f"{t.tolerance:.0%}",
+                      "—" if not checked else ("yes" if checked.get("met") else "no"))
+    tables().print(table)
+
+
+def _factors(result) -> None:
+    from rich.table import Table
+
+    from flipwalker.sim.profile import FACTORS
+
+    table = Table(title="Factors on the datasheet twin (spread: within 1 of the best loss)")
+    for col in ("factor", "range", "fitted", "spread among the best"):
+        table.add_column(col, justify="left" if col == "factor" else "right")
+    for f in FACTORS:
+        lo, hi = result.spread.get(f.name, (None, None))
+        table.add_row(f.name, f"{f.low:g}-{f.high:g}", f"{result.factors[f.name]:.3f}",
+                      "fixed" if lo is None else f"{lo:.3f}-{hi:.3f}")
+    tables().print(table)
+
+
+def plot(result, path: Path) -> None:
+    """Each fit target's residual (in its tolerances) over the trials, and the best loss so far."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from flipwalker.experiments.targets import TARGET
+
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    numbers = [t["number"] for t in result.trials]
+    for name, goal in result.to.items():
+        if TARGET[name].role != "fit":
+            continue
+        values = [t["measured"].get(name) for t in result.trials]
+        top.plot(numbers, [None if v is None else (v / goal - 1) / TARGET[name].tolerance for v in values], ".",
+                 label=TARGET[name].label)
+    top.axhspan(-1, 1, color="0.9")
+    top.set_ylabel("residual / tolerance")
+    top.legend(fontsize=7)
+    best, lowest = [], float("inf")
+    for t in result.trials:
+        lowest = min(lowest, t["loss"])
+        best.append(lowest)
+    bottom.semilogy(numbers, best)
+    bottom.set_xlabel("trial")
+    bottom.set_ylabel("best loss so far")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def register(app: typer.Typer) -> None:
+    app.command("calibrate", cls=Command)(calibrate)
+
+
+def calibrate(
+        to: Annotated[str, typer.Option(metavar="paper|FILE", help="what to fit: the paper's measurements, or a JSON "
+                                        "file {\"targets\": {name: SI value}} (names: flipwalker.experiments.targets)")]
+        = "paper",
+        trials: Annotated[int, typer.Option(min=1, max=2000, help="profiles to try (a resumed study counts its own)")] = 60,
+        workers: Annotated[int, typer.Option(min=1, max=256, help="local processes measuring profiles at once")] = 2,
+        scheduler: Annotated[Optional[str], typer.Option(
+            help="measure on Dask instead: 'local' or a scheduler's address, tcp://HOST:8786")] = None,
+        study: Annotated[Optional[Path], typer.Option(help="keep the study in this journal file: a fit stopped "
+                                                      "part-way goes on from it")] = None,
+        out: Annotated[Path, typer.Option(help="write the profile here (JSON; `run --calibration FILE`)")] = Path(
+            "calibration.json"),
+        name: Annotated[str, typer.Option(help="the profile's name, in its JSON")] = "fitted",
+        factors: Annotated[Optional[str], typer.Option(help="fit only these, comma-separated (default: all of "
+                                                       "sim.profile.FACTORS); the rest stay 1")] = None,
+        seed: Annotated[int, typer.Option(min=0, help="seed of the fit's runs and its sampler")] = 0,
+        check_seeds: Annotated[int, typer.Option(min=0, max=100, help="drawn robots the best profile is checked "
+                                                 "on afterwards, every target (held-out ones too)")] = 5,
+        as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False) -> None:
+    """Fit the twin's calibration factors to measurements (Optuna TPE over the sweep engines) and write the
+    profile, a plot of the residuals (FILE.png beside it), and the held-out check."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from flipwalker import calibration
+    from flipwalker.calibration.fit import CalibrationError
+    from flipwalker.versions import versions
+
+    free = None if factors is None else [f.strip() for f in factors.split(",") if f.strip()]
+    if not out.parent.is_dir():
+        fail(f"--out {out}: no folder {out.parent}")
+    try:
+        goals, source = calibration.goals(to)
+        with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                      console=Console(stderr=True), disable=as_json, transient=True) as bar:
+            task = bar.add_task("calibrating: profiles tried", total=trials + check_seeds)
+            result = calibration.fit(goals, source, free, trials=trials, workers=workers, scheduler=scheduler,
+                                     study=study, seed=seed, check_seeds=check_seeds,
+                                     progress=lambda done, total: bar.update(task, completed=done, total=total))
+    except CalibrationError as e:
+        fail(str(e))
+    except KeyboardInterrupt:
+        fail("interrupted" + (f": the study in {study} keeps the finished trials; run again to go on" if study
+                              else " (give --study FILE to keep the finished trials)"))
+    profile = result.profile(name, versions())
+    try:
+        import json
+
+        out.write_text(json.dumps(profile, indent=1) + "\n")
+        plot(result, out.with_suffix(".png"))
+    except OSError as e:
+        fail(f"--out {out}: {e.strerror or e}")
+    if as_json:
+        echo_json(profile)
+        return
+    _table(result, f"Calibration to {source}: loss {result.loss:.3g} (datasheet twin "
+                   f"{result.datasheet_loss if result.datasheet_loss is None else format(result.datasheet_loss, '.3g')})"
+                   f", {len(result.trials)} trials")
+    _factors(result)
+    held = [k for k, v in result.check.items() if v["role"] == "held-out"]
+    missed = [k for k in held if not result.check[k]["met"]]
+    typer.echo(f"held-out targets met: {len(held) - len(missed)} of {len(held)}"
+               + (f" (missed: {', '.join(missed)})" if missed else "") + f"; wrote {out} and {out.with_suffix('.png')}")

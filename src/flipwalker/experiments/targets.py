@@ -1,0 +1,152 @@
+"""The paper's measurements as one experiment: every figure a calibration fits or holds out (TARGETS),
+measured in the twin on the robot a calibration profile describes (sim.profile), so `flipwalker calibrate`
+runs it on any sweep engine and `flipwalker sweep paper_targets` sweeps it like any other.
+
+A target is a number the paper measured on its prototype (a climb, a speed, a cost of transport) or an
+outcome it reports (the gap crossed, the stage one robot fails and two climb): outcomes count 1 or 0. Each
+has the tolerance issue 19 asks of a calibrated twin and a role: "fit" targets steer the fit, "held-out"
+ones are declared before it and only checked after. The timed figures are the paper's teleoperated runs
+(experiments.operator: Fig. 5's wait between flips); the robot's own are `run flat`'s.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from flipwalker import paper, protocol
+from flipwalker.design import transport
+from flipwalker.design.params import MODEL_L, MODEL_S
+from flipwalker.experiments.harness import Conditions, conditions, under
+
+CLIMB_SCAN, CLIMB_RESOLUTION = 0.01, 0.004  # m: the ledge search's grid and bisection, coarse enough for a fit
+
+
+@dataclass(frozen=True)
+class Target:
+    """One measurement of the paper: `paper` (SI; 1 or 0 for an outcome), shown in `unit` (x factor), met
+    within `tolerance` (relative; for an outcome, met when equal), steering the fit or held out of it."""
+
+    name: str
+    label: str
+    paper: float
+    unit: str
+    factor: float
+    tolerance: float
+    role: str  # "fit" or "held-out"
+    source: str
+
+    @property
+    def outcome(self) -> bool:
+        return self.unit == "outcome"
+
+    def residual(self, measured) -> float | None:
+        """measured - paper, relative to the paper's (an outcome: the plain difference); None if unmeasured."""
+        if measured is None:
+            return None
+        return measured - self.paper if self.outcome else measured / self.paper - 1.0
+
+    def met(self, measured) -> bool:
+        r = self.residual(measured)
+        return r is not None and (r == 0 if self.outcome else abs(r) <= self.tolerance)
+
+
+def _t1(key: str, figure: str):
+    return paper.TABLE_1[key][figure].si
+
+
+TARGETS = (
+    Target("climb_l_m", "ledge climb, Model L", _t1("L", "h_trial"), "mm", 1e3, 0.15, "fit", "Table 1, h_trial"),
+    Target("climb_s_m", "ledge climb, Model S", _t1("S", "h_trial"), "mm", 1e3, 0.15, "held-out", "Table 1, h_trial"),
+    Target("drive_l_bl_s", "driving speed, Model L", _t1("L", "drive_speed"), "BL/s", 1.0, 0.10, "fit", "Table 1"),
+    Target("drive_s_bl_s", "driving speed, Model S", _t1("S", "drive_speed"), "BL/s", 1.0, 0.10, "fit", "Table 1"),
+    Target("flip_l_bl_s", "flip-walking speed with the operator, Model L", _t1("L", "flip_speed"), "BL/s", 1.0,
+           0.15, "fit", "Table 1, maximum flipping speed (teleoperated)"),
+    Target("cot_flip", "cost of transport flipping, with the operator", transport.PAPER_COT["flipping"], "", 1.0,
+           0.20, "fit", "Section IV-C, eq. (17), 2.5 m"),
+    Target("cot_drive", "cost of transport driving", transport.PAPER_COT["driving"], "", 1.0, 0.20, "fit",
+           "Section IV-C, eq. (17), 2.5 m"),
+    Target("gap_crossed", "the 180 mm gap crossed, Model L", 1.0, "outcome", 1.0, 0.0, "held-out", "Fig. 5"),
+    Target("stage_alone", "one Model L alone climbs the 80 mm stage", 0.0, "outcome", 1.0, 0.0, "held-out",
+           "Section IV-B: \"what a single FlipWalker alone cannot achieve\""),
+    Target("stage_two", "two Model L climb the 80 mm stage", 1.0, "outcome", 1.0, 0.0, "held-out", "Fig. 7"),
+    Target("frame_two", "two Model L climb the 138.7 mm frame", 1.0, "outcome", 1.0, 0.0, "held-out", "Fig. 8"),
+)
+TARGET = {t.name: t for t in TARGETS}
+ROLES = ("fit", "held-out", "all")
+
+
+def loss(measured: dict, to: dict | None = None) -> float:
+    """What a fit minimises: the sum over the fit targets `to` holds (default: the paper's) of the squared
+    residual in units of its tolerance; an unmeasured one counts 100 (a run that failed outright)."""
+    total = 0.0
+    for t in TARGETS:
+        if t.role != "fit" or (to is not None and t.name not in to):
+            continue
+        goal = t.paper if to is None else to[t.name]
+        value = measured.get(t.name)
+        total += 100.0 if value is None else ((value / goal - 1.0) / t.tolerance) ** 2
+    return total
+
+
+def _climb(design, seed):
+    from flipwalker.experiments.climb import measured_climbing_height
+
+    return measured_climbing_height(design, seed, CLIMB_SCAN, CLIMB_RESOLUTION)["climb_height_m"]
+
+
+def _timed(seed):
+    """Model L's operated flip-walk and its drive over 2.5 m: (flip speed, flip CoT, drive speed, drive CoT);
+    a run that did not end done gives None for its two."""
+    from flipwalker.experiments.cot import cost_of_transport
+
+    runs = cost_of_transport(MODEL_L, seed)
+    out = []
+    for mode in ("operated", "drive"):
+        r = runs[mode]
+        done = r["outcome"] == protocol.DONE
+        out += [r["twin_speed_bl_per_s"] if done else None, r["twin_cot"] if done else None]
+    return out
+
+
+def _drive_s(seed):
+    from flipwalker.experiments.drive import run_drive
+
+    r = run_drive(MODEL_S, transport.PAPER_DISTANCE, seed)
+    return r.speed_bl_per_s if r.outcome == protocol.DONE else None
+
+
+def _coop(kind, seed):
+    from flipwalker.experiments.coop import run_coop
+
+    r = run_coop(MODEL_L, kind, seed=seed)
+    return float(r.success), float(r.single_robot_success)
+
+
+def measure(seed: int = 0, role: str = "all") -> dict:
+    """Every target of `role` ("fit", "held-out" or "all") measured in the twin as conditions() describe it
+    (the profile, a drawn robot with spread; the operator is the paper's unless conditions set one): {name:
+    value or None}."""
+    from flipwalker.experiments.gap import run_gap
+    from flipwalker.experiments.operator import PAUSE_S
+
+    if role not in ROLES:
+        raise ValueError(f"role {role!r}: allowed {', '.join(ROLES)}")
+    wanted = {t.name for t in TARGETS if role in ("all", t.role)}
+    now = conditions()
+    out = {}
+    with under(Conditions(now.spread, now.operator_s or PAUSE_S, now.profile)):
+        if "climb_l_m" in wanted:
+            out["climb_l_m"] = _climb(MODEL_L, seed)
+        if "climb_s_m" in wanted:
+            out["climb_s_m"] = _climb(MODEL_S, seed)
+        if wanted & {"flip_l_bl_s", "cot_flip", "drive_l_bl_s", "cot_drive"}:
+            out["flip_l_bl_s"], out["cot_flip"], out["drive_l_bl_s"], out["cot_drive"] = _timed(seed)
+        if "drive_s_bl_s" in wanted:
+            out["drive_s_bl_s"] = _drive_s(seed)
+        if "gap_crossed" in wanted:
+            out["gap_crossed"] = float(run_gap(MODEL_L, paper.GAP.si, seed).crossed)
+        if "stage_two" in wanted:
+            out["stage_two"], out["stage_alone"] = _coop("stage", seed)
+        if "frame_two" in wanted:
+            out["frame_two"], _ = _coop("frame", seed)
+    return {name: out[name] for name in TARGET if name in wanted}

@@ -1,0 +1,105 @@
+"""A calibration profile: what the datasheets do not pin down about the robot, as factors on the datasheet
+twin, each bounded by the range that physics and the parts' datasheets allow (docs/calibration.md).
+
+A trial (sim.trials) is one robot of a build, drawn around the mean; a profile moves the mean itself: the
+servos' speed and torque at the rail they get, the frictions of the shell, legs and tyres on the ground,
+the TT motors' speed and torque. `flipwalker calibrate` fits one to measurements and writes it as JSON;
+`--calibration FILE|NAME` runs on it. DATASHEET is every factor 1: today's twin, bit for bit.
+"""
+
+from dataclasses import dataclass
+
+from flipwalker.sim.contacts import LEGS_A, LEGS_B, WHEELS
+
+
+@dataclass(frozen=True)
+class Factor:
+    """One factor on the datasheet twin, allowed in [low, high]; why that range."""
+
+    name: str
+    low: float
+    high: float
+    source: str
+
+
+FACTORS = (
+    Factor("servo_speed", 0.80, 1.05, "DS3225's no-load speed: 0.15 s/60 deg at 4.8 V (the twin's 6.98 rad/s), "
+           "0.13 at 6.8 V, on a 5 V boost rail that sags under a push; units of a batch +-5 %"),
+    Factor("servo_torque", 0.75, 1.10, "DS3225's stall torque: 21 kg cm at 4.8 V (the twin's 2.06 N m), 25 at "
+           "6.8 V; a sagging rail and unit spread take it to three quarters"),
+    Factor("shell_friction", 0.57, 1.43, "PLA shell on the sealed epoxy floor: dry polymer pairs give 0.2-0.5 "
+           "(the twin's 0.35)"),
+    Factor("leg_friction", 0.67, 1.33, "printed carbon-fibre PLA leg tips: 0.4-0.8 on the floor (the twin's 0.6)"),
+    Factor("tyre_friction", 0.67, 1.33, "TPU/rubber tyres on epoxy: 0.6-1.2 (the twin's 0.9)"),
+    Factor("wheel_speed", 0.80, 1.10, "yellow TT 1:48 motors: sellers quote 160-220 rpm at 6 V (the twin's 200)"),
+    Factor("wheel_torque", 0.50, 1.05, "yellow TT motors' stall torque: datasheets give 0.4-0.8 kg cm at 6 V "
+           "(the twin's 0.8; docs/paper-errata.md)"),
+)
+DATASHEET = {f.name: 1.0 for f in FACTORS}
+
+
+def check(profile: dict) -> None:
+    """Raise ValueError unless `profile` names only known factors, each a number within its range."""
+    known = {f.name: f for f in FACTORS}
+    unknown = sorted(set(profile) - set(known))
+    if unknown:
+        raise ValueError("unknown calibration factor %s; known: %s" % (", ".join(unknown), ", ".join(known)))
+    for name, value in profile.items():
+        f = known[name]
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and f.low - 1e-12 <= value <= f.high + 1e-12):
+            raise ValueError(f"calibration {name} = {value!r}: allowed {f.low:g} to {f.high:g}")
+
+
+def apply(model, prefix: str, profile: dict) -> None:
+    """Build `profile` (factors by name; a missing one is 1) into the compiled `model` for the robot named
+    `prefix`, before anything reads it. The caller runs mj_setConst after (sim.trials.build)."""
+    check(profile)
+    f = {**DATASHEET, **profile}
+    root = model.body(prefix + "a").id
+    for g in range(model.ngeom):
+        bits = int(model.geom_contype[g])
+        if model.body_rootid[model.geom_bodyid[g]] != root or not (bits or model.geom_conaffinity[g]):
+            continue
+        part = "tyre" if bits & WHEELS else "leg" if bits & (LEGS_A | LEGS_B) else "shell"
+        model.geom_friction[g, 0] *= f[part + "_friction"]
+    for s in "ab":
+        servo = model.actuator(prefix + "servo_" + s).id
+        model.actuator_forcerange[servo] *= f["servo_torque"]
+        dof = model.jnt_dofadr[model.joint(prefix + s + "_servo").id]
+        model.dof_damping[dof] *= f["servo_torque"] / f["servo_speed"]  # no-load speed = stall torque / damping
+    for side in ("left", "right"):
+        motor = model.actuator(prefix + "wheel_" + side).id
+        model.actuator_gainprm[motor, 0] *= f["wheel_torque"]
+        model.actuator_biasprm[motor, 2] *= f["wheel_torque"] / f["wheel_speed"]  # the back-EMF slope
+
+
+def shipped() -> dict:
+    """The named profiles that come with flipwalker: {name: path}; "datasheet" is every factor 1."""
+    from importlib.resources import files
+
+    folder = files("flipwalker").joinpath("calibrations")
+    return {p.name[:-5]: p for p in folder.iterdir() if p.name.endswith(".json")} if folder.is_dir() else {}
+
+
+def load(spec: str) -> dict:
+    """The factors of the profile `spec` names: "datasheet", a shipped name (shipped), or a JSON file that
+    `flipwalker calibrate` wrote ({"factors": {...}, ...}). ValueError says what is wrong with it."""
+    import json
+    from pathlib import Path
+
+    if spec == "datasheet":
+        return dict(DATASHEET)
+    named = shipped()
+    path = named.get(spec) or Path(spec)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ValueError(f"no calibration {spec!r}: neither a file nor one of datasheet, "
+                         + ", ".join(sorted(named))) from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise ValueError(f"calibration {spec}: not a profile JSON ({e})") from None
+    factors = data.get("factors") if isinstance(data, dict) else None
+    if not isinstance(factors, dict):
+        raise ValueError(f"calibration {spec}: no \"factors\" object")
+    check(factors)
+    return {**DATASHEET, **factors}

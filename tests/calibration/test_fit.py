@@ -1,0 +1,76 @@
+"""flipwalker calibrate: the loss, the goals it reads, a fit that recovers a hidden factor (identifiability),
+a study that resumes, and bad input in one line."""
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from flipwalker import calibration
+from flipwalker.calibration.fit import CalibrationError
+from flipwalker.cli import app
+from flipwalker.experiments.targets import TARGET, TARGETS, loss
+
+runner = CliRunner()
+
+
+def test_the_loss_counts_each_fit_target_in_its_tolerances_and_nothing_held_out():
+    goals = {t.name: t.paper for t in TARGETS}
+    assert loss(goals) == 0.0
+    off = {**goals, "drive_l_bl_s": goals["drive_l_bl_s"] * 1.10, "climb_s_m": 1.0, "stage_alone": 1.0}
+    assert loss(off) == pytest.approx(1.0)  # 10 % off a 10 % tolerance; held-out ones do not count
+    assert loss({**goals, "cot_drive": None}) == 100.0  # a run that failed outright
+    assert TARGET["stage_alone"].met(0.0) and not TARGET["stage_alone"].met(1.0)
+    assert TARGET["climb_l_m"].met(0.078 * 1.14) and not TARGET["climb_l_m"].met(0.078 * 1.16)
+
+
+@pytest.mark.parametrize("text, message", [(None, "no such file"), ("{", "not JSON"), ("{}", "no \"targets\""),
+                                           ('{"targets": {"speed": 1}}', "unknown target speed"),
+                                           ('{"targets": {"gap_crossed": 1}}', "names no fit target"),
+                                           ('{"targets": {"cot_drive": -3}}', "must be positive")])
+def test_goals_from_a_file_are_checked(tmp_path, text, message):
+    path = tmp_path / "to.json"
+    if text is not None:
+        path.write_text(text)
+    with pytest.raises(CalibrationError, match=message):
+        calibration.goals(str(path))
+    result = runner.invoke(app, ["calibrate", "--to", str(path), "--out", str(tmp_path / "p.json")])
+    assert result.exit_code == 2 and message in result.output and "Traceback" not in result.output
+
+
+def test_a_fit_recovers_a_hidden_factor_from_a_twins_measurements(tmp_path):
+    """Identifiability: measurements of a twin with hidden motors (wheel torque 0.7) give back 0.7 within
+    10 %, and the fit says how tightly the data pins it (its spread among the near-best fits)."""
+    recorded = runner.invoke(app, ["run", "paper_targets", "--wheel-torque", "0.7", "--json"])
+    assert recorded.exit_code == 0, recorded.output
+    to = tmp_path / "twin.json"
+    to.write_text(recorded.output)
+    measured = json.loads(recorded.output)["runs"][0]
+    out, study = tmp_path / "fitted.json", tmp_path / "study.log"
+    args = ["calibrate", "--to", str(to), "--factors", "wheel_torque", "--trials", "10", "--workers", "2",
+            "--check-seeds", "0", "--study", str(study), "--out", str(out), "--json"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    profile = json.loads(out.read_text())
+    assert profile["factors"]["wheel_torque"] == pytest.approx(0.7, rel=0.10)
+    assert profile["free"] == ["wheel_torque"] and profile["factors"]["servo_speed"] == 1.0
+    assert profile["loss"] < profile["datasheet_loss"] and profile["trials"] == 10
+    low, high = profile["spread"]["wheel_torque"]
+    assert low <= profile["factors"]["wheel_torque"] <= high and high - low < 0.2
+    assert (tmp_path / "fitted.png").stat().st_size > 1000
+    again = runner.invoke(app, args[:6] + ["12"] + args[7:])  # the study resumes: two more trials, not twelve
+    assert again.exit_code == 0, again.output
+    assert json.loads(out.read_text())["trials"] == 12
+    other = runner.invoke(app, ["calibrate", "--factors", "wheel_speed", "--trials", "1", "--study", str(study),
+                                "--out", str(out)])
+    assert other.exit_code == 2 and "fitted other goals or factors" in other.output
+    run = runner.invoke(app, ["run", "--calibration", str(out), "flat", "--mode", "drive", "--distance", "2500", "--json"])
+    assert run.exit_code == 0 and json.loads(run.output)["speed_bl_per_s"] == pytest.approx(
+        measured["drive_l_bl_s"], rel=TARGET["drive_l_bl_s"].tolerance)  # drives as the hidden one did
+
+
+def test_calibrate_refuses_unknown_factors_and_a_missing_folder(tmp_path):
+    result = runner.invoke(app, ["calibrate", "--factors", "warp", "--out", str(tmp_path / "p.json")])
+    assert result.exit_code == 2 and "choose from" in result.output
+    result = runner.invoke(app, ["calibrate", "--out", str(tmp_path / "no" / "p.json")])
+    assert result.exit_code == 2 and "no folder" in result.output

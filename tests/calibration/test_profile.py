@@ -1,0 +1,84 @@
+"""sim.profile: a calibration profile moves the mean robot inside documented ranges; the datasheet one changes
+nothing; `run --calibration` takes a file or a shipped name and refuses anything else in one line."""
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from flipwalker.cli import app
+from flipwalker.design.params import MODEL_L, MODEL_S
+from flipwalker.sim import Twin, profile
+from flipwalker.sim.contacts import LEGS_A, WHEELS
+
+runner = CliRunner()
+
+
+def test_the_datasheet_profile_is_the_datasheet_twin_bit_for_bit():
+    plain, datasheet = Twin(MODEL_L, seed=3), Twin(MODEL_L, seed=3, profile=profile.load("datasheet"))
+    for twin in (plain, datasheet):
+        twin.set_leg("b", 1.0)
+        twin.advance(0.5)
+    assert plain.data.qpos.tolist() == datasheet.data.qpos.tolist() and plain.power.energy == datasheet.power.energy
+
+
+def test_each_factor_reaches_its_part_of_the_model():
+    plain, moved = Twin(MODEL_L), Twin(MODEL_L, profile={"tyre_friction": 1.2, "leg_friction": 0.8,
+                                                         "shell_friction": 0.6, "servo_torque": 0.8,
+                                                         "wheel_torque": 0.5})
+    m, n = plain.model, moved.model
+    for g in range(m.ngeom):
+        bits = int(m.geom_contype[g])
+        if not bits or m.body_rootid[m.geom_bodyid[g]] != m.body("a").id:
+            continue
+        want = 1.2 if bits & WHEELS else 0.8 if bits & LEGS_A else None
+        if want is not None:
+            assert n.geom_friction[g, 0] == pytest.approx(want * m.geom_friction[g, 0])
+    servo, wheel = m.actuator("servo_a").id, m.actuator("wheel_left").id
+    assert n.actuator_forcerange[servo][1] == pytest.approx(0.8 * m.actuator_forcerange[servo][1])
+    assert n.actuator_gainprm[wheel][0] == pytest.approx(0.5 * m.actuator_gainprm[wheel][0])
+    assert n.actuator_biasprm[wheel][2] == pytest.approx(0.5 * m.actuator_biasprm[wheel][2])  # same no-load speed
+
+
+@pytest.mark.parametrize("bad, message", [({"servo_speed": 2.0}, "allowed 0.8 to 1.05"),
+                                          ({"warp": 1.0}, "unknown calibration factor warp"),
+                                          ({"wheel_speed": True}, "allowed")])
+def test_a_profile_out_of_its_ranges_is_refused(bad, message):
+    with pytest.raises(ValueError, match=message):
+        profile.check(bad)
+
+
+def test_run_calibration_drives_the_profiles_robot_and_refuses_bad_files(tmp_path):
+    weak = tmp_path / "weak.json"
+    weak.write_text(json.dumps({"factors": {"wheel_torque": 0.6}}))
+    speeds = []
+    for args in ([], ["--calibration", str(weak)]):
+        result = runner.invoke(app, ["run", *args, "flat", "--mode", "drive", "--distance", "1000", "--json"])
+        assert result.exit_code == 0, result.output
+        speeds.append(json.loads(result.output)["speed_bl_per_s"])
+    assert speeds[1] < 0.95 * speeds[0]  # weaker motors drag the shell slower
+    (tmp_path / "broken.json").write_text("{")
+    (tmp_path / "wild.json").write_text(json.dumps({"factors": {"servo_torque": 9}}))
+    for spec, message in (("nowhere", "no calibration 'nowhere'"), (str(tmp_path / "broken.json"), "not a profile JSON"),
+                          (str(tmp_path / "wild.json"), "allowed 0.75 to 1.1")):
+        result = runner.invoke(app, ["run", "--calibration", spec, "flat"])
+        assert result.exit_code == 2 and message in result.output and "Traceback" not in result.output
+
+
+def test_the_env_and_the_served_twin_take_a_profile():
+    from flipwalker.envs import FlipWalkerEnv
+    from flipwalker.server.runner import TwinRunner
+
+    env = FlipWalkerEnv(calibration={"servo_torque": 0.8})
+    env.reset(seed=1, options={"model": "S"})  # a new robot keeps the profile
+    servo = env.twin.model.actuator("servo_a").id
+    assert env.twin.model.actuator_forcerange[servo][1] == pytest.approx(0.8 * MODEL_S.servo_stall_torque)
+    with pytest.raises(ValueError, match="allowed 0.75 to 1.1"):
+        FlipWalkerEnv(calibration={"servo_torque": 0.1})
+    served = TwinRunner.build(MODEL_L, profile=profile.load("paper"))
+    assert served.twin.model.actuator_forcerange[servo][1] == pytest.approx(
+        profile.load("paper")["servo_torque"] * MODEL_L.servo_stall_torque)
+    for args, message in ((["--calibration", "nowhere"], "no calibration 'nowhere'"),
+                          (["--robot", "http://127.0.0.1:9", "--calibration", "paper"], "a real robot (--robot) is its own")):
+        result = runner.invoke(app, ["serve", "--port", "0", *args])
+        assert result.exit_code == 2 and message in result.output and "Traceback" not in result.output
