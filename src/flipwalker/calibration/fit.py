@@ -98,11 +98,10 @@ class Fit:
 
 
 def _row(name: str, goal, value) -> dict:
+    """How `value` stands against `goal` for target `name`, as the profile JSON carries it."""
     t = TARGET[name]
-    residual = None if goal is None or value is None else (value - goal if t.outcome else value / goal - 1.0)
-    met = residual is not None and (residual == 0 if t.outcome else abs(residual) <= t.tolerance)
-    return {"goal": goal, "measured": value, "residual": residual, "tolerance": t.tolerance, "role": t.role,
-            "met": met}
+    return {"goal": goal, "measured": value, "residual": t.residual(value, goal), "tolerance": t.tolerance,
+            "role": t.role, "met": t.met(value, goal)}
 
 
 def _points(profiles: list, role: str, seeds, spread: bool):

@@ -35,8 +35,8 @@ def _table(result, title: str) -> None:
         measured = result.measured.get(t.name)
         mean = checked.get("mean")
         residual = checked.get("residual")
-        if residual is None and measured is not None and t.name in result.to:
-            residual = t.residual(measured) if result.to[t.name] == t.paper else measured / result.to[t.name] - 1
+        if residual is None and t.name in result.to:
+            residual = t.residual(measured, result.to[t.name])
         table.add_row(f"{t.label}{' (' + t.unit + ')' if t.unit and not t.outcome else ''}", t.role,
                       _shown(t, result.to.get(t.name, t.paper)), _shown(t, measured), _shown(t, mean),
                       "—" if residual is None else (f"{residual:+.2f}" if t.outcome else f"{residual:+.0%}"),

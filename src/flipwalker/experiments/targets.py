@@ -39,14 +39,16 @@ class Target:
     def outcome(self) -> bool:
         return self.unit == "outcome"
 
-    def residual(self, measured) -> float | None:
-        """measured - paper, relative to the paper's (an outcome: the plain difference); None if unmeasured."""
+    def residual(self, measured, goal: float | None = None) -> float | None:
+        """measured - goal (default: the paper's), relative to the goal (an outcome: the plain difference);
+        None if unmeasured."""
+        goal = self.paper if goal is None else goal
         if measured is None:
             return None
-        return measured - self.paper if self.outcome else measured / self.paper - 1.0
+        return measured - goal if self.outcome else measured / goal - 1.0
 
-    def met(self, measured) -> bool:
-        r = self.residual(measured)
+    def met(self, measured, goal: float | None = None) -> bool:
+        r = self.residual(measured, goal)
         return r is not None and (r == 0 if self.outcome else abs(r) <= self.tolerance)
 
 
@@ -82,9 +84,8 @@ def loss(measured: dict, to: dict | None = None) -> float:
     for t in TARGETS:
         if t.role != "fit" or (to is not None and t.name not in to):
             continue
-        goal = t.paper if to is None else to[t.name]
-        value = measured.get(t.name)
-        total += 100.0 if value is None else ((value / goal - 1.0) / t.tolerance) ** 2
+        residual = t.residual(measured.get(t.name), None if to is None else to[t.name])
+        total += 100.0 if residual is None else (residual / t.tolerance) ** 2
     return total
 
 
