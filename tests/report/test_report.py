@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 from flipwalker import report
 from flipwalker.cli import app
 from flipwalker.design.params import MODEL_L
+from flipwalker.sim.profile import load
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "reproduction.md"
 COMPUTED = ("input", "model", "twin")
@@ -145,3 +146,16 @@ def test_same_seed_same_report(quick):
 def test_a_negative_seed_is_one_line_not_a_numpy_traceback():
     result = CliRunner().invoke(app, ["report", "--quick", "--seed", "-1"])
     assert result.exit_code == 2 and "--seed" in result.output and len(result.output.strip().splitlines()) == 1
+
+
+def test_a_calibrated_report_says_so_and_runs_the_profiles_robot(quick):
+    result = CliRunner().invoke(app, ["report", "--quick", "--json", "--calibration", "paper"])
+    assert result.exit_code == 0, result.output
+    calibrated = json.loads(result.stdout)
+    assert calibrated["command"].endswith("--quick --calibration paper") and quick["calibration"] is None
+    assert calibrated["calibration"] == load("paper")
+    speed = "maximum motor-driving speed (twin)"
+    before, after = (rows(r)[("Table 1, Model L", speed)]["ours"] for r in (quick, calibrated))
+    assert abs(after - 0.95) < abs(before - 0.95)  # the fitted motors drive nearer the paper's speed
+    refused = CliRunner().invoke(app, ["report", "--calibration", "nowhere"])
+    assert refused.exit_code == 2 and "no calibration 'nowhere'" in refused.output

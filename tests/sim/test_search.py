@@ -37,3 +37,8 @@ def test_a_window_between_two_successes_is_stepped_over_and_bisection_starts_at_
 def test_everything_climbed_up_to_the_top_is_a_best_without_a_failure():
     found = search(lambda x: True, hi=0.03)
     assert round(found.best[0], 6) == 0.03 and found.failed is None and len(found.tried) == 3
+
+
+def test_the_grid_never_passes_the_top_by_a_rounding():
+    found = search(lambda x: False, lo=0.1, hi=0.3, scan=0.01)  # 0.1 + 20 x 0.01 is 0.30000000000000004
+    assert max(x for x, _ in found.tried) == 0.3 and len(found.tried) == 21

@@ -16,6 +16,16 @@ from flipwalker.cli.kit import echo_json
 from flipwalker.cli.errors import Command, fail
 
 
+def _profile(calibration):
+    """The profile --calibration names (sim.profile.load), None for the datasheet twin; one line if unusable."""
+    from flipwalker.sim.profile import load
+
+    try:
+        return None if calibration is None else load(calibration)
+    except ValueError as e:
+        fail(f"--calibration: {e}")
+
+
 def _progress_bar(disable: bool):
     """A rich progress bar on stderr, one task per twin run; returns (bar, progress(label, done, total))."""
     from rich.console import Console
@@ -45,6 +55,9 @@ def register(app: typer.Typer) -> None:
         html: Annotated[Optional[Path], typer.Option(
             "--html", help="also write a page with figures into this folder (made if missing): index.html, "
             "its PNGs, reproduction.md", metavar="DIR")] = None,
+        calibration: Annotated[Optional[str], typer.Option(
+            metavar="FILE|NAME", help="the twin's robot on this calibration profile (docs/calibration.md; "
+            "default: datasheet)")] = None,
     ) -> None:
         """Regenerate every number of the paper this project can compute, beside the paper's value.
 
@@ -58,6 +71,7 @@ def register(app: typer.Typer) -> None:
         """
         from flipwalker import report as rep
         from flipwalker.design.params import PRESETS
+        from flipwalker.experiments.harness import Conditions, under
         from flipwalker.sim import SimulationError
 
         if out is not None and out.suffix.lower() != ".md":
@@ -66,10 +80,11 @@ def register(app: typer.Typer) -> None:
             fail(f"--out {str(out)!r}: no folder {str(out.parent)!r}")
         if html is not None:
             _html_folder(html)
+        profile = _profile(calibration)
         bar, progress = _progress_bar(disable=as_json)
         seconds, took = {}, {}
         try:
-            with bar:
+            with bar, under(Conditions(profile=profile)):
                 t0 = time.perf_counter()
                 data = rep.reproduce(quick=quick, seed=seed, progress=progress, seconds=seconds)
                 took["tables"] = time.perf_counter() - t0
@@ -83,12 +98,14 @@ def register(app: typer.Typer) -> None:
             fail(f"twin run failed: {e}")
         except OSError as e:  # a figure could not be written
             fail(f"--html {str(html)!r}: cannot write: {e.strerror or e}")
+        calibrated = f" --calibration {calibration}" if calibration is not None else ""
+        data.update(command=data["command"] + calibrated, calibration=profile)
         text = rep.markdown(data)
         if html is not None:
             from flipwalker.report import html as page
 
             command = (f"flipwalker report --html {html}" + (" --quick" if quick else "")
-                       + (f" --seed {seed}" if seed else ""))
+                       + (f" --seed {seed}" if seed else "") + calibrated)
             try:
                 index = page.write(html, data, command, seconds, shown, took, PRESETS["L"].name)
             except OSError as e:

@@ -316,7 +316,7 @@ def highest(attempt, lo, hi, scan, resolution, patience=PATIENCE) -> Search:
 
     best, failed, misses, k = None, None, 0, 0
     while lo + k * scan <= hi + 1e-9 and not (best is not None and misses >= patience):
-        x, r = one(lo + k * scan)
+        x, r = one(min(lo + k * scan, hi))  # the last grid value may pass hi by a rounding: hi itself
         if r.climbed:
             best, failed, misses = (x, r), None, 0
         else:
