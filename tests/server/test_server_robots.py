@@ -4,8 +4,11 @@ import time
 
 import httpx
 import pytest
+import schemathesis
+from hypothesis import HealthCheck, settings
 
 from flipwalker.design.params import MODEL_L
+from flipwalker.server.app import create_app
 from flipwalker.server.backends import TwinBackend
 from flipwalker.server.robots import Robots
 from flipwalker.server.runner import TwinRunner
@@ -73,7 +76,8 @@ def test_a_trailing_slash_or_an_odd_path_under_a_prefix_never_reaches_another_ro
     after = two.get("/r1/api/status").json()
     assert not after["estop"] and after["legs"] == before["legs"]  # robot 1 neither latched nor moved
     bare = httpx.Client(base_url=str(two.base_url), timeout=10)
-    for path in ("/r2%0a", "/r2%0a/api/status", "/r2%0d%0aX:%20y", "/r1%00", "/r9/", "/r2//api/status"):
+    for path in ("/r2%0a", "/r2%0a/api/status", "/r2%0d%0aX:%20y", "/r1%00", "/r9/", "/r2//api/status",
+                 "/r1/api/command/%C4%80"):  # a character past latin-1 once broke the prefix's dispatch
         answer = bare.get(path)
         assert answer.status_code in (400, 401, 404) and "\n" not in answer.headers.get("location", ""), path
 
@@ -89,3 +93,43 @@ def test_serve_robots_2_prints_both_prefixes_and_refuses_a_recording():
         process.wait(10)
     with pytest.raises(launch.LaunchError, match="--robots"):
         launch.serve("--robots", "2", "--log", "logs")
+
+
+class _Twin:
+    """Enough of a twin backend to build the app whose OpenAPI spec the fuzz reads (nothing is served)."""
+
+    twin = True
+
+
+def _under(spec, prefixes):
+    """The one-robot spec with every path under each prefix (operation ids made unique per prefix)."""
+    paths = {}
+    for prefix in prefixes:
+        for path, operations in spec["paths"].items():
+            paths[prefix + path] = {method: {**op, "operationId": prefix[1:] + "_" + op.get("operationId", method)}
+                                    for method, op in operations.items()}
+    return {**spec, "paths": paths}
+
+
+ROBOTS_SPEC = _under(create_app(_Twin(), TOKEN).openapi(), ("", "/r1", "/r2"))
+robots_schema = schemathesis.openapi.from_dict(ROBOTS_SPEC)
+robots_schema.config.generation.update(modes=list(schemathesis.GenerationMode), deterministic=True, max_examples=15)
+
+
+@robots_schema.parametrize()
+@settings(max_examples=15, deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck))
+def test_the_openapi_fuzz_over_two_robots_finds_no_5xx(case, two):
+    """Every operation under the bare paths, /r1 and /r2, valid inputs and not: never a 5xx, every 4xx says why."""
+    if case.method == "POST" and case.path.endswith("/api/command") and isinstance(case.body, dict) \
+            and case.body.get("cmd") == "estop":
+        case.body = {**case.body, "cmd": "stop"}  # a latched e-stop would make the rest of the run trivial
+    if case.path.endswith(("/stream", "/api/events")):  # endless by design: read the answer's head, close
+        with httpx.stream(case.method, str(two.base_url) + case.formatted_path, params=case.query, headers=AUTH,
+                          timeout=10) as response:
+            assert response.status_code < 500, (case.path, response.status_code)
+        return
+    response = case.call(base_url=str(two.base_url), headers=dict(AUTH), timeout=10)
+    assert response.status_code < 500, (case.method, case.path, response.status_code, response.text[:300])
+    if response.status_code >= 400 and "application/json" in response.headers.get("content-type", ""):
+        body = response.json()
+        assert body.get("error") or body.get("reason") or body.get("detail"), body

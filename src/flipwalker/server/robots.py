@@ -58,8 +58,10 @@ class Robots:
             await send({"type": "http.response.start", "status": 308,
                         "headers": [(b"location", location.encode("latin-1")), (b"content-length", b"0")]})
             return await send({"type": "http.response.body", "body": b""})
-        rest = match.group(2)
-        child = dict(scope, path=rest, raw_path=rest.encode("latin-1"))
+        rest, prefix, raw = match.group(2), ("/" + match.group(1)).encode(), scope.get("raw_path")
+        # the raw path as it came (percent-encoded ASCII), the prefix off; the decoded one may hold any character
+        child = dict(scope, path=rest, raw_path=raw[len(prefix):] if raw and raw.startswith(prefix)
+                     else rest.encode("utf-8"))
         return await self.apps[match.group(1)](child, receive, send)
 
     async def _lifespan(self, receive, send):
