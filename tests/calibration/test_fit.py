@@ -64,7 +64,8 @@ def test_a_fit_recovers_a_hidden_factor_from_a_twins_measurements(tmp_path):
     other = runner.invoke(app, ["calibrate", "--factors", "wheel_speed", "--trials", "1", "--study", str(study),
                                 "--out", str(out)])
     assert other.exit_code == 2 and "fitted other goals or factors" in other.output
-    run = runner.invoke(app, ["run", "--calibration", str(out), "flat", "--mode", "drive", "--distance", "2500", "--json"])
+    run = runner.invoke(app, ["run", "--nominal", "--calibration", str(out), "flat", "--mode", "drive", "--distance",
+                              "2500", "--json"])
     assert run.exit_code == 0 and json.loads(run.output)["speed_bl_per_s"] == pytest.approx(
         measured["drive_l_bl_s"], rel=TARGET["drive_l_bl_s"].tolerance)  # drives as the hidden one did
 

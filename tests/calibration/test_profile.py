@@ -52,7 +52,7 @@ def test_run_calibration_drives_the_profiles_robot_and_refuses_bad_files(tmp_pat
     weak = tmp_path / "weak.json"
     weak.write_text(json.dumps({"factors": {"wheel_torque": 0.6}}))
     speeds = []
-    for args in ([], ["--calibration", str(weak)]):
+    for args in (["--nominal"], ["--nominal", "--calibration", str(weak)]):
         result = runner.invoke(app, ["run", *args, "flat", "--mode", "drive", "--distance", "1000", "--json"])
         assert result.exit_code == 0, result.output
         speeds.append(json.loads(result.output)["speed_bl_per_s"])

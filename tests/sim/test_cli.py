@@ -96,7 +96,8 @@ def test_bad_options_give_one_line_and_exit_code_2(monkeypatch):
 
 
 def test_run_cot_reports_the_prediction_beside_the_paper():
-    result = runner.invoke(app, ["run", "cot", "--json"])
+    result = runner.invoke(app, ["run", "--nominal", "cot", "--json"])  # the mean robot: a drawn one may
+    # curve its drive enough to make driving the costlier
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)
     assert data["flip"]["paper_cot"] == 16.98 and data["drive"]["paper_cot"] == 3.27

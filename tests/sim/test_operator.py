@@ -40,9 +40,9 @@ def test_an_impossible_operator_is_refused(pause):
 
 
 def test_run_operator_is_for_its_command_only_and_the_drive_ignores_it():
-    result = CliRunner().invoke(app, ["run", "--operator", "1", "flat", "--cycles", "1", "--json"])
+    result = CliRunner().invoke(app, ["run", "--nominal", "--operator", "1", "flat", "--cycles", "1", "--json"])
     assert result.exit_code == 0, result.output
-    assert json.loads(result.output)["operator_seconds"] == pytest.approx(3.0)
+    assert json.loads(result.output)["operator_seconds"] == pytest.approx(3.0)  # the mean operator: 3 waits of 1 s
     assert conditions().operator_s == 0.0
     with under(Conditions(operator_s=1.0)):
         drive = experiments.run_drive(MODEL_L, distance=0.3)

@@ -1,5 +1,6 @@
 """sim.trials: a seed draws a physical robot; the datasheet robot stays the nominal one, bit for bit."""
 
+import json
 import math
 
 import pytest
@@ -71,3 +72,14 @@ def test_the_intervals_are_wilson_and_student():
     mean, low, high = mean_interval([1.0, 2.0, 3.0])
     assert (mean, low, high) == pytest.approx((2.0, 2.0 - 4.303 / math.sqrt(3), 2.0 + 4.303 / math.sqrt(3)))
     assert mean_interval([0.5]) == (0.5, 0.5, 0.5)
+
+
+def test_by_default_two_seeds_of_run_flat_are_two_robots_and_nominal_is_one():
+    def distance(*group, seed):
+        result = CliRunner().invoke(app, ["run", *group, "flat", "--cycles", "1", "--seed", str(seed), "--json"])
+        assert result.exit_code == 0, result.output
+        return json.loads(result.output)["distance_m"]
+
+    assert distance(seed=0) != distance(seed=1)  # two physical trials
+    assert distance(seed=0) == distance(seed=0)  # each reproducible from its seed
+    assert distance("--nominal", seed=0) == distance("--nominal", seed=1)  # the mean robot, twice

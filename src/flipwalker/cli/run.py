@@ -35,19 +35,21 @@ run_app = typer.Typer(cls=Experiments, no_args_is_help=True,
 
 @run_app.callback()
 def robots(ctx: typer.Context, spread: Annotated[bool, typer.Option(
-        "--spread", help="make each seed a physical trial: it draws the robot's frictions, masses, centres of "
-        "mass, servo and motor spreads and heading from their ranges (docs/calibration.md), as well as its "
-        "sensor noise; without it every seed runs the datasheet robot")] = False,
+        "--spread/--nominal", help="--spread (the default): each seed is a physical trial, drawing the robot's "
+        "frictions, masses, centres of mass, servo and motor spreads and heading from their ranges "
+        "(docs/calibration.md) as well as its sensor noise; --nominal: every seed runs the mean robot (the "
+        "datasheet's, or the --calibration profile's), a seed changing its sensor noise only")] = True,
         operator: Annotated[float, typer.Option(
             min=0.0, max=60.0, metavar="SECONDS",
             help="an operator waits this long between one command's end and the next, as the paper's runs "
-            "were teleoperated (Fig. 5 reads 2 s; drawn per command within +-0.5 s with --spread); 0: the "
+            "were teleoperated (Fig. 5 reads 2 s; drawn per command within +-0.5 s unless --nominal); 0: the "
             "robot's own capability")] = 0.0,
         calibration: Annotated[Optional[str], typer.Option(
             metavar="FILE|NAME", help="run the robot a calibration profile describes: a JSON file `flipwalker "
             "calibrate` wrote, or a shipped name (datasheet: every factor 1, the default)")] = None) -> None:
-    """Measured, seeded runs of the twin (the paper's Section IV trials). `flipwalker run --spread NAME ...`
-    draws a robot per seed; `flipwalker run --operator 2 NAME ...` puts the paper's operator between commands."""
+    """Measured, seeded runs of the twin (the paper's Section IV trials). Each seed draws its robot
+    (`--nominal`: the mean robot); `flipwalker run --operator 2 NAME ...` puts the paper's operator between
+    commands."""
     from flipwalker.experiments.harness import Conditions, under
     from flipwalker.sim.profile import load
 
