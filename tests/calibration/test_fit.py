@@ -41,7 +41,7 @@ def test_goals_from_a_file_are_checked(tmp_path, text, message):
 def test_a_fit_recovers_a_hidden_factor_from_a_twins_measurements(tmp_path):
     """Identifiability: measurements of a twin with hidden motors (wheel torque 0.7) give back 0.7 within
     10 %, and the fit says how tightly the data pins it (its spread among the near-best fits)."""
-    recorded = runner.invoke(app, ["run", "paper_targets", "--wheel-torque", "0.7", "--json"])
+    recorded = runner.invoke(app, ["run", "--nominal", "paper_targets", "--wheel-torque", "0.7", "--json"])
     assert recorded.exit_code == 0, recorded.output
     to = tmp_path / "twin.json"
     to.write_text(recorded.output)

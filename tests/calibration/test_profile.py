@@ -82,3 +82,15 @@ def test_the_env_and_the_served_twin_take_a_profile():
                           (["--robot", "http://127.0.0.1:9", "--calibration", "paper"], "a real robot (--robot) is its own")):
         result = runner.invoke(app, ["serve", "--port", "0", *args])
         assert result.exit_code == 2 and message in result.output and "Traceback" not in result.output
+
+
+def test_paper_targets_measures_the_runs_profile_unless_a_factor_is_given():
+    def drive(*args):
+        result = runner.invoke(app, ["run", "--nominal", *args, "--json"])
+        assert result.exit_code == 0, result.output
+        return json.loads(result.output)["runs"][0]["drive_l_bl_s"]
+
+    paper = drive("--calibration", "paper", "paper_targets")
+    fitted = json.loads(profile.shipped()["paper"].read_text())["targets"]["drive_l_bl_s"]["measured"]
+    assert paper == pytest.approx(fitted)  # the profile's mean robot drives as the fit measured it
+    assert drive("--calibration", "paper", "paper_targets", "--wheel-speed", "1.0", "--wheel-torque", "1.0") > paper

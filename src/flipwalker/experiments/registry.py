@@ -110,11 +110,17 @@ def _terrain(design, o, seed):
 
 
 def _targets(design, o, seed):
-    from flipwalker.experiments.harness import Conditions, under
+    """The paper's targets on the profile the options give; a factor or spread left None is the run's own
+    (`run --calibration F --nominal paper_targets` measures F's mean robot)."""
+    from flipwalker.experiments.harness import Conditions, conditions, under
     from flipwalker.experiments.targets import TARGETS, loss, measure
-    from flipwalker.sim.profile import FACTORS
+    from flipwalker.sim.profile import DATASHEET, FACTORS
 
-    with under(Conditions(spread=bool(o["spread"]), profile={f.name: o[f.name] for f in FACTORS})):
+    now = conditions()
+    base = now.profile or DATASHEET
+    profile = {f.name: base[f.name] if o[f.name] is None else o[f.name] for f in FACTORS}
+    spread = now.spread if o["spread"] is None else bool(o["spread"])
+    with under(Conditions(spread, now.operator_s, profile)):
         found = measure(seed, o["role"])
     unmeasured = [t.label for t in TARGETS if t.name in found and found[t.name] is None]
     return TARGETS_RUN.result({**{t.name: found.get(t.name) for t in TARGETS}, "loss": loss(found)},
@@ -178,12 +184,13 @@ def _target_experiment():
     from flipwalker.experiments.targets import ROLES, TARGETS
     from flipwalker.sim.profile import FACTORS
 
-    factors = tuple(Option(f.name, f.name, float, 1.0, help=f"x the datasheet twin's ({f.low:g}-{f.high:g}; docs/calibration.md)", low=f.low,
-                           high=f.high, closed=True) for f in FACTORS)
+    factors = tuple(Option(f.name, f.name, float, None, help=f"x the datasheet twin's ({f.low:g}-{f.high:g}; "
+                           "default: the run's --calibration, else 1)", low=f.low, high=f.high, closed=True)
+                    for f in FACTORS)
     return Experiment("paper_targets", factors + (
         Option("role", "role", str, "fit", help="which targets: the fit's, the held-out ones, or all", choices=ROLES),
-        Option("spread", "spread", int, 0, help="1: the seed draws the robot around the profile (sim.trials)",
-               low=0, high=1, closed=True)),
+        Option("spread", "spread", int, None, help="1: the seed draws the robot around the profile (sim.trials), "
+               "0: the mean robot (default: the run's --spread/--nominal)", low=0, high=1, closed=True)),
         tuple((t.name, "float64") for t in TARGETS) + (("loss", "float64"),),
         Measure("loss", "calibration loss (fit targets, squared residuals in tolerances)", ""), _targets,
         "the paper's measurements on the robot a calibration profile describes (flipwalker calibrate)")
