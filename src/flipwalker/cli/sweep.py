@@ -172,17 +172,23 @@ def sweep_command(experiment: str):
                                                           "(one or two) to this PNG")] = None,
         measure: Annotated[Optional[str], typer.Option(
             help=f"the output the summary and figure show (default {e.measure.column})")] = None,
+        spread: Annotated[bool, typer.Option("--spread", help="each seed draws its robot from the ranges of "
+                                             "docs/calibration.md (default: the mean robot on every seed)")] = False,
+        calibration: Annotated[Optional[str], typer.Option(
+            metavar="FILE|NAME", help="the mean robot of this calibration profile (default: datasheet)")] = None,
         as_json: Annotated[bool, typer.Option("--json", help="print one JSON object: every row")] = False,
     ) -> None:
         import tempfile
 
         from flipwalker import sweeps
+        from flipwalker.sim.profile import load
 
         base = preset(model)
         params, axes = parse_params(experiment, param or [])
         what = _measure(experiment, measure)
         try:
-            spec = sweeps.Sweep(experiment, base, params, tuple(range(seed, seed + seeds)))
+            profile = None if calibration is None else load(calibration)
+            spec = sweeps.Sweep(experiment, base, params, tuple(range(seed, seed + seeds)), spread, profile)
         except ValueError as error:
             fail(str(error))
         _check_plot(plot, spec.swept())
@@ -206,15 +212,8 @@ def sweep_command(experiment: str):
                 typer.echo(f"{result.damaged} rows in {out} did not read back: set aside in "
                            f"{out / sweeps.store.DAMAGED} and run again")
         if plot is not None and rows:
-            from flipwalker.sweeps.figures import draw
-
-            try:
-                draw(plot, rows, what, axes[swept[0]], axes[swept[1]] if len(swept) > 1 else None,
-                     f"FlipWalker {base.name}, {experiment}: {what.label}")
-            except OSError as error:
-                fail(f"--plot {str(plot)!r}: cannot write: {error.strerror or error}")
-            if not as_json:
-                typer.echo(f"wrote {plot}")
+            _draw(plot, rows, what, [axes[s] for s in swept], f"FlipWalker {base.name}, {experiment}: {what.label}",
+                  as_json)
         if result.lost:
             err.print(f"[bold red]error:[/bold red] {len(result.lost)} points lost their worker "
                       f"{sweeps.engines.MAX_DEATHS} times each: run the same command again to retry them")
@@ -228,6 +227,18 @@ def sweep_command(experiment: str):
                        "; ".join(f"{o.name} ({o.unit + ', ' if o.unit else ''}default "
                                  f"{_default(o)}): {o.help}" for o in e.options) + ".")
     return command
+
+
+def _draw(plot: Path, rows: list, what, axes: list, title: str, quiet: bool) -> None:
+    """The measured quantity over the one or two swept params' `axes`, to the PNG `plot`."""
+    from flipwalker.sweeps.figures import draw
+
+    try:
+        draw(plot, rows, what, axes[0], axes[1] if len(axes) > 1 else None, title)
+    except OSError as error:
+        fail(f"--plot {str(plot)!r}: cannot write: {error.strerror or error}")
+    if not quiet:
+        typer.echo(f"wrote {plot}")
 
 
 def _default(option) -> str:

@@ -47,7 +47,7 @@ def run(sweep: Sweep, folder: Path, workers: int | None = None, scheduler: str |
     ("local" or an address) or a distributed `client` is given. progress(done, total) as points finish
     (done counts the rows the folder already had).
     """
-    store = Store(folder, sweep.experiment)
+    store = Store(folder, sweep.experiment, sweep.conditions)
     points = list({p.key: p for p in sweep.points()}.values())  # a value given twice is one point
     damaged = store.set_aside_damaged()
     have = store.keys()

@@ -43,10 +43,14 @@ def run_point(point) -> dict:
 
     if point.reason is not None:
         return row(point, None, "invalid", reason=point.reason)
+    from flipwalker.experiments.harness import Conditions, under
+
     options = {o.column: point.inputs[o.column] for o in EXPERIMENTS[point.experiment].options}
+    held = point.conditions or {}
     t0 = time.perf_counter()
     try:
-        result = EXPERIMENTS[point.experiment].run(point.design, options, point.inputs["seed"])
+        with under(Conditions(spread=held.get("spread", False), profile=held.get("calibration"))):
+            result = EXPERIMENTS[point.experiment].run(point.design, options, point.inputs["seed"])
     except SimulationError as e:
         return row(point, None, "diverged", reason=str(e), wall_s=time.perf_counter() - t0)
     return row(point, result.outputs, "ok", outcome=result.outcome, wall_s=time.perf_counter() - t0)

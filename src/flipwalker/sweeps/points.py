@@ -30,16 +30,28 @@ class Point:
     inputs: dict
     design: Design | None
     reason: str | None
+    conditions: dict | None = None  # {"spread", "calibration"} the run is under (Sweep.conditions); None: neither
 
 
 @dataclass(frozen=True)
 class Sweep:
-    """experiment (a registered name) over params {name: [SI values]} from base, for each seed in seeds."""
+    """experiment (a registered name) over params {name: [SI values]} from base, for each seed in seeds; with
+    `spread` each seed draws its robot (sim.trials), `profile` the calibration factors its mean robot has."""
 
     experiment: str
     base: Design
     params: dict
     seeds: tuple
+    spread: bool = False
+    profile: dict | None = None
+
+    @property
+    def conditions(self) -> dict | None:
+        """What every point runs under, where it is not the plain datasheet robot: part of each key (a point
+        of another profile is another point) and of the folder's manifest, not a row column."""
+        if not (self.spread or self.profile):
+            return None
+        return {"spread": bool(self.spread), "calibration": dict(sorted((self.profile or {}).items())) or None}
 
     def __post_init__(self):
         if self.experiment not in EXPERIMENTS:
@@ -95,7 +107,8 @@ class Sweep:
             fields = {f: changes.get(f, getattr(self.base, f)) for f in DESIGN_FIELDS}
             for seed in self.seeds:
                 inputs = {"experiment": self.experiment, "model": self.base.name, **fields, **options, "seed": seed}
-                out.append(Point(key_of(inputs), self.experiment, {"key": key_of(inputs), **inputs}, design, reason))
+                key = key_of(inputs if self.conditions is None else {**inputs, "conditions": self.conditions})
+                out.append(Point(key, self.experiment, {"key": key, **inputs}, design, reason, self.conditions))
         return out
 
 

@@ -37,10 +37,19 @@ def schema(experiment: str):
     return pa.schema(cols)
 
 
+def _said(conditions) -> str:
+    """Conditions as a person reads them: 'the datasheet robot', 'drawn robots on a calibration'."""
+    if not conditions:
+        return "the datasheet robot, no spread"
+    robot = "a calibration profile" if conditions.get("calibration") else "the datasheet robot"
+    return ("drawn robots around " if conditions.get("spread") else "") + robot
+
+
 class Store:
     """The rows of one experiment's sweep in `folder` (created if missing)."""
 
-    def __init__(self, folder: Path, experiment: str):
+    def __init__(self, folder: Path, experiment: str, conditions: dict | None = None):
+        """conditions: what every row ran under (points.Sweep.conditions); a folder of other ones is refused."""
         self.folder, self.experiment = Path(folder), experiment
         self.schema = schema(experiment)
         manifest = self.folder / MANIFEST
@@ -48,17 +57,22 @@ class Store:
             raise StoreError(f"{self.folder} is a file, not a sweep's folder of rows")
         if manifest.exists():
             try:
-                held = json.loads(manifest.read_text())["experiment"]
-            except (ValueError, KeyError, OSError) as e:
+                data = json.loads(manifest.read_text())
+                held = data["experiment"]
+            except (ValueError, KeyError, TypeError, OSError) as e:
                 raise StoreError(f"{manifest} is unreadable ({e}): not a sweep's folder") from e
             if held != experiment:
                 raise StoreError(f"{self.folder} holds a {held} sweep, not {experiment}: give another folder")
+            if data.get("conditions") != conditions:
+                raise StoreError(f"{self.folder} holds rows run under {_said(data.get('conditions'))}, not "
+                                 f"{_said(conditions)}: give another folder")
         elif self.folder.is_dir() and any(self.folder.iterdir()):
             raise StoreError(f"{self.folder} is a folder with other files in it, not a sweep's (no {MANIFEST})")
         else:
             try:
                 self.folder.mkdir(parents=True, exist_ok=True)
-                manifest.write_text(json.dumps({"experiment": experiment, "columns": self.schema.names}) + "\n")
+                manifest.write_text(json.dumps({"experiment": experiment, "columns": self.schema.names,
+                                                **({"conditions": conditions} if conditions else {})}) + "\n")
             except OSError as e:
                 raise StoreError(f"cannot write in {self.folder}: {e.strerror or e}") from e
 
