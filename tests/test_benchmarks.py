@@ -22,6 +22,8 @@ RUNS = {
     "serve.py": (["--seconds", "1", "--requests", "10"], "round trip stop"),
     "env.py": (["--steps", "50", "--repeats", "1"], "ratio FlipWalker-v0 / Hopper-v5"),
     "firmware.py": ([], "heap at import"),  # without node it says so on that line (the test below)
+    "estimator.py": (["--cycles", "1", "--seeds", "1", "--terrains", "floor", "--models", "L"],
+                     "configuration estimate against the twin's truth"),
     "calibrate.py": (["--trials", "2", "--workers", "1"], "projected 60-trial fit"),
     "sweep.py": (["--points", "3", "--cycles", "1", "--repeats", "1", "--bare-runs", "1"], "scaling 2 / 1 workers, dask"),
 }
