@@ -137,6 +137,8 @@ def calibrate(
                                      progress=lambda done, total: bar.update(task, completed=done, total=total))
     except CalibrationError as e:
         fail(str(e))
+    except ImportError as e:
+        fail(f"flipwalker calibrate needs the [calibrate] extra ({e}); python3 scripts/test.py installs it")
     except KeyboardInterrupt:
         fail("interrupted" + (f": the study in {study} keeps the finished trials; run again to go on" if study
                               else " (give --study FILE to keep the finished trials)"))
