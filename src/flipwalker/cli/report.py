@@ -99,7 +99,7 @@ def register(app: typer.Typer) -> None:
         except OSError as e:  # a figure could not be written
             fail(f"--html {str(html)!r}: cannot write: {e.strerror or e}")
         calibrated = f" --calibration {calibration}" if calibration is not None else ""
-        data.update(command=data["command"] + calibrated, calibration=profile)
+        data["command"] += calibrated
         text = rep.markdown(data)
         if html is not None:
             from flipwalker.report import html as page

@@ -377,7 +377,9 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     if seconds is not None:  # Section III-B reads the design model only
         seconds.update({t: sum(took[k] for k in reads.get(t, ())) for t in sections})
     command = COMMAND + (" --quick" if quick else "") + (f" --seed {seed}" if seed else "")
+    from flipwalker.experiments.harness import conditions
     from flipwalker.versions import versions
 
     return {"command": command, "quick": quick, "seed": seed, "versions": versions(),
+            "calibration": conditions().profile,  # the profile the twin ran (report --calibration), None: datasheet
             "distance_m": distance, "sections": [{"title": t, "rows": r} for t, r in sections.items()]}
