@@ -24,6 +24,19 @@ def preset(model: str):
     return design
 
 
+def calibration_profile(spec: str | None):
+    """The factors of the profile --calibration names (sim.profile.load; None: none given, the datasheet
+    twin), or one line and exit 2."""
+    if spec is None:
+        return None
+    from flipwalker.sim.profile import load
+
+    try:
+        return load(spec)
+    except ValueError as e:
+        fail(f"--calibration: {e}")
+
+
 class _OneLineErrors:
     """Report click's own usage errors (a number that does not parse, a missing option) as one red line, and
     Ctrl-C as one line and exit code 130 (the shell's for SIGINT); what the command opened it closes on the

@@ -13,17 +13,7 @@ from typing import Annotated, Optional
 import typer
 
 from flipwalker.cli.kit import echo_json
-from flipwalker.cli.errors import Command, fail
-
-
-def _profile(calibration):
-    """The profile --calibration names (sim.profile.load), None for the datasheet twin; one line if unusable."""
-    from flipwalker.sim.profile import load
-
-    try:
-        return None if calibration is None else load(calibration)
-    except ValueError as e:
-        fail(f"--calibration: {e}")
+from flipwalker.cli.errors import Command, calibration_profile, fail
 
 
 def _progress_bar(disable: bool):
@@ -80,7 +70,7 @@ def register(app: typer.Typer) -> None:
             fail(f"--out {str(out)!r}: no folder {str(out.parent)!r}")
         if html is not None:
             _html_folder(html)
-        profile = _profile(calibration)
+        profile = calibration_profile(calibration)
         bar, progress = _progress_bar(disable=as_json)
         seconds, took = {}, {}
         try:

@@ -17,7 +17,7 @@ import typer
 from flipwalker.cli.console import tables
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
-from flipwalker.cli.errors import Command, fail
+from flipwalker.cli.errors import Command, calibration_profile, fail
 from flipwalker.cli.experiment import Experiments
 from flipwalker.cli.lengths import check_mm
 from flipwalker.cli.logs import open_logs
@@ -51,12 +51,8 @@ def robots(ctx: typer.Context, spread: Annotated[bool, typer.Option(
     (`--nominal`: the mean robot); `flipwalker run --operator 2 NAME ...` puts the paper's operator between
     commands."""
     from flipwalker.experiments.harness import Conditions, under
-    from flipwalker.sim.profile import load
 
-    try:
-        profile = None if calibration is None else load(calibration)
-    except ValueError as e:
-        fail(f"--calibration: {e}")
+    profile = calibration_profile(calibration)
     ctx.with_resource(under(Conditions(spread, operator, profile)))  # for this command only
 
 

@@ -8,7 +8,7 @@ import typer
 
 from flipwalker import paper
 
-from flipwalker.cli.errors import Command, fail, preset
+from flipwalker.cli.errors import Command, calibration_profile, fail, preset
 
 
 def register(app: typer.Typer) -> None:
@@ -56,7 +56,9 @@ def register(app: typer.Typer) -> None:
         design = preset(model)
         if robots > 1 and (robot or log is not None or foxglove or foxglove_port is not None):
             fail("--robots: a world of twins only, unrecorded (leave out --robot, --log and --foxglove)")
-        profile, state = _profile(calibration, robot), _state_file(state)
+        if robot and calibration is not None:
+            fail("--calibration builds the twin; a real robot (--robot) is its own")
+        profile, state = calibration_profile(calibration), _state_file(state)
         if foxglove and foxglove_port is None:
             from flipwalker.recording.live import DEFAULT_PORT
 
@@ -83,20 +85,6 @@ def register(app: typer.Typer) -> None:
             notes.append("Foxglove WebSocket: %s" % live.url)
         app, notes = _app(backend, token, [h.lower() for h in allow_host], robots, notes)
         _serve(app, sock, token, robot, notes)
-
-
-def _profile(calibration, robot):
-    """The twin's calibration profile (sim.profile) that --calibration names; one line, exit 2, if unusable."""
-    if calibration is None:
-        return None
-    if robot:
-        fail("--calibration builds the twin; a real robot (--robot) is its own")
-    from flipwalker.sim.profile import load
-
-    try:
-        return load(calibration)
-    except ValueError as error:
-        fail(f"--calibration: {error}")
 
 
 def _state_file(state):

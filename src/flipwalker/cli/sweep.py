@@ -16,7 +16,7 @@ import typer
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import FIELDS, OPTION_OF_FIELD
 from flipwalker.cli.console import tables
-from flipwalker.cli.errors import Command, err, fail, preset
+from flipwalker.cli.errors import Command, calibration_profile, err, fail, preset
 from flipwalker.cli.experiment import Registered, click_command
 from flipwalker.experiments.registry import EXPERIMENTS
 from flipwalker.experiments.spec import Axis, Measure
@@ -181,13 +181,12 @@ def sweep_command(experiment: str):
         import tempfile
 
         from flipwalker import sweeps
-        from flipwalker.sim.profile import load
 
         base = preset(model)
         params, axes = parse_params(experiment, param or [])
         what = _measure(experiment, measure)
+        profile = calibration_profile(calibration)
         try:
-            profile = None if calibration is None else load(calibration)
             spec = sweeps.Sweep(experiment, base, params, tuple(range(seed, seed + seeds)), spread, profile)
         except ValueError as error:
             fail(str(error))

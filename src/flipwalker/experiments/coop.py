@@ -85,11 +85,11 @@ class Crew:
         from flipwalker.sim.loop import GaitLoop
         from flipwalker.sim.physics import World
 
-        from flipwalker.sim.physics import SEED_STRIDE
+        from flipwalker.sim.physics import robot_seed
         from flipwalker.sim.trials import draw
 
         now = conditions()
-        trials = [draw(seed + SEED_STRIDE * i) for i in range(len(starts))] if now.spread else None
+        trials = [draw(robot_seed(seed, i)) for i in range(len(starts))] if now.spread else None
         self.world = World(design, terrain, seed, starts, trials=trials, profile=now.profile)
         self.sequencers = [Sequencer(r, gait_settings(design)) for r in self.world.robots]
         hooks = [] if hook is None else [lambda outcomes: hook(self.world)]

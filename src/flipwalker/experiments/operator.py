@@ -26,7 +26,7 @@ class Operator:
     def __init__(self, pause_s: float = PAUSE_S, seed: int | None = None):
         if not (isinstance(pause_s, (int, float)) and 0.0 <= pause_s <= MOST_S):
             raise ValueError(f"operator pause {pause_s!r} s: allowed 0 to {MOST_S:g} s")
-        self.pause_s, self.seed = float(pause_s), seed
+        self.pause_s = float(pause_s)
         self._rng = None if seed is None else np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(STREAM,)))
 
     def wait(self) -> float:

@@ -11,7 +11,7 @@ def run_flip(design: Design = MODEL_L, cycles: int = 4, seed: int = 0, terrain: 
              distance: float | None = None, frame_hook=None, progress=None, gait: dict | None = None,
              recorder=None, operator: float | None = None) -> RunResult:
     """Flip-walk `cycles` full cycles (or until `distance` m); progress(done, total) after each flip. A flip
-    is one command, so `operator` (s; None: the thread's, experiments.harness.operate) waits between flips."""
+    is one command, so `operator` (s; None: experiments.harness.conditions()'s) waits between flips."""
     run = Run(design, terrain, seed, frame_hook, gait, recorder, operator=operator)
     start = Measured(run)
     outcome, flips, total = protocol.DONE, 0, 4 * cycles

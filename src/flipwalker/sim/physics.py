@@ -69,6 +69,11 @@ def world_model(design=MODEL_L, terrain="floor", seed=0, starts=((0.0, 0.0, 0.0)
     return scene.compile()
 
 
+def robot_seed(seed, index):
+    """The seed of robot `index` (0-based) in a world of `seed`: its sensor noise, and its drawn robot."""
+    return seed + SEED_STRIDE * index
+
+
 def prefix(index):
     """The name prefix of robot `index` (0-based): "r1/", "r2/", ..."""
     return "r%d/" % (index + 1)
@@ -85,7 +90,7 @@ class World:
         for index in range(len(starts)):
             build(model, prefix(index), None if trials is None else trials[index], profile)
         data, lock = mujoco.MjData(model), threading.RLock()
-        robots = [RobotBody(design, sensing, model, data, lock, prefix(i), seed + SEED_STRIDE * i)
+        robots = [RobotBody(design, sensing, model, data, lock, prefix(i), robot_seed(seed, i))
                   for i in range(len(starts))]
         self._hold(design, terrain, seed, model, data, lock, robots)
 
@@ -130,7 +135,7 @@ class World:
         self.data.time = clock
         self.data.qpos[:], self.data.qvel[:], self.data.act[:] = qpos, qvel, act
         for index, (robot, branch) in enumerate(zip(self.robots, branches)):
-            robot.seed = self.seed + SEED_STRIDE * index
+            robot.seed = robot_seed(self.seed, index)
             robot.fresh(branch, rewind)
         mujoco.mj_forward(self.model, self.data)
 

@@ -50,23 +50,32 @@ def check(profile: dict) -> None:
             raise ValueError(f"calibration {name} = {value!r}: allowed {f.low:g} to {f.high:g}")
 
 
+def colliding_parts(model, prefix: str):
+    """(geom id, "shell" | "leg" | "tyre") of every geom of the robot named `prefix` that collides."""
+    root = model.body(prefix + "a").id  # the robot's root: every part of it has a as its root body
+    for g in range(model.ngeom):
+        bits = int(model.geom_contype[g])
+        if model.body_rootid[model.geom_bodyid[g]] == root and (bits or model.geom_conaffinity[g]):
+            yield g, "tyre" if bits & WHEELS else "leg" if bits & (LEGS_A | LEGS_B) else "shell"
+
+
+def scale_servo(model, prefix: str, segment: str, torque: float, speed: float) -> None:
+    """Segment `segment`'s servo `torque` times as strong and `speed` times as fast at no load."""
+    servo = model.actuator(prefix + "servo_" + segment).id
+    model.actuator_forcerange[servo] *= torque
+    dof = model.jnt_dofadr[model.joint(prefix + segment + "_servo").id]
+    model.dof_damping[dof] *= torque / speed  # no-load speed = stall torque / damping
+
+
 def apply(model, prefix: str, profile: dict) -> None:
     """Build `profile` (factors by name; a missing one is 1) into the compiled `model` for the robot named
     `prefix`, before anything reads it. The caller runs mj_setConst after (sim.trials.build)."""
     check(profile)
     f = {**DATASHEET, **profile}
-    root = model.body(prefix + "a").id
-    for g in range(model.ngeom):
-        bits = int(model.geom_contype[g])
-        if model.body_rootid[model.geom_bodyid[g]] != root or not (bits or model.geom_conaffinity[g]):
-            continue
-        part = "tyre" if bits & WHEELS else "leg" if bits & (LEGS_A | LEGS_B) else "shell"
+    for g, part in colliding_parts(model, prefix):
         model.geom_friction[g, 0] *= f[part + "_friction"]
     for s in "ab":
-        servo = model.actuator(prefix + "servo_" + s).id
-        model.actuator_forcerange[servo] *= f["servo_torque"]
-        dof = model.jnt_dofadr[model.joint(prefix + s + "_servo").id]
-        model.dof_damping[dof] *= f["servo_torque"] / f["servo_speed"]  # no-load speed = stall torque / damping
+        scale_servo(model, prefix, s, f["servo_torque"], f["servo_speed"])
     for side in ("left", "right"):
         motor = model.actuator(prefix + "wheel_" + side).id
         model.actuator_gainprm[motor, 0] *= f["wheel_torque"]

@@ -91,20 +91,17 @@ def apply(model, prefix: str, trial: dict) -> None:
     """Build `trial` into the compiled `model` for the robot named `prefix` (build runs mj_setConst after)."""
     import mujoco
 
+    from flipwalker.sim.profile import colliding_parts, scale_servo
+
     check(trial)
-    a = model.body(prefix + "a").id  # the robot's root: every part of it has a as its root body
-    for g in range(model.ngeom):
-        if model.body_rootid[model.geom_bodyid[g]] == a and (model.geom_contype[g] or model.geom_conaffinity[g]):
-            model.geom_friction[g, 0] *= trial["friction"]
+    for g, _ in colliding_parts(model, prefix):
+        model.geom_friction[g, 0] *= trial["friction"]
     for s in "ab":
         body = model.body(prefix + s).id
         model.body_mass[body] *= trial["mass_" + s]
         model.body_inertia[body] *= trial["mass_" + s]
         model.body_ipos[body, 0] += trial["com_" + s]
-        servo = model.actuator(prefix + "servo_" + s).id
-        model.actuator_forcerange[servo] *= trial["servo_torque_" + s]
-        dof = model.jnt_dofadr[model.joint(prefix + s + "_servo").id]
-        model.dof_damping[dof] *= trial["servo_torque_" + s] / trial["servo_speed_" + s]  # speed = torque / damping
+        scale_servo(model, prefix, s, trial["servo_torque_" + s], trial["servo_speed_" + s])
     for side in ("left", "right"):
         motor = model.actuator(prefix + "wheel_" + side).id
         model.actuator_biasprm[motor, 2] /= trial["wheel_" + side]  # the back-EMF slope: no-load speed scales

@@ -89,7 +89,7 @@ class Sweep:
     def points(self) -> list[Point]:
         """Every point, param-major in the order given, seeds innermost."""
         experiment = EXPERIMENTS[self.experiment]
-        names = list(self.params)
+        names, held = list(self.params), self.conditions
         out = []
         for combo in itertools.product(*self.params.values()):
             given = dict(zip(names, combo))
@@ -107,8 +107,8 @@ class Sweep:
             fields = {f: changes.get(f, getattr(self.base, f)) for f in DESIGN_FIELDS}
             for seed in self.seeds:
                 inputs = {"experiment": self.experiment, "model": self.base.name, **fields, **options, "seed": seed}
-                key = key_of(inputs if self.conditions is None else {**inputs, "conditions": self.conditions})
-                out.append(Point(key, self.experiment, {"key": key, **inputs}, design, reason, self.conditions))
+                key = key_of(inputs if held is None else {**inputs, "conditions": held})
+                out.append(Point(key, self.experiment, {"key": key, **inputs}, design, reason, held))
         return out
 
 
