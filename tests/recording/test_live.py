@@ -24,7 +24,7 @@ def server():
 
 
 def test_a_client_subscribes_and_receives_the_walk(server):
-    assert server.port > 0 and server.url == f"ws://127.0.0.1:{server.port}"
+    assert server.port > 0 and server.url == f"ws://127.0.0.1:{server.port}/?token={server.token}"
     recorder = Recorder([server], camera_hz=0)
     run = experiments.Run(MODEL_L, seed=0, recorder=recorder)
     run.start({"cmd": "step", "direction": "forward"})

@@ -8,6 +8,7 @@ import signal
 import time
 
 import httpx
+import pytest
 from mcap_protobuf.decoder import DecoderFactory
 from websockets.sync.client import connect
 
@@ -35,7 +36,9 @@ def test_serve_log_and_foxglove_record_the_served_twin(tmp_path):
     try:
         path = printed(process, "recording to ").split(" (")[0]
         ws_url = printed(process, "Foxglove WebSocket: ")
-        assert ws_url.startswith("ws://127.0.0.1:") and not ws_url.endswith(":0")
+        assert ws_url.startswith("ws://127.0.0.1:") and ":0/" not in ws_url
+        assert "/?token=" + TOKEN + " " in ws_url + " "  # the API's token: nobody else reads the camera
+        ws_url = ws_url.split(" (")[0]
         with httpx.Client(base_url=url, headers={"Authorization": "Bearer " + TOKEN}, timeout=10) as client, \
                 connect(ws_url, subprotocols=SUBPROTOCOLS, open_timeout=5) as ws:
             advertised = advertised_until(ws, {"/legs", "/commands", "/scene"})
@@ -91,3 +94,17 @@ def test_a_busy_foxglove_port_is_a_one_line_error(tmp_path):
     assert out.returncode == 2 and "cannot open port" in out.stderr and "Traceback" not in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []  # no empty MCAP left behind
+
+
+@pytest.mark.parametrize("args, said", [
+    (["--foxglove-origin", "https://lichtblick.example.org"], "add --foxglove"),
+    (["--foxglove", "--foxglove-origin", "lichtblick.example.org/app"], "scheme://host[:port]"),
+])
+def test_a_bad_foxglove_origin_is_a_one_line_error(args, said):
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "flipwalker", "serve", "--port", "0", *args],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and said in out.stderr and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1

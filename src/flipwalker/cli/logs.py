@@ -28,9 +28,10 @@ def open_logs(log: Path | None, csv: Path | None, metadata: dict):
         fail(str(e))
 
 
-def open_serve_logs(folder: Path | None, live_port: int | None, metadata: dict):
+def open_serve_logs(folder: Path | None, live_port: int | None, metadata: dict, token: str, origins=()):
     """(Recorder, MCAP path or None) for `serve --log DIR` (a new file in DIR, made if missing) and/or
-    `--foxglove` (a live server on 127.0.0.1:live_port); (None, None) when neither is asked. One line, exit 2,
+    `--foxglove` (a live server on 127.0.0.1:live_port for clients with `token`, from no Origin or an allowed
+    one); (None, None) when neither is asked. One line, exit 2,
     for a folder that cannot be made, a busy port or a package missing."""
     if folder is None and live_port is None:
         return None, None
@@ -49,7 +50,8 @@ def open_serve_logs(folder: Path | None, live_port: int | None, metadata: dict):
     from flipwalker.recording import RecordingError, open_recorder
 
     try:
-        return open_recorder(mcap=path, live_port=live_port, metadata=metadata), path
+        return open_recorder(mcap=path, live_port=live_port, metadata=metadata, live_token=token,
+                             live_origins=origins), path
     except RecordingError as e:
         if path is not None:
             path.unlink(missing_ok=True)  # opened before the port turned out busy: no empty file left behind

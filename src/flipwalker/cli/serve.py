@@ -40,10 +40,14 @@ def register(app: typer.Typer) -> None:
         log: Path = typer.Option(None, "--log", help="record every gait tick (the robot's: every telemetry "
                                  "record) into a new MCAP file in this folder, for Foxglove"),
         foxglove: bool = typer.Option(False, "--foxglove", help="serve the same topics live over the Foxglove "
-                                      "WebSocket protocol on 127.0.0.1 (it has no token: loopback only)"),
+                                      "WebSocket protocol on 127.0.0.1, to clients with the token (the printed "
+                                      "URL carries it)"),
         foxglove_port: int = typer.Option(None, "--foxglove-port", min=0, max=65535,
                                           help="port of --foxglove (default 8765; 0 picks a free one; implies "
                                           "--foxglove)"),
+        foxglove_origin: list[str] = typer.Option([], "--foxglove-origin", metavar="ORIGIN", help="a web page's "
+                                                  "origin allowed on --foxglove besides this machine's and "
+                                                  "Foxglove's app (repeat for more), e.g. https://my.example.org"),
         calibration: str = typer.Option(None, "--calibration", metavar="FILE|NAME",
                                         help="build the twin's robot on this calibration profile (a JSON "
                                         "`flipwalker calibrate` wrote, or a shipped name; default: datasheet)"),
@@ -59,6 +63,7 @@ def register(app: typer.Typer) -> None:
         if robot and calibration is not None:
             fail("--calibration builds the twin; a real robot (--robot) is its own")
         profile, state = calibration_profile(calibration), _state_file(state)
+        _check_origins(foxglove_origin, foxglove or foxglove_port is not None)
         if foxglove and foxglove_port is None:
             from flipwalker.recording.live import DEFAULT_PORT
 
@@ -68,7 +73,8 @@ def register(app: typer.Typer) -> None:
         except OSError as error:
             fail("cannot listen on %s:%d: %s" % (host, port, error.strerror or error))
         recorder, path = open_serve_logs(log, foxglove_port, {
-            "body": "robot at " + robot if robot else "twin", "model": design.name, "terrain": terrain, "seed": seed})
+            "body": "robot at " + robot if robot else "twin", "model": design.name, "terrain": terrain, "seed": seed},
+            token, foxglove_origin)
         try:
             backend = _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder, robots, profile)
         except ImportError as error:
@@ -82,9 +88,21 @@ def register(app: typer.Typer) -> None:
             notes.append("recording to %s (readable once the server stops)" % path)
         if foxglove_port is not None:
             live = next(s for s in recorder.sinks if hasattr(s, "url"))
-            notes.append("Foxglove WebSocket: %s" % live.url)
+            notes.append("Foxglove WebSocket: %s (subprotocol foxglove.sdk.v1 or foxglove.websocket.v1)" % live.url)
         app, notes = _app(backend, token, [h.lower() for h in allow_host], robots, notes)
         _serve(app, sock, token, robot, notes)
+
+
+def _check_origins(origins, live):
+    """--foxglove-origin: only with --foxglove, each an origin as a browser sends it (scheme://host[:port])."""
+    from urllib.parse import urlsplit
+
+    if origins and not live:
+        fail("--foxglove-origin: an origin allowed on --foxglove; add --foxglove")
+    for origin in origins:
+        parts = urlsplit(origin)
+        if parts.scheme not in ("http", "https") or not parts.netloc or parts.path or parts.query:
+            fail(f"--foxglove-origin {origin}: an origin is scheme://host[:port], e.g. https://app.example.org")
 
 
 def _state_file(state):

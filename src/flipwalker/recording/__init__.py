@@ -126,14 +126,15 @@ class Recorder:
 
 
 def open_recorder(mcap=None, csv=None, live_port: int | None = None, metadata: dict | None = None,
-                  camera_hz: float = CAMERA_HZ) -> Recorder:
-    """A Recorder into an MCAP file, a CSV file and/or a live server on 127.0.0.1:live_port (each optional).
+                  camera_hz: float = CAMERA_HZ, live_token: str | None = None, live_origins=()) -> Recorder:
+    """A Recorder into an MCAP file, a CSV file and/or a live server on 127.0.0.1:live_port (each optional;
+    the live server's clients need live_token, None: a new one, and no Origin or an allowed one).
     RecordingError with one sentence when a sink cannot be opened; nothing is left open then."""
     wanted = [(kind, where) for kind, where in (("mcap", mcap), ("csv", csv), ("live", live_port)) if where is not None]
     sinks = []
     try:
         for kind, where in wanted:
-            sinks.append(_sink(kind, where, metadata))
+            sinks.append(_sink(kind, where, metadata, {"token": live_token, "origins": live_origins}))
     except BaseException:
         for sink in sinks:
             sink.close()
@@ -141,7 +142,7 @@ def open_recorder(mcap=None, csv=None, live_port: int | None = None, metadata: d
     return Recorder(sinks, camera_hz=camera_hz)
 
 
-def _sink(kind, where, metadata):
+def _sink(kind, where, metadata, live):
     try:
         if kind == "mcap":
             from flipwalker.recording.mcap_log import McapLog
@@ -153,7 +154,7 @@ def _sink(kind, where, metadata):
             return CsvLog(where)
         from flipwalker.recording.live import LiveServer
 
-        return LiveServer(where)
+        return LiveServer(where, **live)
     except ImportError as e:
         raise RecordingError(f"logging needs foxglove-sdk and mcap (pip install 'flipwalker[log]'): {e}") from None
     except (OSError, RuntimeError) as e:

@@ -1,5 +1,6 @@
-"""The recording's topics served live over the Foxglove WebSocket protocol (foxglove-sdk), loopback by
-default: open Foxglove, "Open connection", "Foxglove WebSocket", ws://127.0.0.1:PORT.
+"""The recording's topics served live over the Foxglove WebSocket protocol (foxglove-sdk, behind our own front:
+recording.front), loopback by default: open Foxglove, "Open connection", "Foxglove WebSocket",
+ws://127.0.0.1:PORT/?token=TOKEN (the URL `serve --foxglove` prints).
 
 What `flipwalker serve --foxglove` does (server/runner.py; the robot's telemetry: recording/served.py):
 
@@ -25,33 +26,46 @@ DEFAULT_PORT = 8765  # Foxglove's own default for a WebSocket connection
 
 
 class LiveServer:
-    """A Foxglove WebSocket server on host:port (port 0: a free one, see `.port`); publish(frame) sends one
-    Frame to every subscribed client."""
+    """A Foxglove WebSocket server on host:port (port 0: a free one, see `.port`) behind recording.front: a
+    client needs `token` (None: a new one, see `.token`; `.url` carries it) and no Origin or an allowed one
+    (front.allowed_origin, plus `origins`); publish(frame) sends one Frame to every subscribed client."""
 
     camera = True
 
-    def __init__(self, port: int = DEFAULT_PORT, host: str = "127.0.0.1", name: str = "flipwalker"):
+    def __init__(self, port: int = DEFAULT_PORT, host: str = "127.0.0.1", name: str = "flipwalker",
+                 token: str | None = None, origins=()):
+        import secrets
+
         import foxglove
 
+        from flipwalker.recording.front import Front, certificate
         from flipwalker.recording.topics import Topics
 
         if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
             raise ValueError(f"port {port!r}: allowed an integer in 0..65535 (0 = a free one)")
+        cert, key = certificate()
         self._context = foxglove.Context()
-        self._server = foxglove.start_server(name=name, host=host, port=port, context=self._context)
-        self.host = host
+        self._server = foxglove.start_server(name=name, host="127.0.0.1", port=0, context=self._context,
+                                             tls_cert=cert, tls_key=key)
+        try:
+            self._front = Front(host, port, self._server.port, cert, token or secrets.token_urlsafe(24), origins)
+        except OSError:
+            self._server.stop()
+            raise
+        self.host, self.token = host, self._front.token
         self._topics = Topics(self._context)
 
     @property
     def port(self) -> int:
-        return self._server.port
+        return self._front.port
 
     @property
     def url(self) -> str:
-        return f"ws://{self.host}:{self.port}"
+        return f"ws://{self.host}:{self.port}/?token={self.token}"
 
     def publish(self, frame: Frame) -> None:
         self._topics.log(frame)
 
     def close(self) -> None:
+        self._front.close()
         self._server.stop()
