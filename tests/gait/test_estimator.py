@@ -92,3 +92,23 @@ def test_a_segment_turned_back_off_the_stack_lands_behind_so_the_other_leads():
     turn(imus, est, "a", 0.0, -math.pi)  # a backward step: a turns back onto b...
     turn(imus, est, "a", -math.pi, -2 * math.pi)  # ...and on over b's rear pair: b now leads
     assert est.config()["lead"] == "b"
+
+
+def test_quiet_counts_from_the_first_pair_of_still_readings_and_a_bounce_or_a_rock_restarts_it():
+    imus = Imus()
+    est = Estimator(imus)
+    for _ in range(3):
+        imus.t += 0.02
+        est.update()
+    assert est.quiet_for() == pytest.approx(0.04)  # the first reading has nothing to compare with
+    imus.reading["b"] = ((0, 0, G + 1.0), (0, 0, 0))  # a landing's jolt: still by STILL_ACC, not quiet
+    imus.t += 0.02
+    est.update()
+    assert est.pose == "flat" and est.quiet_for() == 0.0
+    imus.t += 0.02
+    est.update()
+    assert est.quiet_for() == 0.0  # quiet begins at this reading, as steady as the one before
+    imus.reading["a"] = ((0, 0, G), (0, 0.2, 0))  # rocking on a stone: still (< 0.35 rad/s), not quiet
+    imus.t += 0.02
+    est.update()
+    assert est.pose == "flat" and est.quiet_for() == 0.0

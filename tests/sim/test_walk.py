@@ -146,3 +146,14 @@ def test_gait_settings_can_be_overridden_for_experiments_and_a_typo_is_an_error(
     assert run.sequencer.settings["push_angle"] == pytest.approx(math.radians(133))  # the design's stays
     with pytest.raises(ValueError, match="unknown gait setting settle"):
         experiments.Run(MODEL_L, gait={"settle": 0.1})
+
+
+def test_automatic_flip_timing_keeps_every_flip_over_ten_seeds_and_walks_faster():
+    """The next flip starts once the IMUs read quiet (landed_quiet), not after the fixed settle time."""
+    for seed in range(10):
+        fixed = experiments.run_flip(MODEL_L, cycles=2, seed=seed, gait={"landed_quiet": None})
+        auto = experiments.run_flip(MODEL_L, cycles=2, seed=seed, gait={"landed_quiet": 0.04})
+        assert (auto.outcome, auto.flips_failed, fixed.flips_failed) == ("done", 0, 0), seed
+        assert auto.flips_ok == fixed.flips_ok == 8
+        assert auto.sim_seconds < 0.9 * fixed.sim_seconds, (seed, auto.sim_seconds, fixed.sim_seconds)
+        assert abs(auto.advance_per_cycle_m - fixed.advance_per_cycle_m) < 0.02  # the same flips, sooner

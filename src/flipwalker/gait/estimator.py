@@ -15,6 +15,8 @@ UP = 0.75  # a segment is face up (or face down) when gravity's normal component
 STILL_RATE = 0.35  # rad/s: a segment whose gyro reads below this is at rest
 STILL_ACC = 2.5  # m/s^2: and whose specific force differs from g by less than this
 TURNED = math.pi / 4  # rad: a segment that turned more than this between two rests has flipped
+QUIET_RATE = 0.08  # rad/s: quieter than at rest (STILL_RATE), and a bounce's apex reads more than this...
+QUIET_JERK = 0.6  # m/s^2: ...and specific force that moves less than this between two readings: landed
 
 
 def other(segment):
@@ -45,6 +47,8 @@ class Estimator:
         # it last lay still, rad, in the gyro's sense: a segment hanging off a ledge starts its flip there
         self._last = None
         self._before = None  # pose and top before the current flip began
+        self._acc = {"a": None, "b": None}  # the last reading's specific force, m/s^2
+        self._quiet_since = None  # body time since when both IMUs have read quiet (QUIET_*), or None
         self.update()
 
     def update(self):
@@ -52,6 +56,7 @@ class Estimator:
         now = self.body.now()
         dt = 0.0 if self._last is None else max(0.0, now - self._last)
         self._last = now
+        quiet = True
         for s in ("a", "b"):
             acc, gyro = self.body.imu(s)
             norm = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
@@ -65,6 +70,9 @@ class Estimator:
             self.rate[s] = gyro[1]
             rate = math.sqrt(gyro[0] * gyro[0] + gyro[1] * gyro[1] + gyro[2] * gyro[2])
             self.still[s] = rate < STILL_RATE and abs(norm - G) < STILL_ACC
+            quiet = quiet and rate < QUIET_RATE and self._acc[s] is not None and max(
+                abs(acc[i] - self._acc[s][i]) for i in range(3)) < QUIET_JERK
+            self._acc[s] = (acc[0], acc[1], acc[2])
             if self.still[s] and self.face[s] != "edge":
                 if abs(self._flip_sign[s]) > TURNED:  # a turn, not a wobble: remember which way
                     self._turned[s] = self._flip_sign[s]
@@ -73,8 +81,14 @@ class Estimator:
                 self._off_rest[s] = turned - math.pi * round(turned / math.pi)
             else:
                 self._flip_sign[s] += gyro[1] * dt
+        self._quiet_since = (self._quiet_since if self._quiet_since is not None else now) if quiet else None
         self._classify()
         return self.pose
+
+    def quiet_for(self):
+        """How long both IMUs have read quiet (hardly turning, specific force hardly changing), s: a robot that
+        has landed reads quiet at once, one still bouncing or rocking does not."""
+        return 0.0 if self._quiet_since is None else self._last - self._quiet_since
 
     def _classify(self):
         fa, fb = self.face["a"], self.face["b"]

@@ -33,6 +33,8 @@ DEFAULTS = {
     "leg_tolerance": math.radians(4.0),  # a leg is "there" within this, rad
     "flip_timeout": 4.0,  # s from the push until the flip must have ended
     "settle_time": 0.25,  # s the robot must stay at rest to count as landed or fallen back
+    "landed_quiet": None,  # s of quiet IMUs (Estimator.quiet_for) that count as landed before settle_time
+    # has passed (automatic flip timing); None: always wait settle_time
     "retract_timeout": 1.5,  # s allowed for legs to fold back
     "retries": 1,  # further attempts after a failed flip (also from a segment propped on its edge)
     "stall_rate": 0.3,  # rad/s: a flipping segment turning slower than this has stalled
@@ -300,6 +302,11 @@ class Sequencer:
             return est.lead == (flipper if forward else other(flipper))
         return est.top == flipper and est.turned_forward(flipper) == forward
 
+    def _landed_quiet(self):
+        """Automatic flip timing: the IMUs have read quiet for the `landed_quiet` setting (None: off)."""
+        quiet = self.settings["landed_quiet"]
+        return quiet is not None and self.estimator.quiet_for() >= quiet
+
     def _wrong_way(self, goal, flipper, forward):
         """How a flip that ended in its goal pose went wrong."""
         if goal == "flat":
@@ -341,7 +348,7 @@ class Sequencer:
             at_goal = _since(self._at_goal(goal, flipper, forward), at_goal, now)
             back = _since(est.pose == start_pose and (left_start or folded or at_limit), back, now)
             resting = _since(folded and turning and est.still["a"] and est.still["b"], resting, now)
-            if at_goal is not None and now - at_goal >= hold:
+            if at_goal is not None and (now - at_goal >= hold or self._landed_quiet()):
                 return "ok"
             wrong = _since(est.pose == goal and at_goal is None, wrong, now)
             if wrong is not None and now - wrong >= hold:
