@@ -25,7 +25,7 @@ def test_export_writes_a_scene_the_viewer_can_open_as_menagerie_would_ship_it(tm
     robot = [g for g in range(model.ngeom) if model.geom_bodyid[g] != 0]  # the terrain's geoms hang off world
     visual = [g for g in robot if model.geom_group[g] == 2]
     collision = [g for g in robot if model.geom_group[g] == 3]
-    assert len(visual) == len(collision) == len(robot) / 2  # every shape twice
+    assert len(visual) > len(collision) > 0 and len(visual) + len(collision) == len(robot)  # the look, the physics
     assert all(model.geom_contype[g] == model.geom_conaffinity[g] == 0 for g in visual)
     assert all(model.geom_contype[g] or model.geom_conaffinity[g] for g in collision)
     readme = (tmp_path / "m" / "README.md").read_text()
@@ -50,8 +50,8 @@ def test_the_export_passes_menagerie_s_folder_checks_and_names_the_mujoco_it_nee
     assert f"Requires MuJoCo {floor} or later" in readme and f"with MuJoCo {mujoco.__version__}" in readme
     image = iio.imread(out / "flipwalker.png")
     assert image.shape == (480, 640, 3)
-    orange = (image[..., 0] > 180) & (image[..., 1] > 90) & (image[..., 1] < 190) & (image[..., 2] < 80)
-    assert 0.02 < orange.mean() < 0.5  # the robot (orange shells) is in the picture, not the floor alone
+    shell = image[..., 2].astype(int) - image[..., 0] > 6  # the blue-grey shell; the floor's greys lean yellow
+    assert 0.02 < shell.mean() < 0.5  # the robot is in the picture, not the floor alone
 
 
 def test_an_export_that_cannot_render_says_so_in_one_line_and_writes_nothing(tmp_path):

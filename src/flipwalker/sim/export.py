@@ -91,9 +91,11 @@ with MuJoCo {mujoco.__version__} by flipwalker {__version__}.
 Open it with `python -m mujoco.viewer --mjcf scene.xml`, then load the keyframe `home` (lying flat on its wheels
 and rounded ends, legs folded, motors off).
 
-Conventions (as in MuJoCo Menagerie): every shape is there twice, a `collision` geom (group 3, hidden by default,
-carrying the friction and the contact bits) and a `visual` one (group 2: seen, never in contact, massless);
-masses and inertias are explicit. Actuators: `servo_a`, `servo_b` (position servos, +-{math.degrees(design.theta_max):.0f} deg, stall
+Conventions (as in MuJoCo Menagerie): the `collision` geoms (group 3, hidden by default, carrying the friction and
+the contact bits) are what the physics sees; the `visual` ones (group 2: seen, never in contact, massless) draw the
+robot's shape over them (shell and rounded ends, servos and horns, legs, wheels and motors, the camera). Toggle
+geom groups 2 and 3 in the viewer (its Group enable section, or keys 2 and 3) to see the collision shapes. Masses and
+inertias are explicit. Actuators: `servo_a`, `servo_b` (position servos, +-{math.degrees(design.theta_max):.0f} deg, stall
 torque {design.servo_stall_torque:g} N m), `wheel_left`, `wheel_right` (duty in [-1, 1] on the motor's torque-speed line).
 Sensors: an accelerometer and a gyro per segment (`acc_a`, `gyro_a`, `acc_b`, `gyro_b`).
 

@@ -7,6 +7,8 @@ import time
 
 import mujoco
 
+from flipwalker.sim.visual import collision_option
+
 CHASE = {"distance": 0.9, "azimuth": 120.0, "elevation": -20.0}  # m and degrees, behind and above segment a
 MAX_LAG_S = 0.25  # simulated time the real-time pacing may fall behind before it stops catching up
 
@@ -19,10 +21,11 @@ def has_display() -> bool:
 class ChaseCamera:
     """Frames from a camera that follows segment a from behind and above, uint8 (height, width, 3); at most
     640 x 480 (the scene's offscreen buffer). At the model's full visual quality, or `lean` (no shadows,
-    reflections or multisampling, as the onboard camera: the panel's live chase stream). Its GL context
-    belongs to the thread that made it."""
+    reflections or multisampling, as the onboard camera: the panel's live chase stream). `collision` draws the
+    collision geoms the physics uses instead of the robot's look (sim.visual). Its GL context belongs to the
+    thread that made it."""
 
-    def __init__(self, twin, width=640, height=480, lean=False):
+    def __init__(self, twin, width=640, height=480, lean=False, collision=False):
         if lean:
             from flipwalker.sim.camera import lean_renderer
 
@@ -33,11 +36,12 @@ class ChaseCamera:
         self.camera.distance, self.camera.azimuth, self.camera.elevation = (
             CHASE["distance"], CHASE["azimuth"], CHASE["elevation"])
         self.twin, self._a = twin, twin.model.body(twin.prefix + "a").id
+        self.option = collision_option() if collision else None
 
     def frame(self):
         with self.twin.lock:
             self.camera.lookat[:] = self.twin.data.xpos[self._a]
-            self.renderer.update_scene(self.twin.data, camera=self.camera)
+            self.renderer.update_scene(self.twin.data, camera=self.camera, scene_option=self.option)
         return self.renderer.render()
 
     def close(self):
