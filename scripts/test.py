@@ -8,5 +8,5 @@ import sys
 from bootstrap import ensure, run
 
 if __name__ == "__main__":
-    python = ensure("sim,server,log,scale,calibrate,dev")
+    python = ensure("sim,server,log,scale,calibrate,dev,rerun")
     sys.exit(run(python, ["-m", "pytest", *sys.argv[1:]]))

@@ -24,7 +24,10 @@ RUNS = {
     "firmware.py": ([], "heap at import"),  # without node it says so on that line (the test below)
     "estimator.py": (["--cycles", "1", "--seeds", "1", "--terrains", "floor", "--models", "L"],
                      "configuration estimate against the twin's truth"),
+    "odometry.py": (["--terrains", "floor", "--seeds", "1"], "odometry against the twin's truth"),
     "calibrate.py": (["--trials", "2", "--workers", "1"], "projected 60-trial fit"),
+    "stacked_drive.py": (["--seeds", "1", "--models", "S", "--terrains", "floor", "--parts", "straight", "transitions"],
+                         "driving stacked (b on the wheeled a) beside flat"),
     "sweep.py": (["--points", "3", "--cycles", "1", "--repeats", "1", "--bare-runs", "1"], "scaling 2 / 1 workers, dask"),
 }
 

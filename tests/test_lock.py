@@ -12,7 +12,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 
 from bootstrap import LOCK, canonical, locked, requirements_for, wanted  # noqa: E402
 
-ALL = "sim,server,log,firmware,scale,dev"  # every extra: what scripts/test.py installs
+ALL = "sim,server,log,firmware,scale,dev,rerun"  # every extra: what scripts/test.py installs
 
 
 def applies(marker: str) -> bool:

@@ -60,6 +60,7 @@ COMMANDS = {
     "flip_forward": {"steps": ("int", 1, 100, 4)},
     "flip_backward": {"steps": ("int", 1, 100, 4)},
     "step": {"direction": (DIRECTIONS, None, None, "forward")},
+    "stack": {},
     "leg": {"segment": (SEGMENTS, None, None, None),
             "angle": ("float", -LEG_LIMIT_DEG, LEG_LIMIT_DEG, None)},
     "drive": {"left": ("float", -1.0, 1.0, None),
@@ -80,8 +81,8 @@ LEASE = "lease"  # the argument every command may carry: the ID of the control l
 
 # Commands that move the robot by the gait (queued behind each other) and the ones that act at once.
 MANEUVER_COMMANDS = ("climb_step", "cross_gap", "travel")  # drive and flips sequenced from sensed events (gait/maneuvers.py)
-MOTION_COMMANDS = ("flip_forward", "flip_backward", "step", "leg") + MANEUVER_COMMANDS
-FLIP_COMMANDS = ("flip_forward", "flip_backward", "step")  # the deadman ends these after the current flip
+MOTION_COMMANDS = ("flip_forward", "flip_backward", "step", "stack", "leg") + MANEUVER_COMMANDS
+FLIP_COMMANDS = ("flip_forward", "flip_backward", "step", "stack")  # the deadman ends these after the current flip
 # (and a maneuver after its current part: a flip lands, wheels stop at once)
 DRIVE_COMMANDS = ("drive", "turn")  # replace each other; the deadman stops them
 IMMEDIATE_COMMANDS = ("stop", "estop", "clear", "keepalive", "release")
@@ -91,6 +92,8 @@ COMMAND_HELP = {
     "flip_forward": "flip-walk forward: `steps` flips (4 = one full cycle)",
     "flip_backward": "flip-walk backward: `steps` flips (4 = one full cycle)",
     "step": "one flip step in `direction`",
+    "stack": "flip forward (0 to 3 flips) until segment b lies upside down on the wheeled segment a: a drive "
+             "then carries b (driving stacked, not a mode of the paper); a step back, or forward, lays it flat",
     "leg": "move segment `segment`'s legs to `angle` degrees (-135..135)",
     "drive": "wheel duties `left`, `right` in -1..1 for `duration` s (and only while the lease holder "
              "shows a sign of life every 0.6 s)",
@@ -120,6 +123,8 @@ TELEMETRY_FIELDS = {
     "imu": "per segment {'acc': [x, y, z] m/s^2, 'gyro': [x, y, z] rad/s} in the segment frame",
     "wheels": "wheel speeds {'left': rad/s, 'right': rad/s}",
     "battery": "{'v': V, 'i': A, 'p': W} at the cell, INA226 style",
+    "odom": "dead-reckoned pose {'x': m forward, 'y': m left, 'yaw': rad counter-clockwise} from where the "
+            "body started (gait/odometry.py: flips, wheel duty, gyro yaw)",
     "queue": "number of motion commands waiting",
     "current": "id of the command running, or None",
     "estop": "True while the emergency stop is latched",

@@ -562,3 +562,38 @@ def test_a_store_that_cannot_write_keeps_the_robot_running_and_says_so():
     assert code == 200 and record["reason"].startswith("cleared, but not saved")
     lease = controller.submit({"cmd": "estop"})
     assert controller.telemetry()["estop"] is True and lease["status"] == protocol.DONE
+
+
+def test_stack_flips_forward_until_b_lies_on_the_wheeled_segment_from_every_pose_of_the_cycle():
+    for before, more in ((0, 1), (1, 0), (2, 3), (3, 2)):  # flat a leading, b on a, flat b leading, a on b
+        controller, body = make()
+        if before:
+            controller.submit({"cmd": "flip_forward", "steps": before})
+            run_until_idle(controller, body)
+        record = controller.submit({"cmd": "stack"})
+        run_until_idle(controller, body)
+        assert status(controller, record) == protocol.DONE, controller.outcome(record["id"])
+        assert body.flips.flips == before + more, (before, body.flips.flips)
+        config = controller.telemetry()["config"]
+        assert (config["pose"], config["top"]) == ("stacked", "b"), (before, config)
+        back = controller.submit({"cmd": "step", "direction": "backward"})  # a step back lays b flat behind a
+        run_until_idle(controller, body)
+        assert status(controller, back) == protocol.DONE and body.flips.front == "a"
+
+
+def test_stack_takes_no_argument_and_stops_after_the_flip_in_the_air_without_signs_of_life():
+    controller, body = make()
+    for bad in ({"cmd": "stack", "steps": 1}, {"cmd": "stack", "top": "b"}, {"cmd": "stack", "lease": 3}):
+        code, record = controller.answer(bad)
+        assert (code, record["status"]) == (400, protocol.REJECTED) and record["reason"], bad
+    assert "takes no argument 'steps'" in controller.outcome(1)["reason"]
+    run(controller, body, 0.5)
+    assert body.log == [] and body.flips.flips == 0
+    controller.submit({"cmd": "flip_forward", "steps": 2})  # flat with b leading: the stack is three flips
+    run_until_idle(controller, body)
+    record = controller.submit({"cmd": "stack"})
+    ticks_until(controller.controller, body, lambda: status(controller, record) in protocol.FINAL, 10.0)  # no
+    # sign of life from here on
+    out = controller.outcome(record["id"])
+    assert out["status"] == protocol.CANCELLED and "stopped after flip 1/3" in out["reason"], out
+    assert body.flips.flips == 3 and controller.telemetry()["config"]["pose"] == "stacked"

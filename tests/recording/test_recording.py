@@ -113,7 +113,10 @@ def test_the_last_messages_are_the_twin_at_the_end(recorded):
     legs = transforms["a", "a_legs"]  # the servo axis sits on the segment's mid-plane, turned about y
     assert (legs.translation.y, legs.translation.z, legs.rotation.x, legs.rotation.z) == pytest.approx((0, 0, 0, 0),
                                                                                                       abs=1e-6)
-    assert 2 * math.atan2(-legs.rotation.y, legs.rotation.w) == pytest.approx(twin.true_leg_angle("a"), abs=1e-6)
+    servo = twin.model.joint("a_servo")  # the poses are the step's kinematics, before it moved the joint on:
+    creep = abs(float(twin.data.qvel[twin.model.jnt_dofadr[servo.id]])) * twin.model.opt.timestep  # a leg still
+    assert 2 * math.atan2(-legs.rotation.y, legs.rotation.w) == pytest.approx(twin.true_leg_angle("a"),  # settling
+                                                                              abs=1e-6 + creep)
     for topic, angle in (("/legs", twin.leg_angle), ("/legs/target", lambda s: float(twin.data.actuator("servo_" + s).ctrl[0]))):
         joints = {j.name: j.position for j in decoded[topic][-1].joints}
         assert joints == {"a": pytest.approx(angle("a"), abs=1e-12), "b": pytest.approx(angle("b"), abs=1e-12)}

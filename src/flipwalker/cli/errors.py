@@ -14,6 +14,12 @@ def fail(message: str) -> None:
     raise typer.Exit(2)
 
 
+def warn(message: str) -> None:
+    """One yellow line on stderr: something the command did not do whole, which does not stop it (a recording
+    that a full disk ended early)."""
+    err.print(f"[bold yellow]warning:[/bold yellow] {escape(message)}")
+
+
 def preset(model: str):
     """The Table 1 Design named by --model (S or L, any case), or one line and exit 2."""
     from flipwalker.design.params import PRESETS

@@ -1,5 +1,5 @@
-"""`--log run.mcap` and `--csv run.csv` of a twin run, `serve --log DIR --foxglove`: the options' checks and the
-Recorder behind them."""
+"""`--log run.mcap`, `--log run.rrd` and `--csv run.csv` of a twin run, `serve --log DIR --foxglove`: the
+options' checks and the Recorder behind them."""
 
 from __future__ import annotations
 
@@ -8,22 +8,34 @@ from pathlib import Path
 from flipwalker.cli.errors import fail
 
 
-def open_logs(log: Path | None, csv: Path | None, metadata: dict):
-    """A flipwalker.recording.Recorder into the files asked for, or None when neither is; one line, exit 2,
-    for a wrong suffix, a folder that does not exist or a package missing."""
-    if log is None and csv is None:
+LOG_SUFFIXES = {".mcap": "mcap", ".rrd": "rrd"}  # --log's file name -> open_recorder's sink: Foxglove, Rerun
+
+
+def open_logs(logs, csv: Path | None, metadata: dict):
+    """A flipwalker.recording.Recorder into the files asked for (`logs`: the --log paths, at most one .mcap
+    and one .rrd), or None when none is; one line, exit 2, for a wrong suffix, a kind given twice, a folder
+    that does not exist, a file that cannot be written or a package missing."""
+    files = {}
+    for path in logs or ():
+        kind = LOG_SUFFIXES.get(path.suffix.lower())
+        if kind is None:
+            fail(f"--log {path}: the file name must end in .mcap (Foxglove) or .rrd (Rerun)")
+        if kind in files:
+            fail(f"--log {path}: a second {path.suffix.lower()} file (one .mcap and one .rrd at most)")
+        files[kind] = path
+    if csv is not None:
+        if csv.suffix.lower() != ".csv":
+            fail(f"--csv {csv}: the file name must end in .csv")
+        files["csv"] = csv
+    if not files:
         return None
-    for option, path, suffix in (("--log", log, ".mcap"), ("--csv", csv, ".csv")):
-        if path is None:
-            continue
-        if path.suffix.lower() != suffix:
-            fail(f"{option} {path}: the file name must end in {suffix}")
+    for kind, path in files.items():
         if not path.parent.is_dir():
-            fail(f"{option} {path}: no folder {path.parent}")
+            fail(f"{'--csv' if kind == 'csv' else '--log'} {path}: no folder {path.parent}")
     from flipwalker.recording import RecordingError, open_recorder
 
     try:
-        return open_recorder(mcap=log, csv=csv, metadata=metadata)
+        return open_recorder(metadata=metadata, **files)
     except RecordingError as e:
         fail(str(e))
 

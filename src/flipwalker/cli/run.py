@@ -17,13 +17,13 @@ import typer
 from flipwalker.cli.console import tables
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
-from flipwalker.cli.errors import Command, calibration_profile, fail
+from flipwalker.cli.errors import Command, calibration_profile, fail, warn
 from flipwalker.cli.experiment import Experiments
 from flipwalker.cli.lengths import check_mm
 from flipwalker.cli.logs import open_logs
 from flipwalker.sim.terrain import TERRAINS
 
-MODES = ("flip", "drive")
+MODES = ("flip", "drive", "drive_stacked")  # drive_stacked: b carried on the wheeled a, not the paper's (issue 23)
 SEED = Annotated[int, typer.Option(min=0, help="seed of sensor noise and biases")]
 FLIP_ONLY = ("advance_per_cycle_m", "flips_ok", "flips_failed")  # rows that say nothing about a drive
 AS_JSON = Annotated[bool, typer.Option("--json", help="print one JSON object")]
@@ -163,7 +163,8 @@ def flat(
     design,
     terrain: Annotated[str, typer.Option(help="ground: " + ", ".join(TERRAINS))] = "floor",
     cycles: Annotated[int, typer.Option(min=1, max=100, help="flip-walking cycles of 4 flips")] = 4,
-    mode: Annotated[str, typer.Option(help="flip (flip-walk) or drive (2.5 m on the wheels)")] = "flip",
+    mode: Annotated[str, typer.Option(help="flip (flip-walk), drive (2.5 m on the wheels) or drive_stacked (the "
+                                            "same with b carried on a: docs/stacked-driving.md)")] = "flip",
     distance: Annotated[Optional[float], typer.Option(
         help="run until this distance, in mm, instead of --cycles (drive: default 2500)")] = None,
     seed: SEED = 0,
@@ -171,7 +172,9 @@ def flat(
                                        "the spread (--json: every run and the summary)")] = 1,
     video: Annotated[Optional[Path], typer.Option(help="record a chase-camera MP4 here")] = None,
     view: Annotated[bool, typer.Option("--view", help="watch in the passive MuJoCo viewer, in real time")] = False,
-    log: Annotated[Optional[Path], typer.Option(help="record the run here as MCAP, for Foxglove")] = None,
+    log: Annotated[Optional[list[Path]], typer.Option(
+        metavar="FILE", help="record the run here: FILE.mcap for Foxglove, FILE.rrd for Rerun (give both: "
+                             "--log run.mcap --log run.rrd)")] = None,
     csv: Annotated[Optional[Path], typer.Option(help="write the scalar channels here, a row per gait tick")] = None,
     as_json: AS_JSON = False,
 ) -> None:
@@ -180,11 +183,12 @@ def flat(
     _check_choice("terrain", terrain, TERRAINS)
     _check_choice("mode", mode, MODES)
     check_mm("distance", distance, 50.0, zero_allowed=False)
-    if seeds > 1 and (video is not None or view or log is not None or csv is not None):
+    if seeds > 1 and (video is not None or view or log or csv is not None):
         fail("--seeds: record, log or view one run at a time (leave out --video, --view, --log and --csv)")
     hook, closers = _frame_hooks(video, view)
     recorder = open_logs(log, csv, {"model": design.name, "terrain": terrain, "mode": mode, "seed": seed})
     if recorder is not None:
+        recorder.on_stop = warn  # a full disk ends the file cleanly: one line, and the run goes on
         closers.append(recorder.close)
     from flipwalker import experiments
 
@@ -192,12 +196,12 @@ def flat(
     with seeded_bars(as_json) as track:
         for run_seed in range(seed, seed + seeds):
             what = "flip-walking" if mode == "flip" else "driving"
-            progress = track(what if seeds == 1 else f"{what}, seed {run_seed}", 1000.0 if mode == "drive" else 1.0)
+            progress = track(what if seeds == 1 else f"{what}, seed {run_seed}", 1.0 if mode == "flip" else 1000.0)
             with one_line_failures(closers):
-                if mode == "drive":
+                if mode != "flip":
                     result = experiments.run_drive(design, distance=(distance or 2500.0) / 1000.0, seed=run_seed,
                                                    terrain=terrain, frame_hook=hook, progress=progress,
-                                                   recorder=recorder)
+                                                   recorder=recorder, stacked=mode == "drive_stacked")
                 else:
                     result = experiments.run_flip(design, cycles=cycles, seed=run_seed, terrain=terrain,
                                                   distance=None if distance is None else distance / 1000.0,

@@ -265,12 +265,13 @@ class Measured:
     def __init__(self, run: Run):
         self.run = run
         self.x0, self.t0, self.wall0 = run.twin.centroid()[0], run.twin.now(), time.perf_counter()
+        self.e0 = run.twin.power.energy  # drawn before it (a stacked drive's flip onto the stack): not the run's
 
     def result(self, scenario: str, cycles: float, outcome: str) -> RunResult:
         run, twin, design = self.run, self.run.twin, self.run.design
         distance = twin.centroid()[0] - self.x0
         sim = twin.now() - self.t0
-        energy = twin.power.energy
+        energy = twin.power.energy - self.e0
         speed = distance / sim if sim > 0 else 0.0
         return RunResult(
             scenario=scenario, model=design.name, segment_length_m=design.segment_length, terrain=str(twin.terrain),

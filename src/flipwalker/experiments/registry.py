@@ -49,7 +49,8 @@ _COT = (("cot", "float64"), ("speed_bl_per_s", "float64"), ("energy_j", "float64
 _TERRAIN = Option("terrain", "terrain", str, "floor", help="the ground", choices=TERRAINS)
 _SURFACE = Option("terrain", "terrain", str, "floor", help="the flat ground's surface", choices=SURFACES)
 _DISTANCE = Option("distance", "target_distance_m", float, 2.5, "mm", MM, "the distance to cover", low=0.0, high=50.0)
-_WALK, _DRIVE = (Measure("speed_bl_per_s", f"{what} speed", "BL/s") for what in ("flip-walking", "driving"))
+_WALK, _DRIVE, _STACKED = (Measure("speed_bl_per_s", f"{what} speed", "BL/s") for what in (
+    "flip-walking", "driving", "stacked driving"))
 _HEIGHT = dict(unit="mm", factor=1e3)
 
 
@@ -60,11 +61,16 @@ def _walk(design, o, seed):
     return WALK.result(r.as_dict(), r.outcome)
 
 
-def _drive(design, o, seed):
+def _drive(design, o, seed, stacked=False):
     from flipwalker.experiments import run_drive
 
-    r = run_drive(design, distance=o["target_distance_m"], seed=seed, terrain=o["terrain"], duty=o["duty"])
-    return DRIVE.result(r.as_dict(), r.outcome)
+    r = run_drive(design, distance=o["target_distance_m"], seed=seed, terrain=o["terrain"], duty=o["duty"],
+                  stacked=stacked)
+    return (DRIVE_STACKED if stacked else DRIVE).result(r.as_dict(), r.outcome)
+
+
+def _drive_stacked(design, o, seed):
+    return _drive(design, o, seed, stacked=True)
 
 
 def _cot(design, o, seed):
@@ -138,10 +144,13 @@ WALK = register(Experiment("walk", (
     Option("distance", "target_distance_m", float, None, "mm", MM,
            "walk until this distance instead of the cycles", low=0.0, high=50.0)),
     _RUN, _WALK, _walk, "flip-walk the ground (flipwalker run flat)"))
-DRIVE = register(Experiment("drive", (
-    _DISTANCE, _TERRAIN, Option("duty", "duty", float, 1.0, help="wheel duty", low=0.0, high=1.0)),
-    tuple(o for o in _RUN if o[0] not in _FLIP_ONLY), _DRIVE, _drive,
-    "drive straight on the wheels (run flat --mode drive)"))
+_DRIVING = (_DISTANCE, _TERRAIN, Option("duty", "duty", float, 1.0, help="wheel duty", low=0.0, high=1.0))
+DRIVE = register(Experiment("drive", _DRIVING, tuple(o for o in _RUN if o[0] not in _FLIP_ONLY), _DRIVE, _drive,
+                            "drive straight on the wheels (run flat --mode drive)"))
+DRIVE_STACKED = register(Experiment(  # a mode of its own, not an option of drive: its rows and its measure
+    # stay apart from the paper's drive in a sweep and in the report; measured after the flip onto the stack
+    "drive_stacked", _DRIVING, DRIVE.outputs, _STACKED, _drive_stacked,
+    "stack (b onto the wheeled segment a), then drive straight: not a mode of the paper (docs/stacked-driving.md)"))
 COT = register(Experiment("cot", (_DISTANCE,), tuple((f"{mode}_{c}", t) for mode in ("flip", "operated", "drive")
                                                     for c, t in _COT),
                           Measure("flip_cot", "cost of transport, flipping", ""), _cot,

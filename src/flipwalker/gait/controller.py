@@ -329,6 +329,7 @@ class Controller:
             "imu": imu,
             "wheels": {"left": round(left, 3), "right": round(right, 3)},
             "battery": {"v": round(volts, 3), "i": round(amps, 3), "p": round(volts * amps, 3)},
+            "odom": self.sequencer.odometry.pose(),
             "queue": len(self._queue),
             "current": self._current.record["id"] if self._current else None,
             "estop": self._kept.estop,

@@ -47,7 +47,8 @@ class Estimator:
         # it last lay still, rad, in the gyro's sense: a segment hanging off a ledge starts its flip there
         self._last = None
         self._before = None  # pose and top before the current flip began
-        self._acc = {"a": None, "b": None}  # the last reading's specific force, m/s^2
+        self.acc = {"a": None, "b": None}  # the last readings: specific force, m/s^2...
+        self.gyro = {"a": None, "b": None}  # ...and rate, rad/s, in the segment's frame (odometry reads them)
         self._quiet_since = None  # body time since when both IMUs have read quiet (QUIET_*), or None
         self.update()
 
@@ -70,9 +71,10 @@ class Estimator:
             self.rate[s] = gyro[1]
             rate = math.sqrt(gyro[0] * gyro[0] + gyro[1] * gyro[1] + gyro[2] * gyro[2])
             self.still[s] = rate < STILL_RATE and abs(norm - G) < STILL_ACC
-            quiet = quiet and rate < QUIET_RATE and self._acc[s] is not None and max(
-                abs(acc[i] - self._acc[s][i]) for i in range(3)) < QUIET_JERK
-            self._acc[s] = (acc[0], acc[1], acc[2])
+            last = self.acc[s]
+            quiet = quiet and rate < QUIET_RATE and last is not None and max(
+                abs(acc[i] - last[i]) for i in range(3)) < QUIET_JERK
+            self.acc[s], self.gyro[s] = (acc[0], acc[1], acc[2]), (gyro[0], gyro[1], gyro[2])
             if self.still[s] and self.face[s] != "edge":
                 if abs(self._flip_sign[s]) > TURNED:  # a turn, not a wobble: remember which way
                     self._turned[s] = self._flip_sign[s]

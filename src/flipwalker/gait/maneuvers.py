@@ -189,7 +189,7 @@ def roll(seq, limit, odometer):
     `limit` m; a generator returning protocol.DONE, why the wheels stopped carrying it, or 'stopped'."""
     body, est = seq.body, seq.estimator
     watch, speed = Traction(body.now()), seq.settings["drive_speed"]
-    body.set_wheels(1.0, 1.0)
+    seq.wheels(1.0, 1.0)
     start, gained, outcome = body.now(), None, protocol.DONE
     last = start
     while gained is None or gained < limit:
@@ -206,7 +206,7 @@ def roll(seq, limit, odometer):
             gained = speed * max(0.0, now - start - SPIN_UP_S) if gained is None else gained + speed * (now - last)
         last = now
     gained = gained or 0.0
-    body.set_wheels(0.0, 0.0)
+    seq.wheels(0.0, 0.0)
     odometer.metres += gained
     return outcome
 

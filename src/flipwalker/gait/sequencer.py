@@ -24,6 +24,7 @@ import math
 from flipwalker import protocol
 from flipwalker.gait import maneuvers
 from flipwalker.gait.estimator import Estimator, other
+from flipwalker.gait.odometry import Odometry
 
 DEFAULTS = {
     "leg_limit": math.radians(protocol.LEG_LIMIT_DEG),  # servo range either side of folded, rad
@@ -33,8 +34,8 @@ DEFAULTS = {
     "leg_tolerance": math.radians(4.0),  # a leg is "there" within this, rad
     "flip_timeout": 4.0,  # s from the push until the flip must have ended
     "settle_time": 0.25,  # s the robot must stay at rest to count as landed or fallen back
-    "landed_quiet": None,  # s of quiet IMUs (Estimator.quiet_for) that count as landed before settle_time
-    # has passed (automatic flip timing); None: always wait settle_time
+    "landed_quiet": 0.04,  # s of quiet IMUs (Estimator.quiet_for) that count as landed before settle_time
+    # has passed (automatic flip timing: benchmarks/gait_speed.py); None: always wait settle_time
     "retract_timeout": 1.5,  # s allowed for legs to fold back
     "retries": 1,  # further attempts after a failed flip (also from a segment propped on its edge)
     "stall_rate": 0.3,  # rad/s: a flipping segment turning slower than this has stalled
@@ -63,6 +64,7 @@ class Sequencer:
         if settings:
             self.settings.update(settings)
         self.estimator = Estimator(body)
+        self.odometry = Odometry(self.estimator, self.settings)
         self._task = None
         self._phase = "idle"
         self.flips_ok = 0
@@ -114,12 +116,14 @@ class Sequencer:
             left, right = ((command["left"], command["right"]) if name == "drive" else
                            (-command["speed"], command["speed"]))
             self._phase = "driving %.2f %.2f" % (left, right)
-            self.body.set_wheels(left, right)  # now: a drive replaces the one running at once, not a tick on
+            self.wheels(left, right)  # now: a drive replaces the one running at once, not a tick on
             task = _task(self.drive(left, right, command["duration"]))
         elif name in ("flip_forward", "flip_backward"):
             task = _task(self.flips(name == "flip_forward", command["steps"]))
         elif name == "step":
             task = _task(self.flips(command["direction"] == "forward", 1))
+        elif name == "stack":
+            task = _task(self.stack())
         elif name == "leg":
             task = self._leg(command["segment"], math.radians(command["angle"]))
         elif name in maneuvers.MANEUVERS:
@@ -132,6 +136,7 @@ class Sequencer:
     def tick(self):
         """Advance the running motion; returns protocol.DONE or 'failed: ...' once when it ends."""
         self.estimator.update()
+        self.odometry.update()
         if self._task is None:
             return None
         try:
@@ -157,7 +162,7 @@ class Sequencer:
         maneuver's phase in progress is recorded as cut short, `why`)."""
         if self._task is not None and self.timeline is not None:
             self.timeline.cut(why)
-        self.body.set_wheels(0.0, 0.0)
+        self.wheels(0.0, 0.0)
         limit = self.settings["leg_limit"]
         for s in ("a", "b"):
             angle = self.body.leg_angle(s)
@@ -173,7 +178,7 @@ class Sequencer:
         """Wheel duties `left`, `right` for `seconds` s, or until `sensed()` is true; a generator returning
         protocol.DONE (the time ran out), "sensed" or "stopped" (wound down). The wheels stop either way."""
         body = self.body
-        body.set_wheels(left, right)
+        self.wheels(left, right)
         end = body.now() + seconds
         outcome = protocol.DONE
         while body.now() < end - 1e-9:
@@ -184,8 +189,13 @@ class Sequencer:
                 outcome = "sensed"
                 break
             yield None
-        body.set_wheels(0.0, 0.0)
+        self.wheels(0.0, 0.0)
         return outcome
+
+    def wheels(self, left, right):
+        """Set the wheel duties (checked by the body), and tell the odometry."""
+        self.body.set_wheels(left, right)
+        self.odometry.wheels(left, right)
 
     def _leg(self, segment, angle):
         self.body.set_leg(segment, angle)
@@ -222,6 +232,15 @@ class Sequencer:
             if outcome != protocol.DONE:
                 return outcome
         return protocol.DONE
+
+    def stack(self):
+        """Flip forward (0-3 flips) until b lies upside down on a, whose wheels then carry it (the cycle's step 2
+        pose: docs/stacked-driving.md); a generator like flips."""
+        if not (yield from self._wait_settled(self.settings["flip_timeout"])):
+            return "failed: the robot did not come to rest flat or stacked"
+        est = self.estimator
+        at = CYCLE_STEP[(est.pose, est.lead if est.pose == "flat" else est.top)]
+        return (yield from self.flips(True, (CYCLE_STEP[("stacked", "b")] - at) % 4))
 
     def _wait_settled(self, timeout):
         """Wait until the estimator sees the robot flat or stacked; returns False if `timeout` s pass first."""
@@ -271,6 +290,7 @@ class Sequencer:
             result = yield from self._watch(start_pose, goal, flipper, pusher, target, forward)
             if result == "ok" or self._at_goal(goal, flipper, forward):  # (or over as it should, only late)
                 self.flips_ok += 1
+                self.odometry.flipped(forward)
                 if goal == "stacked":
                     yield from self._fold(flipper)
                 return protocol.DONE
@@ -284,6 +304,7 @@ class Sequencer:
             if settled and self._at_goal(goal, flipper, forward):  # it went over after all, once the legs folded
                 self.flips_failed -= 1
                 self.flips_ok += 1
+                self.odometry.flipped(forward)
                 return protocol.DONE
             propped = not settled and est.still["a"] and est.still["b"]  # at rest on an edge (a stone)
             if propped and attempt < int(g["retries"]):
@@ -302,10 +323,11 @@ class Sequencer:
             return est.lead == (flipper if forward else other(flipper))
         return est.top == flipper and est.turned_forward(flipper) == forward
 
-    def _landed_quiet(self):
-        """Automatic flip timing: the IMUs have read quiet for the `landed_quiet` setting (None: off)."""
-        quiet = self.settings["landed_quiet"]
-        return quiet is not None and self.estimator.quiet_for() >= quiet
+    def _landed_quiet(self, pusher):
+        """Automatic flip timing: the IMUs read quiet for `landed_quiet` s (None: off), the pusher's legs folded."""
+        g, quiet = self.settings, self.settings["landed_quiet"]
+        folded = abs(self.body.leg_angle(pusher) - g["rest_angle"]) < g["leg_tolerance"]
+        return quiet is not None and folded and self.estimator.quiet_for() >= quiet
 
     def _wrong_way(self, goal, flipper, forward):
         """How a flip that ended in its goal pose went wrong."""
@@ -348,7 +370,7 @@ class Sequencer:
             at_goal = _since(self._at_goal(goal, flipper, forward), at_goal, now)
             back = _since(est.pose == start_pose and (left_start or folded or at_limit), back, now)
             resting = _since(folded and turning and est.still["a"] and est.still["b"], resting, now)
-            if at_goal is not None and (now - at_goal >= hold or self._landed_quiet()):
+            if at_goal is not None and (now - at_goal >= hold or self._landed_quiet(pusher)):
                 return "ok"
             wrong = _since(est.pose == goal and at_goal is None, wrong, now)
             if wrong is not None and now - wrong >= hold:

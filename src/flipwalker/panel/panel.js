@@ -202,6 +202,7 @@ function show(t) {
     ["legs a / b", fmt(t.legs.a) + "° / " + fmt(t.legs.b) + "°"],
     ["wheels", fmt(t.wheels.left) + " / " + fmt(t.wheels.right) + " rad/s"],
     ["battery", fmt(t.battery.v) + " V " + fmt(t.battery.i) + " A " + fmt(t.battery.p) + " W"],
+    ["odometry", t.odom ? fmt(t.odom.x) + ", " + fmt(t.odom.y) + " m, " + fmt(t.odom.yaw * 180 / Math.PI) + "°" : "-"],
     ["queue / running", t.queue + " / " + (t.current === null ? "-" : "#" + t.current)],
     ["uptime", fmt(t.uptime) + " s"],
     ["last error", t.last_error || "-"],

@@ -1,6 +1,6 @@
 """Floor 4: logging a run, to an MCAP file (Foxglove), a CSV file, or live to Foxglove over a WebSocket.
 
-One `Recorder` per run, given its sinks (`McapLog`, `CsvLog`, `LiveServer`: each takes a Frame with
+One `Recorder` per run, given its sinks (`McapLog`, `CsvLog`, `RerunLog`, `LiveServer`: each takes a Frame with
 `publish` and ends with `close`). The gait talks to its body through the recorder's `tap`, the recorder
 `follow`s the sequencer, hears of each `command` and `outcome`, and is called once per gait tick with the
 twin (or None on the real robot), after the physics stepped: a frame hook. `experiments.Run(recorder=...)`
@@ -12,6 +12,10 @@ does all of that; `open_recorder` builds one from file names.
     finally:
         recorder.close()
 
+A sink whose file cannot take more (a full disk) ends it cleanly where the disk stopped and raises
+RecordingStopped with one line saying what the file holds and why; the recorder drops that sink, keeps the
+line in `stopped`, hands it to `on_stop`, and goes on with the others: the run is not stopped by it.
+
 Topics and schemas: recording.topics; the scalar columns: recording.channels.SCALARS.
 """
 
@@ -21,6 +25,7 @@ import time
 
 from flipwalker import protocol
 from flipwalker.recording.channels import Frame, Tap, Truth, sample
+from flipwalker.recording.output import RecordingStopped
 
 CAMERA_HZ = 5.0  # onboard camera frames per second of body time in a recording
 CAMERA_SIZE = (320, 240)  # the onboard camera's width and height, px (as the served twin streams it)
@@ -39,6 +44,8 @@ class Recorder:
         self.sinks = list(sinks)
         self.start_ns = time.time_ns() if start_ns is None else int(start_ns)  # the run's start, Unix ns
         self.frames = 0
+        self.stopped = []  # a line for each sink that ended early (RecordingStopped): what it holds and why
+        self.on_stop = None  # called with each such line as it comes (the CLI prints it, the server shows it)
         self._period = 1.0 / camera_hz if camera_hz > 0 and any(getattr(s, "camera", False) for s in self.sinks) \
             else None
         self._next_camera = None  # body time of the next camera frame
@@ -104,10 +111,22 @@ class Recorder:
         stamp = self.start_ns + round((t - self.started) * 1e9)
         frame = sample(self._tap, stamp, self._sequencer, self._events, truth, jpeg)
         self._events = []
-        for sink in self.sinks:
-            sink.publish(frame)
+        for sink in list(self.sinks):
+            try:
+                sink.publish(frame)
+            except RecordingStopped as stop:
+                self._drop(sink, stop)
         self.frames += 1
         return frame
+
+    def _drop(self, sink, stop):
+        """A sink ended early: without it from now on; its line in `stopped` and to on_stop."""
+        self.sinks.remove(sink)
+        if not any(getattr(s, "camera", False) for s in self.sinks):
+            self._period = None  # nobody left who wants the camera: no more rendering
+        self.stopped.append(str(stop))
+        if self.on_stop is not None:
+            self.on_stop(str(stop))
 
     def _photo(self, twin):
         from flipwalker.sim.camera import encode_jpeg
@@ -116,21 +135,32 @@ class Recorder:
         return encode_jpeg(twin.camera_frame(*CAMERA_SIZE))
 
     def close(self) -> None:
-        """Close every sink (an MCAP file is readable only after this) and the camera's GL context."""
+        """Close every sink (an MCAP file is readable only after this) and the camera's GL context. A sink
+        whose last write fails ends as in a frame (RecordingStopped: `stopped`, on_stop); any other error of
+        one is raised after the others are closed."""
+        failed = None
         try:
-            for sink in self.sinks:
-                sink.close()
+            for sink in list(self.sinks):
+                try:
+                    sink.close()
+                except RecordingStopped as stop:
+                    self._drop(sink, stop)
+                except Exception as error:
+                    failed = failed or error
+            if failed is not None:
+                raise failed
         finally:
             if self._rendered is not None:
                 self._rendered.close_cameras()
 
 
 def open_recorder(mcap=None, csv=None, live_port: int | None = None, metadata: dict | None = None,
-                  camera_hz: float = CAMERA_HZ, live_token: str | None = None, live_origins=()) -> Recorder:
-    """A Recorder into an MCAP file, a CSV file and/or a live server on 127.0.0.1:live_port (each optional;
-    the live server's clients need live_token, None: a new one, and no Origin or an allowed one).
+                  camera_hz: float = CAMERA_HZ, live_token: str | None = None, live_origins=(), rrd=None) -> Recorder:
+    """A Recorder into an MCAP file, a CSV file, a Rerun .rrd file and/or a live server on 127.0.0.1:live_port
+    (each optional; the live server's clients need live_token, None: a new one, and no Origin or an allowed one).
     RecordingError with one sentence when a sink cannot be opened; nothing is left open then."""
-    wanted = [(kind, where) for kind, where in (("mcap", mcap), ("csv", csv), ("live", live_port)) if where is not None]
+    wanted = [(kind, where) for kind, where in (("mcap", mcap), ("csv", csv), ("rrd", rrd), ("live", live_port))
+              if where is not None]
     sinks = []
     try:
         for kind, where in wanted:
@@ -152,14 +182,20 @@ def _sink(kind, where, metadata, live):
             from flipwalker.recording.csv_log import CsvLog
 
             return CsvLog(where)
+        if kind == "rrd":
+            from flipwalker.recording.rerun_log import RerunLog
+
+            return RerunLog(where, metadata)
         from flipwalker.recording.live import LiveServer
 
         return LiveServer(where, **live)
     except ImportError as e:
-        raise RecordingError(f"logging needs foxglove-sdk and mcap (pip install 'flipwalker[log]'): {e}") from None
+        extra = "rerun-sdk (pip install 'flipwalker[rerun]')" if kind == "rrd" else \
+            "foxglove-sdk and mcap (pip install 'flipwalker[log]')"
+        raise RecordingError(f"logging needs {extra}: {e}") from None
     except (OSError, RuntimeError) as e:
         what = f"port {where}" if kind == "live" else str(where)
         raise RecordingError(f"cannot open {what}: {getattr(e, 'strerror', None) or e}") from None
 
 
-__all__ = ["CAMERA_HZ", "Frame", "Recorder", "RecordingError", "Tap", "open_recorder"]
+__all__ = ["CAMERA_HZ", "Frame", "Recorder", "RecordingError", "RecordingStopped", "Tap", "open_recorder"]

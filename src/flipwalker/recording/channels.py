@@ -72,6 +72,7 @@ class Frame:
     events: list  # (level, text) of the commands given and their outcomes since the last frame
     truth: dict | None = None  # twin only, see Truth.sample
     jpeg: bytes | None = None  # the onboard camera, when one was taken this tick
+    odom: dict | None = None  # the gait's dead-reckoned pose (gait.odometry: x, y m, yaw rad), with a gait
 
 
 def gait_state(sequencer) -> dict:
@@ -88,7 +89,7 @@ def sample(tap: Tap, stamp_ns: int, sequencer=None, events=(), truth=None, jpeg=
     return Frame(time=tap.now(), stamp_ns=stamp_ns, imu=imu, legs={s: tap.leg_angle(s) for s in SEGMENTS},
                  targets=dict(tap.targets), duties=tap.duties, wheel_speeds=tuple(tap.wheel_speeds()),
                  battery=tuple(tap.battery()), gait=gait_state(sequencer), events=list(events), truth=truth,
-                 jpeg=jpeg)
+                 jpeg=jpeg, odom=None if sequencer is None else sequencer.odometry.pose())
 
 
 class Truth:
@@ -104,11 +105,13 @@ class Truth:
         self.leg_ends = [((0.0, y, 0.0), (reach, y, 0.0)) for y in (g.leg_y, -g.leg_y)]  # in the legs' body
         self._legs = {s: twin.model.body(s + "_legs").id for s in SEGMENTS}
         self.camera = camera_mount(twin.model, "onboard")
+        self.camera_fovy = math.radians(float(twin.model.cam_fovy[twin.model.camera("onboard").id]))  # vertical
 
     def sample(self) -> dict:
         """{"poses": segment -> (position m, quaternion wxyz), "legs": segment -> [(root, tip), ...] m,
         "leg_poses": segment -> the legs' body (position, quaternion wxyz)}, all in the world frame,
-        "size": a segment's box (length, width, thickness) m, and "camera": camera_mount's (fixed)."""
+        "size": a segment's box (length, width, thickness) m, "camera": camera_mount's (fixed) and
+        "camera_fovy": its vertical field of view, rad (a viewer's pinhole needs it)."""
         d = self.twin.data
         poses, legs, leg_poses = {}, {}, {}
         for s in SEGMENTS:
@@ -117,7 +120,8 @@ class Truth:
             origin, rot = d.xpos[b].tolist(), d.xmat[b].tolist()
             legs[s] = [tuple(_apply(rot, origin, p) for p in end) for end in self.leg_ends]
             leg_poses[s] = (tuple(origin), tuple(d.xquat[b].tolist()))
-        return {"poses": poses, "legs": legs, "leg_poses": leg_poses, "size": self.size, "camera": self.camera}
+        return {"poses": poses, "legs": legs, "leg_poses": leg_poses, "size": self.size, "camera": self.camera,
+                "camera_fovy": self.camera_fovy}
 
 
 OPTICAL = (0.0, 1.0, 0.0, 0.0)  # wxyz: half a turn about x, from MuJoCo's camera axes (looks along -z, y up)

@@ -108,6 +108,15 @@ class TelemetryGait:
 
     def __init__(self, body):
         self.body = body
+        self.odometry = self  # its pose() is the telemetry's
+
+    def pose(self):
+        """The robot's own dead-reckoned pose (telemetry "odom"), or None from a robot without it (or with
+        anything but three numbers there)."""
+        odom = self.body.record.get("odom")
+        if not isinstance(odom, dict) or not all(type(odom.get(k)) in (int, float) for k in ("x", "y", "yaw")):
+            return None
+        return {k: float(odom[k]) for k in ("x", "y", "yaw")}
 
     @property
     def phase(self):

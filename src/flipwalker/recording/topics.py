@@ -3,7 +3,8 @@
 Foxglove's well-known schemas where one fits (JointStates for the legs, Log for the commands, SceneUpdate,
 FrameTransforms, CompressedImage); JSON with a JSON Schema where none does (IMU, wheels, battery, gait).
 SI units: m, rad, rad/s, m/s^2, V, A, W. The twin-only topics (scene, tf, camera) appear with their
-first message, so a robot's recording has none of them.
+first message, so a robot's recording has none of them. The Rerun sink (rerun_log) logs the same topics from
+json_payloads, JOINT_TOPICS and frame_tree.
 """
 
 from __future__ import annotations
@@ -35,6 +36,9 @@ JSON_TOPICS = {
     "/gait": {"title": "flipwalker.Gait", "type": "object", "properties": {
         "phase": {"type": "string"}, "pose": {"type": "string"}, "top": _LABEL, "lead": _LABEL,
         "progress": _NUMBER, "flips_ok": {"type": "integer"}, "flips_failed": {"type": "integer"}}},
+    "/odom": {"title": "flipwalker.Odometry", "type": "object", "properties": {
+        "x": _NUMBER, "y": _NUMBER, "yaw": _NUMBER},
+        "description": "dead-reckoned pose from the start: x forward, y left, m; yaw counter-clockwise, rad"},
 }
 JSON_TOPICS["/imu/b"] = JSON_TOPICS["/imu/a"]
 WELL_KNOWN = {"/legs": "JointStates", "/legs/target": "JointStates", "/commands": "Log",
@@ -43,6 +47,8 @@ TOPICS = sorted([*JSON_TOPICS, *WELL_KNOWN])
 """Every topic a twin's recording carries."""
 TWIN_ONLY = ("/scene", "/tf", "/camera/onboard")
 CAMERA_FRAME = "onboard"
+JOINT_TOPICS = (("/legs", "legs"), ("/legs/target", "targets"))
+"""(topic, the Frame's field): leg angles by segment, rad."""
 
 
 def _xyz(values, names=("x", "y", "z")):
@@ -83,17 +89,10 @@ class Topics:
 
         t = frame.stamp_ns
         stamp = m.Timestamp(t // 1_000_000_000, t % 1_000_000_000)
-        for s in SEGMENTS:
-            acc, gyro = frame.imu[s]
-            self._json["/imu/" + s].log(_finite({"acc": _xyz(acc), "gyro": _xyz(gyro)}), log_time=t)
-        self._json["/wheels"].log(_finite({"duty": _xyz(frame.duties, WHEELS),
-                                           "speed": _xyz(frame.wheel_speeds, WHEELS)}), log_time=t)
-        volts, amps = frame.battery
-        self._json["/battery"].log({"voltage": volts, "current": amps, "power": volts * amps},
-                                   log_time=t)
-        if frame.gait:
-            self._json["/gait"].log(_finite(frame.gait), log_time=t)
-        for topic, angles in (("/legs", frame.legs), ("/legs/target", frame.targets)):
+        for topic, payload in json_payloads(frame).items():
+            self._json[topic].log(_finite(payload), log_time=t)
+        for topic, field in JOINT_TOPICS:
+            angles = getattr(frame, field)
             joints = [m.JointState(name=s, position=angles[s]) for s in SEGMENTS]
             self._channel(topic).log(m.JointStates(timestamp=stamp, joints=joints), log_time=t)
         for level, text in frame.events:
@@ -105,6 +104,34 @@ class Topics:
         if frame.jpeg is not None:
             self._channel("/camera/onboard").log(m.CompressedImage(timestamp=stamp, frame_id=CAMERA_FRAME,
                                                                    data=frame.jpeg, format="jpeg"), log_time=t)
+
+
+def json_payloads(frame: Frame) -> dict:
+    """topic -> payload of each JSON topic of this frame (JSON_TOPICS' fields), NaN kept: Topics writes it
+    as null, Rerun plots a gap. /gait and /odom only with a gait."""
+    out = {"/imu/" + s: {"acc": _xyz(frame.imu[s][0]), "gyro": _xyz(frame.imu[s][1])} for s in SEGMENTS}
+    out["/wheels"] = {"duty": _xyz(frame.duties, WHEELS), "speed": _xyz(frame.wheel_speeds, WHEELS)}
+    volts, amps = frame.battery
+    out["/battery"] = {"voltage": volts, "current": amps, "power": volts * amps}
+    if frame.gait:
+        out["/gait"] = dict(frame.gait)
+    if frame.odom:
+        out["/odom"] = dict(frame.odom)
+    return out
+
+
+def frame_tree(truth) -> list:
+    """(parent, child, position m, quaternion wxyz) of every frame on /tf: world -> a, world -> b, each
+    segment -> its legs (the servo's turn), and the camera's body -> the camera's optical frame
+    (CAMERA_FRAME, the images' frame_id: Foxglove places them by it)."""
+    out = []
+    for s in SEGMENTS:
+        (p, q), (lp, lq) = truth["poses"][s], truth["leg_poses"][s]
+        out.append(("world", s, p, q))
+        out.append((s, s + "_legs", *_relative(p, q, lp, lq)))
+    body, position, wxyz = truth["camera"]
+    out.append((body, CAMERA_FRAME, position, wxyz))
+    return out
 
 
 def _pose(m, position, wxyz):
@@ -127,16 +154,8 @@ def _scene(m, stamp, truth):
 
 
 def _transforms(m, stamp, truth):
-    """world -> a, world -> b, each segment -> its legs (the servo's turn), and the camera's body -> the
-    camera's optical frame (CAMERA_FRAME, the images' frame_id: Foxglove places them by it)."""
-    out = []
-    for s in SEGMENTS:
-        (p, q), (lp, lq) = truth["poses"][s], truth["leg_poses"][s]
-        out.append(_transform(m, stamp, "world", s, p, q))
-        out.append(_transform(m, stamp, s, s + "_legs", *_relative(p, q, lp, lq)))
-    body, position, wxyz = truth["camera"]
-    out.append(_transform(m, stamp, body, CAMERA_FRAME, position, wxyz))
-    return m.FrameTransforms(transforms=out)
+    """/tf: frame_tree's frames."""
+    return m.FrameTransforms(transforms=[_transform(m, stamp, *frame) for frame in frame_tree(truth)])
 
 
 def _transform(m, stamp, parent, child, position, wxyz):

@@ -30,7 +30,10 @@ STEP_SEARCH = {False: (APPROACHES, 0.01, 0.001), True: (APPROACHES[1:3], 0.02, 0
 CAUSE = {
     "input": "input: the Design preset's value, checked against the printed table",
     "drive": "TT motor datasheet curve through the assumed TB6612FNG driver, 60 mm wheels; nothing fitted",
+    "stacked": "the paper's driving mode drags b behind a; here the `stack` command has flipped b onto a first "
+               "(one flip, not in the run) and the same drive carries it: docs/stacked-driving.md",
 }
+NOT_THE_PAPERS = "b carried on a, a mode the paper does not have"
 
 
 def _row(section, quantity, unit, paper, ours, kind, status):
@@ -51,8 +54,9 @@ def _input(section, quantity, unit, paper, ours):
 
 def twin_runs(design: Design, distance: float, seed: int = 0, progress=None) -> dict:
     """Flip-walk and drive `design` over `distance` m of floor: {"flip": RunResult, "operated": RunResult,
-    "drive": RunResult}, "operated" the flip-walk with the paper's operator between flips (Fig. 5's wait,
-    experiments.operator.PAUSE_S), "flip" the robot's own.
+    "drive": RunResult, "drive_stacked": RunResult}, "operated" the flip-walk with the paper's operator between
+    flips (Fig. 5's wait, experiments.operator.PAUSE_S), "flip" the robot's own, "drive_stacked" the drive
+    with b carried on a (a mode the paper does not have: docs/stacked-driving.md).
 
     progress(label, done, total) after each flip (total None: until the distance) or drive tick (metres).
     """
@@ -64,7 +68,9 @@ def twin_runs(design: Design, distance: float, seed: int = 0, progress=None) -> 
             "operated": experiments.run_flip(design, seed=seed, distance=distance, operator=PAUSE_S, progress=_labelled(
                 progress, f"{design.name}: flip-walk {distance:g} m, an operator {PAUSE_S:g} s between flips")),
             "drive": experiments.run_drive(design, distance=distance, seed=seed,
-                                         progress=_labelled(progress, f"{design.name}: drive {distance:g} m"))}
+                                         progress=_labelled(progress, f"{design.name}: drive {distance:g} m")),
+            "drive_stacked": experiments.run_drive(design, distance=distance, seed=seed, stacked=True, progress=_labelled(
+                progress, f"{design.name}: drive {distance:g} m stacked"))}
 
 
 def twin_climb(design: Design, quick: bool, seed: int = 0, progress=None) -> dict:
@@ -161,6 +167,9 @@ def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -
                      "flip ODE at the servo curve plus return strokes, 2 BL per cycle; no settling, no pauses"))
     rows.append(_row(s, "maximum motor-driving speed (twin)", "BL/s", p["drive_speed"], drive.speed_bl_per_s,
                      "twin", _run_status(drive, CAUSE["drive"])))
+    stacked = runs["drive_stacked"]
+    rows.append(_row(s, f"motor-driving speed stacked (twin; {NOT_THE_PAPERS})", "BL/s", None,
+                     stacked.speed_bl_per_s, "twin", _run_status(stacked, CAUSE["stacked"])))
     return rows
 
 
@@ -229,6 +238,11 @@ def section_iv_c(design: Design, runs: dict) -> list[dict]:
                       "twin", "paper's run time from Table 1's speed; the twin's from its own run"),
                  _row(s, f"mean power {mode}", "W", p.mean_power, run.energy_j / run.sim_seconds, "twin",
                       "paper's derived: energy over 2.5 m at Table 1's speed")]
+    stacked, drive = runs["drive_stacked"], runs["drive"]
+    rows.append(_row(s, f"CoT driving stacked (twin; {NOT_THE_PAPERS})", "-", None, stacked.cost_of_transport, "twin",
+                     _run_status(stacked, f"{CAUSE['stacked']}; {stacked.speed_bl_per_s:.2f} BL/s and "
+                                 f"{stacked.energy_j:.0f} J beside the flat drive's {drive.speed_bl_per_s:.2f} BL/s "
+                                 f"and {drive.energy_j:.0f} J: no shell dragging")))
     return rows
 
 

@@ -9,6 +9,7 @@ logs each telemetry record (recording.served.RobotLog) and the commands it forwa
 
 import asyncio
 import json
+import sys
 
 import httpx
 from anyio import to_thread
@@ -147,6 +148,12 @@ class RobotBackend:
             from flipwalker.recording.served import CommandLog, RobotLog
 
             self._robot, self._commands = RobotLog(recorder), CommandLog(recorder)
+            recorder.on_stop = self._recording_stopped
+
+    def _recording_stopped(self, line):
+        """The MCAP file ended early (a full disk): its line, what it holds and why, kept and on stderr."""
+        self.recording_error = line
+        print("warning: " + line, file=sys.stderr, flush=True)
 
     async def start(self):
         """With a recorder: follow the robot's telemetry in the background (it reconnects when cut off)."""

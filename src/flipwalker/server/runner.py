@@ -10,7 +10,9 @@ With a `recorder` (flipwalker.recording.Recorder: `serve --log/--foxglove`) the 
 through its tap, every gait tick is logged after the physics stepped, and each answered command and its final
 outcome go on /commands (recording.served.CommandLog). The recorder renders its camera frames in the physics
 thread, which closes it when it ends; a recorder that fails is dropped (the error shows in /api/twin) and
-the twin runs on.
+the twin runs on. A full disk ends the MCAP file cleanly (recording.mcap_log): its line, what the file holds
+and the OS error, is /api/twin's recording_error and goes to stderr once; `recording` turns false when no
+sink is left (a --foxglove live server goes on).
 
 Over a sim.physics.World (`serve --robots N`, `build_world`) there is one runner per robot, each answering for
 its own robot and rendering its own cameras; the first one's physics thread steps the World and ticks every
@@ -18,6 +20,7 @@ robot's controller (`crew`), and a reset is the World's, for all of them.
 """
 
 import math
+import sys
 import threading
 import time
 from collections import deque
@@ -80,6 +83,7 @@ class TwinRunner:
             from flipwalker.recording.served import CommandLog
 
             self._commands = CommandLog(recorder)
+            recorder.on_stop = self._recording_stopped
         self.speed, self.fps, self.size = float(speed), float(fps), size
         self._stop = threading.Event()
         self._watchers = {camera: 0 for camera in CAMERAS}
@@ -313,6 +317,14 @@ class TwinRunner:
         except Exception as error:
             self.recording_error = "recording stopped: %s: %s" % (type(error).__name__, error)
             self._stop_recording()
+            return
+        if not self.recorder.sinks:  # each one ended on a full disk (_recording_stopped said so)
+            self._stop_recording()
+
+    def _recording_stopped(self, line):
+        """A sink ended early (a full disk): its line, what the file holds and why, in /api/twin and on stderr."""
+        self.recording_error = line if self.recording_error is None else self.recording_error + "; " + line
+        print("warning: " + line, file=sys.stderr, flush=True)
 
     def _stop_recording(self):
         recorder, self.recorder = self.recorder, None
