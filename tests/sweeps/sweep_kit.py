@@ -10,7 +10,9 @@ from flipwalker.sweeps import Sweep
 
 def tiny(n_legs=2, seeds=3, **extra):
     """A 1-cycle walk of Model S over n_legs leg lengths (and one invalid one) times `seeds` seeds."""
-    legs = [0.110 + 0.01 * i for i in range(n_legs)] + [0.02]  # 20 mm: shorter than its mount, invalid
+    # inside the legs Model S walks on (0.110-0.125 m with either flip timing; 0.13 only with the fixed 0.25 s
+    # wait, 0.135 with neither), and 20 mm: shorter than its mount, invalid
+    legs = [round(0.110 + 0.005 * i, 3) for i in range(n_legs)] + [0.02]
     return Sweep("walk", MODEL_S, {"leg_length": legs, "cycles": [1], **extra}, tuple(range(seeds)))
 
 

@@ -17,7 +17,7 @@ def test_every_point_is_a_row_with_its_inputs_outputs_and_bookkeeping(reference)
     bad = [r for r in rows if r["status"] == "invalid"]
     assert len(bad) == 3 and all("longer than the servo offset" in r["reason"] and r["speed_bl_per_s"] is None
                                  for r in bad)
-    assert {r["leg_length"] for r in rows} == {0.11, 0.12, 0.13, 0.02} and {r["seed"] for r in rows} == {0, 1, 2}
+    assert {r["leg_length"] for r in rows} == {0.11, 0.115, 0.12, 0.02} and {r["seed"] for r in rows} == {0, 1, 2}
     assert all(r["version"] == catalog.version() and r["mass"] == pytest.approx(0.49238, rel=0.5) for r in rows)
     assert all(r["cycles"] == 1 and r["terrain"] == "floor" and r["target_distance_m"] is None for r in rows)
 

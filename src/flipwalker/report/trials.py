@@ -113,9 +113,10 @@ def _sooner_row(section: str, runs: dict, table: str) -> dict:
            "the wheels carried the robot nowhere on it (drive passed no run), so every try of them (0.5-0.7 s "
            "before the current or the tilt says no) is time the flips would have used" if not drove else
            "its tries of the wheels cost more time than they gained")
+    arrived = times["travel"] is not None
+    verdict = ("yes" if sooner else "no") if arrived else "missing: travel did not arrive, so no time to compare"
     return _row(section, "travel arrives sooner than driving and flipping (mean time to the line)", "s", None,
-                best[0] if sooner else times["travel"], "twin" if times["travel"] is not None else "missing",
-                f"{'yes' if sooner else 'no'}: {shown}; {why}")
+                best[0] if sooner else times["travel"], "twin" if arrived else "missing", f"{verdict}: {shown}; {why}")
 
 
 def _depth_row(section: str, scan: list) -> dict:

@@ -28,7 +28,7 @@ FINISHES = {
     "cable": ("0.15 0.38 0.85 1", 0.3, 0.3),  # cable 1 (blue in the paper's Fig. 1)
     "camera": ("0.03 0.03 0.035 1", 0.5, 0.6),
     "lens": ("0.05 0.09 0.2 1", 1.0, 1.0),
-    "sheet": ("0.92 0.92 0.88 0.85", 0.2, 0.3),  # the polypropylene contact plate (Design.plate)
+    "polypropylene": ("0.92 0.92 0.88 0.85", 0.2, 0.3),  # the contact plate (Design.plate)
 }
 BAND = 0.0006  # m, how far a wrapped cable stands off its rounded end
 
@@ -127,7 +127,7 @@ def wheeled(design, g, camera, width: float) -> str:
 
 def sheet(g, thickness: float) -> str:
     """The contact plate's look (Design.plate; in its body)."""
-    return _box("sheet", (0, 0, 0), (g.e, g.width / 2, thickness / 2))
+    return _box("polypropylene", (0, 0, 0), (g.e, g.width / 2, thickness / 2))
 
 
 def collision_option(option=None):
