@@ -61,6 +61,8 @@ def test_an_unreachable_scheduler_is_one_clear_error(monkeypatch, tmp_path):
 
 
 def test_the_local_cluster_is_nobody_elses_and_opens_no_dashboard():
+    import gc
+
     import httpx
     from distributed import Client
     from distributed.security import Security
@@ -72,8 +74,11 @@ def test_the_local_cluster_is_nobody_elses_and_opens_no_dashboard():
         for stranger in ({}, {"security": Security.temporary()}):  # no certificate, or one of its own
             with pytest.raises((OSError, TimeoutError, TypeError)):
                 Client(address, timeout=3, **stranger)
+            gc.collect()  # a refused Client's __del__ here: run by the GC inside a loop runner's lock it
+            # deadlocked once (CI, 600 s until pytest-timeout)
         with pytest.raises((OSError, AssertionError)):  # now and then distributed's comm asserts on the TLS reply
             Client(address.replace("tls://", "tcp://"), timeout=3)
+        gc.collect()
         ports = [s.getsockname()[1] for s in cluster.scheduler.http_server._sockets.values()]
         assert ports and 8787 not in ports  # a scheduler always listens for HTTP: a free port, serving nothing
         for path in ("/status", "/info/main/workers.html", "/json/counts.json", "/health"):
