@@ -10,10 +10,11 @@ counted as if it did.
 
 Heading: the robot turns as the world's vertical component of its gyro rate (less its bias) says, read
 on the segment that has tumbled least since the last rest (the one on the ground: a flipping segment's
-turn is about a level axis and no yaw, and its vertical blurs). A segment's vertical is its attitude, its
-gyro integrated in 3-D and levelled by its accelerometer whenever the robot rests, not the accelerometer
-itself, which a drive's shaking and a flip's swing move about. At rest the readings feed the biases, and
-the robot is not turning. x forward and y left of where it started, yaw counter-clockwise from there
+turn is about a level axis and no yaw, and its vertical blurs). A segment's vertical (the world's up in
+its frame) is its gyro integrated in 3-D from where its accelerometer last saw gravity at rest, not the
+accelerometer itself, which a drive's shaking and a flip's swing move about. At rest the readings feed the
+biases, and the robot is not turning; the verticals are levelled once, as the rest ends, from its last
+readings. x forward and y left of where it started, yaw counter-clockwise from there
 (benchmarks/odometry.py measures it). MicroPython-safe.
 """
 
@@ -32,21 +33,22 @@ class Odometry:
         self.settings = settings  # the Sequencer's: cycle_advance, drive_speed
         self.x = self.y = self.yaw = 0.0
         self._bias = {"a": [0.0, 0.0, 0.0], "b": [0.0, 0.0, 0.0]}
-        self._attitude = {"a": None, "b": None}  # body -> world rotation, rows (levelled at the first rest):
-        # the third row is the world's vertical in the body frame
+        self._up = {"a": None, "b": None}  # the world's vertical in each segment's frame (unknown until a rest)
+        self._gravity = None  # the last rest tick's accelerometer readings, until the rest ends and levels _up
         self._tumbled = {"a": 0.0, "b": 0.0}  # rad turned about level axes since the last rest
         self._rested = 0.0  # s of rest the bias is the mean of (at most BIAS_TAU)
         self._duty = 0.0  # the wheels' mean duty, signed
-        self._turning = False  # the wheels are commanded at all (a turn has zero mean duty)
+        self._wheels_on = False  # the wheels are commanded at all (a turn has zero mean duty)
         self._last = None
 
     def reset(self):
         """Here is the origin, heading 0; the gyro biases are kept."""
         self.x = self.y = self.yaw = 0.0
-        self._attitude = {"a": None, "b": None}
+        self._up = {"a": None, "b": None}
+        self._gravity = None
 
     def wheels(self, left, right):
-        self._duty, self._turning = 0.5 * (left + right), left != 0.0 or right != 0.0
+        self._duty, self._wheels_on = 0.5 * (left + right), left != 0.0 or right != 0.0
 
     def flipped(self, forward):
         self._move((1.0 if forward else -1.0) * self.settings["cycle_advance"] / 4.0)
@@ -57,10 +59,12 @@ class Odometry:
         now = est.body.now()
         dt = 0.0 if self._last is None else max(0.0, now - self._last)
         self._last = now
-        if not self._turning and est.pose in ("flat", "stacked") and est.still["a"] and est.still["b"]:
+        if not self._wheels_on and est.pose in ("flat", "stacked") and est.still["a"] and est.still["b"]:
             self._rest(dt)
             return
-        yaws = {s: self._turn(s, dt) for s in ("a", "b") if self._attitude[s] is not None}
+        if self._gravity is not None:
+            self._up, self._gravity = {s: _vertical(self._gravity[s]) for s in ("a", "b")}, None
+        yaws = {s: self._turn(s, dt) for s in ("a", "b") if self._up[s] is not None}
         if yaws:
             self.yaw += yaws[min(yaws, key=self._tumbled.get)]
         if self._duty != 0.0 and est.face["a"] != "down":  # a drive is the one motion running: nothing flips
@@ -76,28 +80,26 @@ class Odometry:
         self.y += metres * math.sin(self.yaw)
 
     def _turn(self, s, dt):
-        """Segment s's attitude on by its gyro over dt (Rodrigues' rotation of the body frame); the turn's
-        yaw, rad (its component along the vertical)."""
-        r, bias, gyro = self._attitude[s], self._bias[s], self.estimator.gyro[s]
-        w = [(gyro[i] - bias[i]) * dt for i in range(3)]
-        angle = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+        """Segment s's vertical on by its gyro over dt (Rodrigues' rotation, seen from the turning body: the
+        vertical turns the other way); the turn's yaw, rad (its component along the vertical)."""
+        up, bias, gyro = self._up[s], self._bias[s], self.estimator.gyro[s]
+        w0, w1, w2 = (gyro[0] - bias[0]) * dt, (gyro[1] - bias[1]) * dt, (gyro[2] - bias[2]) * dt
+        angle = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
         if angle < 1e-9:
             return 0.0
-        k = [w[i] / angle for i in range(3)]
-        up = r[2]
-        along = k[0] * up[0] + k[1] * up[1] + k[2] * up[2]
-        level = abs(along)
-        self._tumbled[s] += angle * math.sqrt(max(0.0, 1.0 - level * level))
-        sin, cos = math.sin(angle), 1.0 - math.cos(angle)
-        turn = [[cos * (k[i] * k[j]) + (1.0 - cos if i == j else 0.0) for j in range(3)] for i in range(3)]
-        for i, j, m in ((1, 2, 0), (2, 0, 1), (0, 1, 2)):  # + sin [k]x
-            turn[i][j] -= sin * k[m]
-            turn[j][i] += sin * k[m]
-        self._attitude[s] = [[sum(r[i][m] * turn[m][j] for m in range(3)) for j in range(3)] for i in range(3)]
+        k0, k1, k2 = w0 / angle, w1 / angle, w2 / angle
+        u0, u1, u2 = up
+        along = k0 * u0 + k1 * u1 + k2 * u2
+        self._tumbled[s] += angle * math.sqrt(max(0.0, 1.0 - along * along))
+        sin, cos = math.sin(angle), math.cos(angle)
+        spin = (1.0 - cos) * along
+        self._up[s] = (u0 * cos - sin * (k1 * u2 - k2 * u1) + spin * k0,
+                       u1 * cos - sin * (k2 * u0 - k0 * u2) + spin * k1,
+                       u2 * cos - sin * (k0 * u1 - k1 * u0) + spin * k2)
         return angle * along
 
     def _rest(self, dt):
-        """At rest: learn the gyro biases and level both attitudes by gravity."""
+        """At rest: learn the gyro biases and keep gravity's readings, to level the verticals by as it ends."""
         est = self.estimator
         self._rested = min(BIAS_TAU, self._rested + dt)
         share = dt / self._rested if self._rested > 0.0 else 1.0  # the mean of all rest, then of the last 2 s
@@ -105,18 +107,14 @@ class Odometry:
             bias, gyro = self._bias[s], est.gyro[s]
             for i in range(3):
                 bias[i] += share * (gyro[i] - bias[i])
-            self._attitude[s] = _levelled(est.acc[s])
             self._tumbled[s] = 0.0
+        self._gravity = {"a": tuple(est.acc["a"]), "b": tuple(est.acc["b"])}
 
 
-def _levelled(acc):
-    """An attitude (rows: the world's x, y, z in the body frame) whose vertical is the gravity `acc` reads
-    (its heading is the body's x: only the vertical is used)."""
+def _vertical(acc):
+    """The world's up in a segment's frame, from the gravity its accelerometer reads at rest (straight up
+    if it reads too little to tell)."""
     n = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
     if n < MIN_ACC:
-        n, acc = 1.0, (0.0, 0.0, 1.0)
-    z = [acc[i] / n for i in range(3)]
-    x = [(1.0 if i == 0 else 0.0) - z[0] * z[i] for i in range(3)]  # the body's x, levelled
-    m = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) or 1.0
-    x = [v / m for v in x]
-    return [x, [z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0]], z]
+        return (0.0, 0.0, 1.0)
+    return (acc[0] / n, acc[1] / n, acc[2] / n)
