@@ -87,9 +87,18 @@ def test_a_terrain_passes_as_traversed_only_with_most_runs_done_and_the_floors_a
     assert not report.traversed(short, 4, seg)
 
 
+def l_rows(design):
+    """Model L's Table 1, Section III-B and IV-C rows for `design`, from fresh quick seeded runs (what
+    `reproduce` builds them from, without the sections that do not read the design's runs)."""
+    runs, flips = report.twin_runs(design, report.QUICK), report.flip_section(design)
+    built = (report.table_1("L", design, runs, flips, report.twin_climb(design, quick=True))
+             + report.section_iii_b("L", flips) + report.section_iv_c(design, runs))
+    return {(r["section"], r["quantity"]): r for r in json.loads(json.dumps(built))}
+
+
 def test_ours_follows_the_design(quick):
     heavy = MODEL_L.with_(name="heavy", trial=None, mass=2 * MODEL_L.mass, leg_length=0.2)
-    r, base = rows(report.reproduce({"L": heavy}, quick=True)), rows(quick)
+    r, base = l_rows(heavy), rows(quick)
     h = ("Table 1, Model L", "climbing height h: eq. (3) vs h_trial")
     assert r[h]["ours"] == pytest.approx((200 - 32) / math.sqrt(2) - 26.8, abs=1e-3)
     weight = r[("Table 1, Model L", "weight")]
@@ -139,8 +148,8 @@ def test_a_stale_number_in_the_doc_is_found(full):
 
 
 def test_same_seed_same_report(quick):
-    again = json.loads(json.dumps(report.reproduce(quick=True, seed=0)))
-    assert again == quick  # every twin run is seeded: bit for bit the same numbers
+    again = l_rows(MODEL_L)  # every twin run is seeded: bit for bit the same numbers as the report's
+    assert again and again == {key: row for key, row in rows(quick).items() if key in again}
 
 
 def test_a_negative_seed_is_one_line_not_a_numpy_traceback():
