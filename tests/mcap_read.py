@@ -3,7 +3,9 @@
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from flipwalker.recording.topics import WELL_KNOWN
+from flipwalker.recording.topics import TOPICS, WELL_KNOWN
+
+PER_TICK = sorted(set(TOPICS) - {"/commands", "/camera/onboard", "/scene"})  # one message every gait tick
 
 
 def read_mcap(path):

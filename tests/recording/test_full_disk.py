@@ -29,11 +29,9 @@ from flipwalker.recording import open_recorder, output
 from flipwalker.recording.csv_log import CsvLog
 from flipwalker.recording.mcap_log import MAGIC, SPARE, McapLog
 from flipwalker.recording.output import RecordingStopped
-from flipwalker.recording.topics import TOPICS
-from mcap_read import read_mcap
+from mcap_read import PER_TICK, read_mcap
 
 START_NS = 1_700_000_000_000_000_000
-PER_TICK = sorted(set(TOPICS) - {"/commands", "/camera/onboard"})
 ENOSPC = "[Errno %d] %s" % (errno.ENOSPC, os.strerror(errno.ENOSPC))
 STEP = output.SPARE_STEP  # the spare's top-up step
 cli = CliRunner()
@@ -221,13 +219,15 @@ def test_a_csv_on_a_full_disk_keeps_its_whole_rows(tmp_path, walked, disk):
 
 
 def test_run_flat_on_a_full_disk_prints_its_results_and_one_line_and_the_csv_goes_on(tmp_path, disk):
-    disk(SPARE + STEP + 100_000)  # the MCAP's second chunk (4 s in) cannot top its spare up; then the CSV has room
+    disk(SPARE + STEP + 200_000)  # the MCAP cannot top its spare up past about 5 s; the CSV (26 kB/s) has room
     log, table = tmp_path / "run.mcap", tmp_path / "run.csv"
     result = cli.invoke(app, ["run", "flat", "--json", "--log", str(log), "--csv", str(table)])
     assert result.exit_code == 0, result.output
     data = json.loads(result.stdout)  # the results, whole
     assert data["outcome"] == "done"
-    (line,) = result.stderr.strip().splitlines()
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, lines
+    line = lines[0]
     assert line.startswith("warning: recording stopped: %s holds its first " % log), line
     assert line.endswith("and reads back whole; writing more failed: " + ENOSPC), line
     frames, ticks = held(line), round(data["sim_seconds"] / 0.02)

@@ -59,8 +59,8 @@ def test_a_client_subscribes_and_receives_the_walk(server):
     schema = advertised["/scene"]
     decoder = DecoderFactory().decoder_for("protobuf", Schema(schema))
     scene = decoder(got["/scene"][-1][1])
-    assert [e.id for e in scene.entities] == ["segment a", "segment b"]
-    assert scene.entities[0].cubes[0].size.x == MODEL_L.segment_length
+    assert sorted(e.id for e in scene.entities) == ["robot a", "robot a_legs", "robot b", "robot b_legs"]
+    assert all(e.frame_locked for e in scene.entities) and scene.entities[0].cubes[0].size.x > MODEL_L.width
 
 
 def test_a_bad_port_is_refused_in_one_sentence():

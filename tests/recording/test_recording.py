@@ -20,12 +20,13 @@ from flipwalker.gait import GAIT_DT
 from flipwalker.gait.estimator import tilt
 from flipwalker.recording import CAMERA_HZ, Recorder, Tap, open_recorder
 from flipwalker.recording.channels import SCALARS
-from flipwalker.recording.topics import JSON_TOPICS, TOPICS, TWIN_ONLY, WELL_KNOWN, rotate
-from mcap_read import read_mcap
+from flipwalker.recording.look import FRAMES
+from flipwalker.recording.topics import JSON_TOPICS, SCENE_PERIOD_NS, TOPICS, TWIN_ONLY, WELL_KNOWN, rotate
+from flipwalker.sim.visual import VISUAL_GROUP
+from mcap_read import PER_TICK, read_mcap
 
 CYCLES = 2
 START_NS = 1_700_000_000_000_000_000
-PER_TICK = sorted(set(TOPICS) - {"/commands", "/camera/onboard"})
 
 
 def walk(recorder=None):
@@ -92,21 +93,40 @@ def test_time_stamps_rise_by_one_gait_tick_from_the_start(recorded):
     scene = recorded["decoded"]["/scene"]
     stamps = [e.entities[0].timestamp.ToNanoseconds() for e in scene]
     assert stamps == [m.log_time for _, m in recorded["messages"]["/scene"]]
+    assert stamps[0] == START_NS + round(GAIT_DT * 1e9) and len(stamps) == scenes(len(recorded["messages"]["/tf"]))
+    assert {b - a for a, b in zip(stamps, stamps[1:])} <= set(range(SCENE_PERIOD_NS, SCENE_PERIOD_NS + 20_000_001))
+
+
+def scenes(frames):
+    """How many /scene messages `frames` gait ticks hold: the first tick's, then one a period."""
+    return 1 + math.floor((frames - 1) * GAIT_DT * 1e9 / SCENE_PERIOD_NS + 1e-9)
+
+
+def placed_shapes(scene, tf):
+    """Every shape's centre in the world: its entity's frame carried to the world through /tf's transforms."""
+    parent = {t.child_frame_id: t for t in tf.transforms}
+
+    def to_world(frame, position):
+        while frame != "world":
+            t = parent[frame]
+            offset = rotate((t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z), position)
+            position = (t.translation.x + offset[0], t.translation.y + offset[1], t.translation.z + offset[2])
+            frame = t.parent_frame_id
+        return position
+
+    return [to_world(e.frame_id, (p.pose.position.x, p.pose.position.y, p.pose.position.z))
+            for e in scene.entities for p in (*e.cubes, *e.cylinders, *e.spheres)]
 
 
 def test_the_last_messages_are_the_twin_at_the_end(recorded):
     twin, decoded = recorded["run"].twin, recorded["decoded"]
     last = {topic: json.loads(recorded["messages"][topic][-1][1].data) for topic in JSON_TOPICS}
-    for entity, s in zip(decoded["/scene"][-1].entities, "ab"):
-        position, quat = twin.segment_pose(s)
-        cube = entity.cubes[0]
-        assert (cube.pose.position.x, cube.pose.position.y, cube.pose.position.z) == pytest.approx(position, abs=1e-12)
-        assert (cube.pose.orientation.w, cube.pose.orientation.x) == pytest.approx(quat[:2], abs=1e-12)
-        assert cube.size.x == MODEL_L.segment_length and cube.size.y == MODEL_L.width
-        points = entity.lines[0].points
-        assert len(points) == 4  # two legs, root and tip
-        reach = math.dist((points[0].x, points[0].y, points[0].z), (points[1].x, points[1].y, points[1].z))
-        assert reach == pytest.approx(MODEL_L.leg_length - MODEL_L.leg_tip_radius)
+    placed, frames = placed_shapes(decoded["/scene"][-1], decoded["/tf"][-1]), twin.model.geom_bodyid
+    visual = [g for g in range(twin.model.ngeom) if twin.model.geom_group[g] == VISUAL_GROUP]
+    riding = [g for g in visual if twin.model.body(frames[g]).name in FRAMES]  # not a wheel's: those spin
+    assert len(placed) == len(visual) and len(riding) >= 30
+    for g in riding:  # each shape, through /tf, where the twin has its geom (within a leg's creep in a tick)
+        assert min(math.dist(p, twin.data.geom_xpos[g]) for p in placed) < 1e-4, twin.model.geom(g).name
     transforms = {(t.parent_frame_id, t.child_frame_id): t for t in decoded["/tf"][-1].transforms}
     assert set(transforms) == {("world", "a"), ("world", "b"), ("a", "a_legs"), ("b", "b_legs"), ("a", "onboard")}
     assert transforms["world", "b"].translation.x == pytest.approx(twin.segment_pose("b")[0][0], abs=1e-12)
@@ -215,7 +235,8 @@ def test_run_flat_writes_the_log_and_the_csv(tmp_path):
     counts = summary.statistics.channel_message_counts
     frames = round(data["sim_seconds"] / GAIT_DT)
     topic = {c.topic: c.id for c in summary.channels.values()}
-    assert counts[topic["/scene"]] == frames and counts[topic["/commands"]] >= 2
+    assert counts[topic["/tf"]] == frames and counts[topic["/scene"]] == scenes(frames)
+    assert counts[topic["/commands"]] >= 2
     assert len(table.read_text().splitlines()) == frames + 1
 
 

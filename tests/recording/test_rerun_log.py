@@ -18,6 +18,7 @@ from flipwalker.cli import app
 from flipwalker.design.params import MODEL_L
 from flipwalker.gait import GAIT_DT
 from flipwalker.recording import CAMERA_HZ, CAMERA_SIZE, Recorder, open_recorder
+from flipwalker.recording.look import shapes
 from flipwalker.recording.rerun_log import RerunLog
 from flipwalker.recording.topics import TOPICS, TWIN_ONLY
 from mcap_read import read_mcap
@@ -132,18 +133,21 @@ def test_the_camera_at_5_hz_under_a_pinhole(recorded):
 
 def test_the_scene_is_the_twin_at_the_end(recorded):
     entities, twin = recorded["entities"], recorded["run"].twin
+    look = shapes(twin.model)
+    for frame, kind, archetype, field, entity in (("a", "box", "Boxes3D", "half_sizes", "/tf/a"),
+                                                  ("b_legs", "sphere", "Ellipsoids3D", "half_sizes", "/tf/b/b_legs"),
+                                                  ("a_legs", "cylinder", "Cylinders3D", "lengths", "/tf/a/a_legs")):
+        static = entities[f"/scene/{frame}/{kind}"]["static"]
+        assert static["CoordinateFrame:frame"] == ["tf#" + entity]
+        ours = [size for f, k, size, *_ in look if (f, k) == (frame, kind)]
+        assert len(static[f"{archetype}:{field}"]) == len(ours) > 0
+    box = [size for f, k, size, *_ in look if (f, k) == ("a", "box")][0]
+    assert entities["/scene/a/box"]["static"]["Boxes3D:half_sizes"][0] == pytest.approx([v / 2 for v in box])
     for s in "ab":
-        box = entities[f"/scene/{s}"]["static"]
-        assert box["CoordinateFrame:frame"] == [f"tf#/tf/{s}"]
-        assert box["Boxes3D:half_sizes"][0][:2] == pytest.approx([MODEL_L.segment_length / 2, MODEL_L.width / 2])
         position, (w, x, y, z) = twin.segment_pose(s)
         last = entities[f"/tf/{s}"]["rows"]
         assert one(last["Transform3D:translation"])[-1] == pytest.approx(position, abs=1e-6)  # float32 in Rerun
         assert one(last["Transform3D:quaternion"])[-1] == pytest.approx([x, y, z, w], abs=1e-6)
-        legs = entities[f"/scene/{s}_legs"]["static"]
-        assert legs["CoordinateFrame:frame"] == [f"tf#/tf/{s}/{s}_legs"]
-        for root, tip in legs["LineStrips3D:strips"]:
-            assert math.dist(root, tip) == pytest.approx(MODEL_L.leg_length - MODEL_L.leg_tip_radius, abs=1e-6)
     mount = one(entities["/tf/a/onboard"]["rows"]["Transform3D:translation"])[-1]
     assert mount == pytest.approx(twin.model.cam_pos[twin.model.camera("onboard").id], abs=1e-6)
 

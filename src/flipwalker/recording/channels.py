@@ -93,34 +93,29 @@ def sample(tap: Tap, stamp_ns: int, sequencer=None, events=(), truth=None, jpeg=
 
 
 class Truth:
-    """What the twin knows and the robot does not: both segments' poses and the legs' ends, in the world."""
+    """What the twin knows and the robot does not: both segments' poses and the legs' bodies, in the world;
+    the robot's look (recording.look's shapes), fixed in those bodies."""
 
     def __init__(self, twin):
-        from flipwalker.sim.model import geometry
+        from flipwalker.recording.look import shapes
 
-        g = geometry(twin.design)
         self.twin = twin
-        self.size = (g.length, g.width, g.thickness)  # a segment's box, m
-        reach = -(twin.design.leg_length - twin.design.leg_tip_radius)
-        self.leg_ends = [((0.0, y, 0.0), (reach, y, 0.0)) for y in (g.leg_y, -g.leg_y)]  # in the legs' body
+        self.shapes = shapes(twin.model)
         self._legs = {s: twin.model.body(s + "_legs").id for s in SEGMENTS}
         self.camera = camera_mount(twin.model, "onboard")
         self.camera_fovy = math.radians(float(twin.model.cam_fovy[twin.model.camera("onboard").id]))  # vertical
 
     def sample(self) -> dict:
-        """{"poses": segment -> (position m, quaternion wxyz), "legs": segment -> [(root, tip), ...] m,
-        "leg_poses": segment -> the legs' body (position, quaternion wxyz)}, all in the world frame,
-        "size": a segment's box (length, width, thickness) m, "camera": camera_mount's (fixed) and
-        "camera_fovy": its vertical field of view, rad (a viewer's pinhole needs it)."""
+        """{"poses": segment -> (position m, quaternion wxyz), "leg_poses": segment -> the legs' body (position,
+        quaternion wxyz)}, both in the world frame, "shapes": look.shapes (fixed), "camera": camera_mount's
+        (fixed) and "camera_fovy": its vertical field of view, rad (a viewer's pinhole needs it)."""
         d = self.twin.data
-        poses, legs, leg_poses = {}, {}, {}
+        poses, leg_poses = {}, {}
         for s in SEGMENTS:
             poses[s] = self.twin.segment_pose(s)
             b = self._legs[s]
-            origin, rot = d.xpos[b].tolist(), d.xmat[b].tolist()
-            legs[s] = [tuple(_apply(rot, origin, p) for p in end) for end in self.leg_ends]
-            leg_poses[s] = (tuple(origin), tuple(d.xquat[b].tolist()))
-        return {"poses": poses, "legs": legs, "leg_poses": leg_poses, "size": self.size, "camera": self.camera,
+            leg_poses[s] = (tuple(d.xpos[b].tolist()), tuple(d.xquat[b].tolist()))
+        return {"poses": poses, "leg_poses": leg_poses, "shapes": self.shapes, "camera": self.camera,
                 "camera_fovy": self.camera_fovy}
 
 
@@ -136,11 +131,6 @@ def camera_mount(model, name: str) -> tuple:
     body = model.body(int(model.cam_bodyid[camera.id])).name
     return body, tuple(float(v) for v in model.cam_pos[camera.id]), multiply(
         tuple(float(v) for v in model.cam_quat[camera.id]), OPTICAL)
-
-
-def _apply(rot, origin, p):
-    """origin + R p for a row-major 3x3 `rot` (MuJoCo's xmat)."""
-    return tuple(origin[i] + rot[3 * i] * p[0] + rot[3 * i + 1] * p[1] + rot[3 * i + 2] * p[2] for i in range(3))
 
 
 def _truth_position(frame, segment, axis):

@@ -4,8 +4,8 @@ under the same names, as Rerun's archetypes, written by rerun-sdk.
 Entity paths: a JSON topic's numbers below it (`/imu/a/acc` three series x, y, z; `/battery/voltage`), its
 strings as text logged when they change (`/gait/phase`); `/legs` and `/legs/target` a series per segment;
 `/commands` a text log; `/tf/a`, `/tf/a/a_legs`, `/tf/a/onboard`, ...: the frames of /tf as a transform tree
-(the entity tree is the frame tree); `/scene/a`, `/scene/a_legs`, ...: the segments' boxes and the legs'
-lines, static, each in its frame; `/camera/onboard`: the JPEGs, under a pinhole at the `onboard` frame.
+(the entity tree is the frame tree); `/scene/a/box`, `/scene/a_legs/cylinder`, ...: the robot's look
+(recording.look's shapes, as the MCAP's /scene), static, each in its frame; `/camera/onboard`: the JPEGs, under a pinhole at the `onboard` frame.
 Two timelines: `time` (the stamp, as in the MCAP file) and `body_time` (the body's clock).
 
 rr.log costs about 0.5 ms a call on a 2-core machine, and a tick has some twenty entities; so rows are kept
@@ -19,8 +19,7 @@ import math
 from pathlib import Path
 
 from flipwalker.recording.channels import SEGMENTS, Frame
-from flipwalker.recording.topics import CAMERA_FRAME, JOINT_TOPICS, LEG, LEG_THICKNESS, SHELL, frame_tree, \
-    json_payloads, rotate
+from flipwalker.recording.topics import CAMERA_FRAME, JOINT_TOPICS, frame_tree, json_payloads
 
 FLUSH_FRAMES = 250  # frames kept before they are sent: 5 s of body time at the gait's 50 Hz
 LEVELS = {"Info": "INFO", "Warning": "WARN", "Error": "ERROR"}  # Recorder.note's levels -> Rerun's
@@ -92,19 +91,17 @@ class RerunLog:
             self._scene(truth, parents)
 
     def _scene(self, truth, parents):
-        """Each segment a box in its frame, its legs lines in the legs' body (fixed there: the transforms
-        move them), and the onboard camera's pinhole at its optical frame."""
+        """The robot's look (the MCAP's /scene): in each of its frames one entity a kind of shape, fixed there
+        (the transforms move them), and the onboard camera's pinhole at its optical frame."""
         rr, log = self._rr, self._stream.log
-        half = [v / 2.0 for v in truth["size"]]
-        for s in SEGMENTS:
-            log(f"/scene/{s}", rr.CoordinateFrame("tf#" + _frame_entity(s, parents)),
-                rr.Boxes3D(half_sizes=[half], colors=[SHELL], fill_mode="solid"), static=True)
-            origin, q = truth["leg_poses"][s]
-            inverse = (q[0], -q[1], -q[2], -q[3])
-            strips = [[rotate(inverse, tuple(c - o for c, o in zip(p, origin))) for p in leg]
-                      for leg in truth["legs"][s]]
-            log(f"/scene/{s}_legs", rr.CoordinateFrame("tf#" + _frame_entity(s + "_legs", parents)),
-                rr.LineStrips3D(strips, radii=LEG_THICKNESS / 2.0, colors=[LEG]), static=True)
+        groups = {}
+        for frame, kind, size, position, (w, x, y, z), rgba in truth["shapes"]:
+            group = groups.setdefault((frame, kind), {"size": [], "centers": [], "quaternions": [], "colors": []})
+            for key, value in zip(group, (size, position, (x, y, z, w), rgba)):
+                group[key].append(value)
+        for (frame, kind), g in groups.items():
+            log(f"/scene/{frame}/{kind}", rr.CoordinateFrame("tf#" + _frame_entity(frame, parents)),
+                _shapes(rr, kind, g), static=True)
         from flipwalker.recording import CAMERA_SIZE
 
         width, height = CAMERA_SIZE
@@ -145,6 +142,17 @@ class RerunLog:
         self._send()
         self._stream.flush()
         self._stream.disconnect()
+
+
+def _shapes(rr, kind, g):
+    """Rerun's archetype for shapes of one kind (look.shapes' full sizes; a cylinder's axis is its z)."""
+    common = {"centers": g["centers"], "quaternions": g["quaternions"], "colors": g["colors"], "fill_mode": "solid"}
+    half = [[v / 2.0 for v in size] for size in g["size"]]
+    if kind == "box":
+        return rr.Boxes3D(half_sizes=half, **common)
+    if kind == "sphere":
+        return rr.Ellipsoids3D(half_sizes=half, **common)
+    return rr.Cylinders3D(lengths=[size[2] for size in g["size"]], radii=[h[0] for h in half], **common)
 
 
 def _frame_entity(frame: str, parents: dict) -> str:

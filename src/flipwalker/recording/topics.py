@@ -13,9 +13,7 @@ import math
 
 from flipwalker.recording.channels import SEGMENTS, WHEELS, Frame
 
-SHELL = (0.85, 0.55, 0.2, 1.0)  # the model's shell and leg colours (sim/model.py)
-LEG = (0.15, 0.15, 0.15, 1.0)
-LEG_THICKNESS = 0.006  # m, drawn line width of a leg
+SCENE_PERIOD_NS = 1_000_000_000  # /scene's period: the robot's look, frame-locked, changes only with /tf
 
 
 def _vector(unit, *axes):
@@ -73,6 +71,7 @@ class Topics:
         self._context, self._channels = context, channels
         self._json = {t: foxglove.Channel(t, schema=s, context=context) for t, s in JSON_TOPICS.items()}
         self._typed = {}
+        self._scene_due = None  # ns: the next /scene (the look is fixed: once a second, for who joins late)
         for topic in WELL_KNOWN:
             if topic not in TWIN_ONLY:
                 self._channel(topic)
@@ -99,7 +98,9 @@ class Topics:
             self._channel("/commands").log(m.Log(timestamp=stamp, level=getattr(m.LogLevel, level), message=text,
                                                  name="gait"), log_time=t)
         if frame.truth is not None:
-            self._channel("/scene").log(_scene(m, stamp, frame.truth), log_time=t)
+            if self._scene_due is None or t >= self._scene_due:
+                self._channel("/scene").log(_scene(m, stamp, frame.truth), log_time=t)
+                self._scene_due = t + SCENE_PERIOD_NS
             self._channel("/tf").log(_transforms(m, stamp, frame.truth), log_time=t)
         if frame.jpeg is not None:
             self._channel("/camera/onboard").log(m.CompressedImage(timestamp=stamp, frame_id=CAMERA_FRAME,
@@ -140,17 +141,18 @@ def _pose(m, position, wxyz):
 
 
 def _scene(m, stamp, truth):
-    """Each segment a box at its true pose, its two legs lines from the servo axis to the tips."""
-    size = m.Vector3(**_xyz(truth["size"]))
-    entities = []
-    for s in SEGMENTS:
-        box = m.CubePrimitive(pose=_pose(m, *truth["poses"][s]), size=size, color=m.Color(**_xyz(SHELL, "rgba")))
-        points = [m.Point3(**_xyz(p)) for leg in truth["legs"][s] for p in leg]
-        legs = m.LinePrimitive(type=m.LinePrimitiveLineType.LineList, points=points, thickness=LEG_THICKNESS,
-                               color=m.Color(**_xyz(LEG, "rgba")), pose=_pose(m, (0, 0, 0), (1, 0, 0, 0)))
-        entities.append(m.SceneEntity(timestamp=stamp, frame_id="world", id="segment " + s, cubes=[box],
-                                      lines=[legs]))
-    return m.SceneUpdate(entities=entities)
+    """The robot's look: one entity per /tf frame of it, its shapes fixed there (frame-locked: /tf moves
+    them), so Foxglove's 3D panel draws the real robot where the twin has it."""
+    prims = {"box": (m.CubePrimitive, "cubes", {}), "sphere": (m.SpherePrimitive, "spheres", {}),
+             "cylinder": (m.CylinderPrimitive, "cylinders", {"bottom_scale": 1.0, "top_scale": 1.0})}
+    entities = {}
+    for frame, kind, size, position, wxyz, rgba in truth["shapes"]:
+        make, field, extra = prims[kind]
+        shape = make(pose=_pose(m, position, wxyz), size=m.Vector3(**_xyz(size)), color=m.Color(**_xyz(rgba, "rgba")),
+                     **extra)
+        entities.setdefault(frame, {"cubes": [], "spheres": [], "cylinders": []})[field].append(shape)
+    return m.SceneUpdate(entities=[m.SceneEntity(timestamp=stamp, frame_id=frame, id="robot " + frame, frame_locked=True,
+                                                 **kinds) for frame, kinds in entities.items()])
 
 
 def _transforms(m, stamp, truth):
