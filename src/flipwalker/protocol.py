@@ -48,6 +48,7 @@ GRAVITY = 9.81  # m/s^2, local gravity: MuJoCo's, the design model's, and what a
 
 SEGMENTS = ("a", "b")
 DIRECTIONS = ("forward", "backward")
+GOTO_WAYS = ("flip", "travel")  # how goto covers a leg: whole flip-walking cycles first, or travel's choice
 
 # Command outcomes. "queued" and "running" are transient; the rest are final.
 QUEUED, RUNNING, DONE, REJECTED, CANCELLED, FAILED = (
@@ -71,6 +72,8 @@ COMMANDS = {
     "climb_step": {"max_distance": ("float", 0.0, MAX_SEARCH_M, 2.0)},
     "cross_gap": {"flips_after": ("int", 0, 8, 2), "approach": ("float", 0.0, MAX_APPROACH_M, 0.0)},
     "travel": {"distance": ("float", 0.0, MAX_TRAVEL_M, None)},
+    "goto": {"x": ("float", -MAX_TRAVEL_M, MAX_TRAVEL_M, None), "y": ("float", -MAX_TRAVEL_M, MAX_TRAVEL_M, None),
+             "way": (GOTO_WAYS, None, None, "flip")},
     "stop": {},
     "estop": {},
     "clear": {},
@@ -80,7 +83,8 @@ COMMANDS = {
 LEASE = "lease"  # the argument every command may carry: the ID of the control lease it is sent under
 
 # Commands that move the robot by the gait (queued behind each other) and the ones that act at once.
-MANEUVER_COMMANDS = ("climb_step", "cross_gap", "travel")  # drive and flips sequenced from sensed events (gait/maneuvers.py)
+MANEUVER_COMMANDS = ("climb_step", "cross_gap", "travel", "goto")  # drive and flips sequenced from sensed events
+# (gait/maneuvers.py, gait/goto.py)
 MOTION_COMMANDS = ("flip_forward", "flip_backward", "step", "stack", "leg") + MANEUVER_COMMANDS
 FLIP_COMMANDS = ("flip_forward", "flip_backward", "step", "stack")  # the deadman ends these after the current flip
 # (and a maneuver after its current part: a flip lands, wheels stop at once)
@@ -105,6 +109,9 @@ COMMAND_HELP = {
                  "far side and walk `flips_after` flips on",
     "travel": "go `distance` m: drive while the wheels carry the robot (the cell current and the tilt say so), "
               "flip-walk a cycle where they do not, then try the wheels again",
+    "goto": "go to the point `x` m ahead, `y` m left of where the robot started (its odometry's frame): turn "
+            "toward it on the stack, step off and go (`way` flip: the whole flip-walking cycles that fit, then "
+            "travel's choice; travel: travel's choice all the way), until the odometry puts it there (gait/goto.py)",
     "stop": "stop all motion, cancel the queue (needs no lease)",
     "estop": "emergency stop: stop everything and refuse motion until `clear` (needs no lease; kept across "
              "restarts)",

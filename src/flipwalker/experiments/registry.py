@@ -13,7 +13,7 @@ import os
 
 from flipwalker.experiments.gap import PLACEMENT
 from flipwalker.experiments.spec import MM, Experiment, Measure, Option
-from flipwalker.protocol import DONE
+from flipwalker.protocol import DONE, GOTO_WAYS
 
 EXPERIMENTS: dict = {}
 PLUGINS = "FLIPWALKER_EXPERIMENTS"
@@ -133,6 +133,13 @@ def _targets(design, o, seed):
                               "failed: " + "; ".join(unmeasured) if unmeasured else DONE)
 
 
+def _goto(design, o, seed):
+    from flipwalker.experiments.goto import run_goto
+
+    r = run_goto(design, o["goal_x_m"], o["goal_y_m"], seed, terrain=o["terrain"], way=o["way"])
+    return GOTO.result(r.as_dict(), r.outcome)
+
+
 def _search_outcome(found: dict, height: str) -> str:
     """A search for the highest: done where it found a height, else why the lowest try failed."""
     return DONE if found[height] is not None else (found["failure"] or "failed: climbed nothing")
@@ -187,6 +194,21 @@ TERRAIN = register(Experiment("terrain", (
      ("flips_ok", "int64"), ("flips_failed", "int64"), ("sim_seconds", "float64")),
     Measure("speed_bl_per_s", "mean speed to the line", "BL/s"), _terrain,
     "to a line on a trial surface, flipping, driving or travelling (run terrain)"))
+
+GOTO = register(Experiment("goto", (
+    Option("x", "goal_x_m", float, 2.0, "mm", MM, "the goal, ahead of where the robot starts", low=-10.0, high=10.0,
+           closed=True),
+    Option("y", "goal_y_m", float, 1.0, "mm", MM, "the goal, left of where the robot starts", low=-10.0, high=10.0,
+           closed=True),
+    _TERRAIN,
+    Option("way", "way", str, GOTO_WAYS[0], help="whole flip-walking cycles first, or travel's choice all the way",
+           choices=GOTO_WAYS)),
+    (("final_error_m", "float64"), ("arrived", "float64"), ("true_x_m", "float64"), ("true_y_m", "float64"),
+     ("odometry_x_m", "float64"), ("odometry_y_m", "float64"), ("believed_error_m", "float64"),
+     ("odometry_error_m", "float64"), ("time_s", "float64"), ("energy_j", "float64"), ("flips_ok", "int64"),
+     ("flips_failed", "int64"), ("phases", "int64")),
+    Measure("final_error_m", "distance from the goal at the end (the twin's truth)", **_HEIGHT), _goto,
+    "to a point by the robot's own odometry, turning on the stack (gait/goto.py): the truth's final error"))
 
 
 def _target_experiment():

@@ -22,7 +22,7 @@ MicroPython-safe: only math and the gait/protocol modules.
 import math
 
 from flipwalker import protocol
-from flipwalker.gait import maneuvers
+from flipwalker.gait import goto, maneuvers
 from flipwalker.gait.estimator import Estimator, other
 from flipwalker.gait.odometry import Odometry
 
@@ -126,9 +126,9 @@ class Sequencer:
             task = _task(self.stack())
         elif name == "leg":
             task = self._leg(command["segment"], math.radians(command["angle"]))
-        elif name in maneuvers.MANEUVERS:
+        elif name in goto.MANEUVERS:
             self.timeline = maneuvers.Timeline(self)
-            task = maneuvers.MANEUVERS[name](self, command)
+            task = goto.MANEUVERS[name](self, command)
         else:
             raise ValueError("the sequencer does not run %r" % (name,))
         self._task = task

@@ -141,6 +141,7 @@ function commandOf(button) {
   const cmd = { cmd: button.dataset.cmd };
   if (cmd.cmd.startsWith("flip")) cmd.steps = Number($("steps").value);
   if (cmd.cmd === "travel") cmd.distance = Number($("distance").value);
+  if (cmd.cmd === "goto") { cmd.x = Number($("goto_x").value); cmd.y = Number($("goto_y").value); }
   if (button.dataset.direction) cmd.direction = button.dataset.direction;
   if (button.dataset.segment) { cmd.segment = button.dataset.segment; cmd.angle = Number($("angle").value); }
   return cmd;
