@@ -53,6 +53,7 @@ def import_heap(bundle):
     """{'allocated_bytes', 'kept_bytes', 'modules', 'version'} of `import main` from `bundle` inside
     MicroPython; wasm.Missing if node is not there; RuntimeError with MicroPython's last line if it fails."""
     done = wasm.run(["--mount", "%s:/" % bundle, "--mount", "%s:/fakes" % (ROOT / "tests" / "firmware"),
+                     "--mount", "%s:/flipwalker/sitl" % (ROOT / "src" / "flipwalker" / "sitl"),  # the fakes' chips
                      "--path", "/fakes", "--setup", FAKES, "--setup", PROBE])
     heaps = [json.loads(line[5:]) for line in done.stdout.splitlines() if line.startswith("HEAP ")]
     if done.returncode != 0 or not heaps:

@@ -3,11 +3,13 @@
 It models the limits the real parts enforce, so a driver that would misuse the hardware fails here:
 GPIO numbers and input-only pins, PWM frequency and duty ranges, writes to pins not set as outputs,
 I2C devices that answer only at their address (else OSError ENODEV, as the ESP32 port raises), and the
-INA226 and MPU-6050 register maps (the INA226 computes current and power from its calibration
-register exactly as the chip does). MicroPython-safe: the same file runs in the MicroPython tests.
+INA226 and MPU-6050 register maps: SITL's own (flipwalker.sitl.chips), set by the tests instead of the
+twin. MicroPython-safe: the same file runs in the MicroPython tests (which mount flipwalker/sitl too).
 """
 
 import errno
+
+from flipwalker.sitl.chips import INA226, MPU6050
 
 GPIOS = tuple(range(0, 20)) + (21, 22, 23, 25, 26, 27, 32, 33, 34, 35, 36, 37, 38, 39)
 INPUT_ONLY = (34, 35, 36, 37, 38, 39)
@@ -170,87 +172,29 @@ class I2C:
         self._chip(address).write(register, bytes(data))
 
 
-class INA226Chip:
-    """The INA226's registers. Set the cell with measure(volts, amps); the shunt and bus ADCs saturate."""
+def _never():
+    return 0.0  # the chips' clock stands still here: a conversion happens when a test sets a new value
 
-    MANUFACTURER, DIE = 0x5449, 0x2260
+
+class INA226Chip(INA226):
+    """flipwalker.sitl.chips.INA226 on a cell the test sets with measure(volts, amps)."""
 
     def __init__(self, shunt_ohms=0.1):
-        self.shunt_ohms = shunt_ohms
-        self.regs = {0x00: 0x4127, 0x01: 0, 0x02: 0, 0x05: 0, 0x06: 0, 0x07: 0}
+        self.reading = (0.0, 0.0)
+        INA226.__init__(self, lambda: self.reading, _never, shunt_ohms)
 
     def measure(self, volts, amps):
-        shunt = int(round(amps * self.shunt_ohms / 2.5e-6))
-        self.regs[0x01] = max(-32768, min(32767, shunt)) & 0xFFFF
-        self.regs[0x02] = max(0, min(0x7FFF, int(round(volts / 1.25e-3))))
-
-    def _value(self, register):
-        if register == 0xFE:
-            return self.MANUFACTURER
-        if register == 0xFF:
-            return self.DIE
-        if register in (0x03, 0x04):
-            shunt = self.regs[0x01]
-            shunt = shunt - 0x10000 if shunt & 0x8000 else shunt
-            current = shunt * self.regs[0x05] // 2048  # datasheet eq. 3; 0 until calibrated
-            if register == 0x04:
-                return max(-32768, min(32767, current)) & 0xFFFF
-            return min(0xFFFF, abs(current) * self.regs[0x02] // 20000)  # datasheet eq. 4
-        if register not in self.regs:
-            raise OSError(errno.EIO)
-        return self.regs[register]
-
-    def read(self, register, n):
-        if n != 2:
-            raise OSError(errno.EIO)
-        value = self._value(register)
-        return bytes(((value >> 8) & 0xFF, value & 0xFF))
-
-    def write(self, register, data):
-        if len(data) != 2:
-            raise OSError(errno.EIO)
-        value = (data[0] << 8) | data[1]
-        if register == 0x00 and value & 0x8000:  # reset bit
-            self.__init__(self.shunt_ohms)
-        elif register in (0x00, 0x05, 0x06, 0x07):  # the rest are read-only and ignore writes
-            self.regs[register] = value & 0x7FFF if register == 0x05 else value
+        self.reading = (volts, amps)
+        self.invalidate()
 
 
-class MPU6050Chip:
-    """The MPU-6050's registers: full scales from ACCEL_CONFIG / GYRO_CONFIG, readings saturate at them.
-    Asleep after reset: data reads as zero."""
+class MPU6050Chip(MPU6050):
+    """flipwalker.sitl.chips.MPU6050 sensing what the test sets with move(acc m/s^2, gyro rad/s), in its axes."""
 
     def __init__(self):
-        self.regs = bytearray(128)
-        self.regs[0x75] = 0x68
-        self.regs[0x6B] = 0x40  # SLEEP
-        self.acc = (0.0, 0.0, 0.0)
-        self.gyro = (0.0, 0.0, 0.0)
+        self.acc, self.gyro = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+        MPU6050.__init__(self, lambda: (self.acc, self.gyro), _never)
 
     def move(self, acc, gyro):
-        """Set the specific force (m/s^2) and rate (rad/s) the chip senses, in its own axes."""
         self.acc, self.gyro = tuple(acc), tuple(gyro)
-
-    def _data(self):
-        out = bytearray(14)
-        if self.regs[0x6B] & 0x40:
-            return out
-        acc_lsb = 16384 >> ((self.regs[0x1C] >> 3) & 3)  # counts per g at +-2, 4, 8, 16 g
-        gyro_lsb = (131.0, 65.5, 32.8, 16.4)[(self.regs[0x1B] >> 3) & 3]  # counts per deg/s, +-250..2000 deg/s
-        counts = [a / 9.80665 * acc_lsb for a in self.acc] + [0] + [g * 57.29578 * gyro_lsb for g in self.gyro]
-        for k in range(7):
-            value = max(-32768, min(32767, int(round(counts[k])))) & 0xFFFF
-            out[2 * k], out[2 * k + 1] = value >> 8, value & 0xFF
-        return out
-
-    def read(self, register, n):
-        if register + n > 128:
-            raise OSError(errno.EIO)
-        if 0x3B <= register < 0x49:
-            data = self._data()
-            return bytes(data[register - 0x3B:register - 0x3B + n])
-        return bytes(self.regs[register:register + n])
-
-    def write(self, register, data):
-        for k in range(len(data)):
-            self.regs[register + k] = data[k]
+        self.invalidate()

@@ -33,6 +33,7 @@ def test_firmware_tests_pass_inside_micropython(tmp_path, mpy):
     args = ["--mount", "%s:/" % bundle,
             "--mount", "%s:/lib/microdot/test_client.py" % test_client,
             "--mount", "%s:/tests/firmware" % (TESTS / "firmware"), "--mount", "%s:/tests/gait" % (TESTS / "gait"),
+            "--mount", "%s:/flipwalker/sitl" % (TESTS.parent / "src" / "flipwalker" / "sitl"),  # the fakes' chips
             "--path", "/tests/firmware", "--path", "/tests/gait", "--setup", SETUP] + MODULES
     done = wasm.run(args)
     lines = done.stdout.splitlines()

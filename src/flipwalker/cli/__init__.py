@@ -2,7 +2,7 @@
 
 import typer
 
-from flipwalker.cli import calibrate, coop, design, errors, firmware, model, report, run, serve, sweep, terrain
+from flipwalker.cli import calibrate, coop, design, errors, firmware, model, report, run, serve, sitl, sweep, terrain
 
 app = typer.Typer(
     name="flipwalker",
@@ -12,7 +12,7 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-for area in (design, model, run, terrain, coop, serve, firmware, report, sweep, calibrate):
+for area in (design, model, run, terrain, coop, serve, firmware, sitl, report, sweep, calibrate):
     area.register(app)
 
 
