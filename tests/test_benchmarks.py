@@ -28,6 +28,8 @@ RUNS = {
     "calibrate.py": (["--trials", "2", "--workers", "1"], "projected 60-trial fit"),
     "stacked_drive.py": (["--seeds", "1", "--models", "S", "--terrains", "floor", "--parts", "straight", "transitions"],
                          "driving stacked (b on the wheeled a) beside flat"),
+    "ppo_return.py": (["--timesteps", "2048", "--episodes", "1"], "PPO return"),  # without torch (CI): "not
+    # measured" in one line (tests/envs/test_train_ppo_example.py)
     "sweep.py": (["--points", "3", "--cycles", "1", "--repeats", "1", "--bare-runs", "1"], "scaling 2 / 1 workers, dask"),
 }
 
