@@ -23,6 +23,14 @@ def run_json(*args):
     return json.loads(result.stdout)
 
 
+def test_a_retired_option_is_taken_for_one_release_with_one_warning_and_changes_nothing():
+    result = run("--battery-voltage", "7.4", "--json")
+    assert result.exit_code == 0 and json.loads(result.stdout) == run_json()
+    assert result.stderr.strip().startswith("warning: --battery-voltage is ignored") and "no model reads it" in \
+        result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert "--battery-voltage" not in run("--help").stdout and "battery_voltage" not in FIELDS
+
+
 def test_report_shows_prediction_beside_trial_with_the_reason():
     result = run()
     assert result.exit_code == 0, result.output

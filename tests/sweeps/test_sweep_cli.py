@@ -51,7 +51,7 @@ def test_the_same_inputs_are_the_same_point_however_they_are_spelled():
     ["--param", "leg=1:500000:1"], ["--param", "leg=100", "--param", "leg_length=110"], ["--seed", "-1"],
     ["--seeds", "0"], ["--workers", "0"], ["--measure", "outcome"], ["--plot", "out.svg"],
     ["--plot", "/nonexistent/x.png", "--param", "leg=100,110"], ["--param", "leg=100", "--plot", "x.png"],
-    ["--scheduler", "tcp://127.0.0.1:8786", "--workers", "2"]])
+    ["--scheduler", "tcp://127.0.0.1:8786", "--workers", "2"], ["--param", "battery-voltage=3.7,7.4"]])
 def test_bad_input_is_one_red_line_before_anything_runs(args, monkeypatch):
     monkeypatch.setattr(sweeps, "run", lambda *a, **k: pytest.fail("the sweep ran"))
     one_line(runner.invoke(app, [*WALK, *args]))

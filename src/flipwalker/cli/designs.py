@@ -17,7 +17,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from flipwalker.cli.errors import fail, preset
+from flipwalker.cli.errors import fail, preset, warn
 from flipwalker.cli.lengths import SMALLEST, plausible
 
 MM, DEG, G_ = 1e-3, math.pi / 180.0, 1e-3
@@ -38,11 +38,13 @@ FIELDS = {
     "tip_radius": ("leg_tip_radius", MM, "mm", "leg-tip radius"),
     "wheel_radius": ("wheel_radius", MM, "mm", "wheel radius"),
     "wheel_track": ("wheel_track", MM, "mm", "distance between the wheels"),
-    "battery_voltage": ("battery_voltage", 1.0, "V", "battery voltage"),
     "battery_capacity": ("battery_capacity", 3.6, "mA h", "battery capacity"),
     "idle_power": ("idle_power", 1.0, "W", "idle electrical draw"),
 }
 OPTION_OF_FIELD = {spec[0]: name for name, spec in FIELDS.items()}
+# options still taken for one release, each ignored with its reason (CHANGELOG: what replaced it)
+RETIRED = {"battery_voltage": "no model reads it: the twin's cell is the paper's one 18650 (sim/power.py's "
+                              "discharge curve), whatever a design says"}
 
 
 _SI_TO_EDGE = ((re.compile(r"(-?\d+(?:\.\d+)?(?:e-?\d+)?) m\b"), 1e3, "mm"),
@@ -92,7 +94,10 @@ def _options(taken) -> list[inspect.Parameter]:
         inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=None, annotation=Annotated[
             Optional[float], typer.Option(help=f"{what}, in {unit} (default: the preset's)", show_default=False,
                                           rich_help_panel="Design (default: the preset's)")])
-        for name, (_, _, unit, what) in FIELDS.items() if name not in taken]
+        for name, (_, _, unit, what) in FIELDS.items() if name not in taken] + [
+        inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=None,
+                          annotation=Annotated[Optional[float], typer.Option(hidden=True)])
+        for name in RETIRED if name not in taken]
 
 
 def with_design(command):
@@ -109,6 +114,9 @@ def with_design(command):
     def wrapper(*args, **kwargs):
         given = {k: kwargs.pop(k) for k in list(FIELDS) if k in kwargs and k not in taken}
         given = {k: v for k, v in given.items() if v is not None}
+        for name in RETIRED:
+            if kwargs.pop(name, None) is not None:
+                warn(f"--{name.replace('_', '-')} is ignored and goes in the next release: {RETIRED[name]}")
         design = build(kwargs.pop("model"), given)
         if "design_options" in signature.parameters:
             kwargs["design_options"] = given

@@ -14,7 +14,7 @@ from typing import Annotated, List, Optional
 import typer
 
 from flipwalker.cli.kit import echo_json
-from flipwalker.cli.designs import FIELDS, OPTION_OF_FIELD
+from flipwalker.cli.designs import FIELDS, OPTION_OF_FIELD, RETIRED
 from flipwalker.cli.console import tables
 from flipwalker.cli.errors import Command, calibration_profile, err, fail, preset
 from flipwalker.cli.experiment import Registered, click_command
@@ -51,6 +51,8 @@ def resolve(experiment: str, name: str):
     option = EXPERIMENTS[experiment].option_of.get(key)
     if option is not None:
         return key, Axis(option.column, key, option.unit, 1.0 / option.factor), option.factor, option.kind, option
+    if key in RETIRED:
+        fail(f"--param {name}: {RETIRED[key]}: every row would be the same")
     edge = key if key in FIELDS else OPTION_OF_FIELD.get(key)
     if edge is None:
         fail(f"--param {name}: not a design option ({', '.join(FIELDS)}), a Design field, nor an option of "

@@ -56,7 +56,6 @@ class Design:
     leg_tip_radius: float = 0.006  # rounded leg tip (the paper names it, gives no value; our choice), m
     wheel_radius: float = 0.030  # TT-motor wheel, 60 mm: clears the floor with a upside down on b (E8), m
     wheel_track: float = paper.WHEEL_DISTANCE.si  # across segment a (Section IV-A; errata E8), m
-    battery_voltage: float = 3.7  # one 18650 cell, nominal, V
     battery_capacity: float = 3.0 * 3600.0  # one 18650 cell, 3000 mA h, in coulombs
     idle_power: float = paper.IDLE_POWER.si  # ESP32 + camera + boost converter, measured by the paper, W
     wheel_encoders: bool = False  # the TT gearmotors as built have none: wheel speed is then the duty's estimate
@@ -106,8 +105,7 @@ def with_plate(design: "Design") -> "Design":
 MIN_MASS, MAX_MASS = 0.01, 1000.0  # kg: two segments carrying their servos (one DS3225 alone is 60 g)
 _POSITIVE_LENGTHS = ("segment_length", "width", "height", "r", "R", "leg_length", "servo_offset",
                      "leg_tip_radius", "wheel_radius", "wheel_track")
-_POSITIVE_OTHERS = ("mass", "servo_stall_torque", "servo_no_load_speed", "battery_voltage",
-                    "battery_capacity")
+_POSITIVE_OTHERS = ("mass", "servo_stall_torque", "servo_no_load_speed", "battery_capacity")
 
 
 def _validate(d: Design) -> None:
