@@ -129,7 +129,7 @@ def test_cli_writes_markdown_and_rejects_a_bad_path(tmp_path):
 
 @pytest.fixture(scope="module")
 def full():
-    return report.markdown(report.reproduce())  # the paper's 2.5 m runs, five seeds a terrain: about 12 s
+    return report.markdown(report.reproduce())  # the paper's 2.5 m runs, five seeds a terrain, on every core
 
 
 def test_the_committed_doc_is_what_the_report_prints_now(full):

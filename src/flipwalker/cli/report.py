@@ -48,6 +48,8 @@ def register(app: typer.Typer) -> None:
         calibration: Annotated[Optional[str], typer.Option(
             metavar="FILE|NAME", help="the twin's robot on this calibration profile (docs/calibration.md; "
             "default: datasheet)")] = None,
+        workers: Annotated[Optional[int], typer.Option(min=1, max=256, help="processes the twin runs share "
+                                                       "(default: one per core; the same numbers either way)")] = None,
     ) -> None:
         """Regenerate every number of the paper this project can compute, beside the paper's value.
 
@@ -57,7 +59,7 @@ def register(app: typer.Typer) -> None:
 
         It shows eq. (3)'s (d, L) surface with the twin's climbing heights; it opens offline (no script).
 
-        The full report with --html takes about two minutes on 2 cores (106 s measured); --quick about 25 s.
+        Its twin runs share the machine's cores (--workers); docs/performance.md says how long it takes.
         """
         from flipwalker import report as rep
         from flipwalker.design.params import PRESETS
@@ -76,7 +78,7 @@ def register(app: typer.Typer) -> None:
         try:
             with bar, under(Conditions(profile=profile)):
                 t0 = time.perf_counter()
-                data = rep.reproduce(quick=quick, seed=seed, progress=progress, seconds=seconds)
+                data = rep.reproduce(quick=quick, seed=seed, progress=progress, seconds=seconds, workers=workers)
                 took["tables"] = time.perf_counter() - t0
                 if html is not None:
                     from flipwalker.report import figures
@@ -100,19 +102,25 @@ def register(app: typer.Typer) -> None:
                 index = page.write(html, data, command, seconds, shown, took, PRESETS["L"].name)
             except OSError as e:
                 fail(f"--html {str(html)!r}: cannot write: {e.strerror or e}")
-        if out is not None:
-            try:
-                out.write_text(text + "\n")
-            except OSError as e:
-                fail(f"--out {str(out)!r}: cannot write: {e.strerror or e}")
-        if as_json:
-            echo_json(data)
-        elif out is None and html is None:
-            typer.echo(text)
-        elif out is not None:
-            typer.echo(f"wrote {out}")
-        if html is not None and not as_json:
-            typer.echo(f"wrote {index} in {sum(took.values()):.0f} s")
+        _deliver(data, text, out, as_json, None if html is None else f"wrote {index} in {sum(took.values()):.0f} s")
+
+
+def _deliver(data: dict, text: str, out, as_json: bool, page: str | None) -> None:
+    """The Markdown into --out, then what the terminal gets: the JSON, the Markdown, or what was written
+    (`page`: the line that says where the page went, None: no page)."""
+    if out is not None:
+        try:
+            out.write_text(text + "\n")
+        except OSError as e:
+            fail(f"--out {str(out)!r}: cannot write: {e.strerror or e}")
+    if as_json:
+        echo_json(data)
+    elif out is None and page is None:
+        typer.echo(text)
+    elif out is not None:
+        typer.echo(f"wrote {out}")
+    if page is not None and not as_json:
+        typer.echo(page)
 
 
 def _html_folder(folder: Path) -> None:

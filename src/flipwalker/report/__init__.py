@@ -337,36 +337,31 @@ def registered(designs: dict, seed: int = 0, progress=None) -> dict:
 
 
 def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, progress=None,
-              seconds: dict | None = None) -> dict:
+              seconds: dict | None = None, workers: int | None = None) -> dict:
     """Every row, by section, as one JSON-ready dict. designs: {"S": Design, "L": Design} (default the presets).
 
     quick: 0.5 m runs instead of the paper's 2.5 m, one cycle on one seed per terrain instead of four cycles
     on five seeds, one seed per terrain trial instead of five, and a coarser climbing search (for tests; the
     figures are then rougher). seconds, a dict, gets each section's title: the wall seconds of the runs its
     rows read (runs two sections read count in both); the rows carry no time, so a seed's rows stay the same.
+    workers: processes the twin runs share (report.jobs; None: every core, 1: this process); the same rows.
     """
-    import time
-
-    took = {}
-
-    def timed(key, fn, *args):
-        t = time.perf_counter()
-        out = fn(*args)
-        took[key] = time.perf_counter() - t
-        return out
+    from flipwalker.report import obstacles, trials
+    from flipwalker.report.jobs import run_jobs
 
     designs = {**PRESETS, **(designs or {})}
     distance = QUICK if quick else FULL
-    runs = {key: timed(f"runs {key}", twin_runs, designs[key], distance, seed, progress) for key in ("S", "L")}
     cycles, tries = TERRAIN_TRIES[quick]
-    ground = timed("ground", terrain_runs, designs["L"], cycles, range(seed, seed + tries), progress)
-    from flipwalker.report import obstacles, trials
-
-    surfaces = timed("surfaces", trials.trial_runs, designs["L"], quick, seed, progress)
-    climbs = {key: timed(f"climbs {key}", twin_climb, designs[key], quick, seed, progress) for key in ("S", "L")}
+    jobs = {"coop": (coop_runs, designs["L"], seed), "surfaces": (trials.trial_runs, designs["L"], quick, seed),
+            "ground": (terrain_runs, designs["L"], cycles, range(seed, seed + tries)),
+            "gaps": (obstacles.gap_runs, designs["L"], quick, seed), "registered": (registered, designs, seed)}
+    for key in ("L", "S"):
+        jobs.update({f"climbs {key}": (twin_climb, designs[key], quick, seed),
+                     f"runs {key}": (twin_runs, designs[key], distance, seed)})
+    done, took = run_jobs(jobs, progress, workers)
+    runs, climbs = ({key: done[f"{kind} {key}"] for key in ("S", "L")} for kind in ("runs", "climbs"))
+    ground, surfaces, gaps, coop = done["ground"], done["surfaces"], done["gaps"], done["coop"]
     flips = {key: flip_section(designs[key]) for key in ("S", "L")}
-    gaps = timed("gaps", obstacles.gap_runs, designs["L"], quick, seed, progress)
-    coop = timed("coop", coop_runs, designs["L"], seed, progress)
     sections, reads = {}, {}
     for key in ("S", "L"):
         sections[f"Table 1, Model {key}"] = table_1(key, designs[key], runs[key], flips[key], climbs[key])
@@ -383,7 +378,7 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     sections["Terrains, plain flip-walk in the twin, Model L"] = terrains(ground, cycles, designs["L"].segment_length)
     trial = trials.trial_sections(surfaces, designs["L"].name)
     sections.update(trial)
-    more = timed("registered", registered, designs, seed, progress)
+    more = done["registered"]
     sections.update(more)
     reads.update(dict.fromkeys(more, ("registered",)))
     sections["Not reproduced yet"] = trials.claims(surfaces)  # the rows that stood here, measured now
