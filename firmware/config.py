@@ -13,6 +13,8 @@ import json
 
 from flipwalker import protocol
 
+SHUNT_FULL_SCALE_V = 0.08192  # the INA226's shunt input range, V
+
 DEFAULTS = {
     "token": "",  # required: every /api/* call must present it
     # mode: ap (the robot opens WPA2 network `ssid` with `password`) | sta (it joins `ssid`); if joining fails
@@ -25,7 +27,8 @@ DEFAULTS = {
     "wheel_rad_s": 17.45,  # no-load wheel speed at duty 1, rad/s: the twin's TT motor (sim.power.tt_motor: 200
     # rpm at 6 V on the 5 V rail, 167 rpm); tests/sim/test_sensing.py holds the two equal
     "i2c": {"id": 0, "scl": 22, "sda": 21, "freq": 400000},
-    "ina226": {"address": 0x40, "shunt_ohms": 0.1, "max_amps": 3.2},
+    "ina226": {"address": 0x40, "shunt_ohms": 0.01, "max_amps": 6.0},  # a 10 mOhm shunt: full scale 8.2 A
+    # (81.92 mV); the cell draws 3.8 A as the wheels start. The common module's 0.1 ohm reads at most 0.82 A
     "imu": {"a": {"address": 0x68}, "b": {"address": 0x69}},  # one MPU-6050 per segment (AD0 high on b)
     "camera_url": "",  # shown by the panel when the board has no camera module, e.g. an ESP32-CAM's stream
     "gait": {},  # Sequencer geometry overrides in SI (rad, s, m), e.g. {"push_angle": 2.2}; {} = Model L
@@ -157,8 +160,12 @@ def _buses(config, pins):
     ina = config["ina226"]
     _fields("ina226", ina, ("address", "shunt_ohms", "max_amps"), ("address",))
     _int("ina226.address", ina["address"], 0x40, 0x4F)
-    _num("ina226.shunt_ohms", ina.get("shunt_ohms", 0.1), 0.0005, 10.0)
-    _num("ina226.max_amps", ina.get("max_amps", 3.2), 0.01, 80.0)
+    _num("ina226.shunt_ohms", ina["shunt_ohms"], 0.0005, 10.0)
+    _num("ina226.max_amps", ina["max_amps"], 0.01, 80.0)
+    if ina["max_amps"] > SHUNT_FULL_SCALE_V / ina["shunt_ohms"]:  # the chip would clip every larger current
+        raise _Bad("'ina226': a %g ohm shunt reads at most %.2f A (the INA226's 81.92 mV), less than max_amps %g:"
+                   " a larger current reads as that (a 0.01 ohm shunt reads up to 8.2 A)"
+                   % (ina["shunt_ohms"], SHUNT_FULL_SCALE_V / ina["shunt_ohms"], ina["max_amps"]))
     imus = config["imu"]
     _fields("imu", imus, ("a", "b"), ("a", "b"))  # the gait senses each flip with an IMU per segment
     for s in ("a", "b"):

@@ -8,7 +8,9 @@ Failing safe:
   wrong on every route (503), reachable on the configured network or, without one, the open access point
   'flipwalker-recovery' (it serves that message only: no token, no motion).
 - A hardware watchdog (machine.WDT) is fed by the control loop and nothing else: a loop that hangs (an I2C
-  read that never returns) resets the board within WDT_MS.
+  read that never returns) resets the board within WDT_MS. The board then boots as at power-up (legs folded
+  wherever it lies), but status says why: machine.reset_cause() WDT_RESET becomes last_error (mode 'error')
+  until a `clear`.
 - Every loop exception and every way out of main() puts the wheels at 0 and the servos on hold
   (RobotBody.safe); a loop exception also latches the e-stop and says why in status.
 - The station network is rejoined with backoff when it drops; a failed join at boot opens the WPA2
@@ -32,6 +34,10 @@ WDT_MS = 2000  # the control loop must feed the watchdog at least this often, or
 STATE_FILE = "state.json"
 RECOVERY_SSID = "flipwalker-recovery"
 BACKOFF_S = (1, 60)  # first and longest wait between tries to rejoin the station network
+RESET_CAUSES = ("PWRON_RESET", "HARD_RESET", "WDT_RESET", "DEEPSLEEP_RESET", "SOFT_RESET")  # machine's names
+WATCHDOG_RESET = ("the watchdog reset the board (machine.reset_cause() WDT_RESET): its control loop hung for "
+                  "%g s, maybe mid-flip, and the legs were folded at boot wherever it lay; look at it, then clear"
+                  % (WDT_MS / 1000))
 
 
 def build(settings, panel_dir="panel", state=None):
@@ -58,11 +64,31 @@ def boot(path="config.json", panel_dir="panel", state=STATE_FILE):
     try:
         settings = config.load(path)
         app, controller = build(settings, panel_dir, state)
+        after_reset(controller, reset_cause())
         return "run", app, controller, settings
     except Exception as error:  # ValueError from the config, OSError from a part that does not answer
         reason = str(error) if isinstance(error, ValueError) else "hardware: %s: %s" % (type(error).__name__, error)
         safe_pins(path)
         return "recovery", create_recovery_app(reason), reason, usable_wifi(path)
+
+
+def reset_cause():
+    """Why the board last started, by the name the machine module gives it ('WDT_RESET', ...)."""
+    import machine
+
+    cause = machine.reset_cause()
+    for name in RESET_CAUSES:
+        if getattr(machine, name, None) == cause:
+            return name
+    return "unknown (%r)" % (cause,)
+
+
+def after_reset(controller, cause):
+    """Say on the serial console why the board started; a watchdog's reset also in status (last_error): a
+    hung loop is a fault, though the board that comes back is idle and folded like one just powered up."""
+    print("boot: reset cause %s" % cause)
+    if cause == "WDT_RESET":
+        controller.last_error = WATCHDOG_RESET
 
 
 def _given(path):

@@ -9,7 +9,7 @@ CONFIG_16_AVG_1MS = 0x4527  # 16 samples averaged, 1.1 ms conversions, shunt and
 
 
 class INA226:
-    def __init__(self, i2c, address=0x40, shunt_ohms=0.1, max_amps=3.2):
+    def __init__(self, i2c, address=0x40, shunt_ohms=0.01, max_amps=6.0):
         self.i2c, self.address = i2c, address
         if self._read(MANUFACTURER) != 0x5449 or self._read(DIE) >> 4 != 0x226:
             raise OSError("device at 0x%02x is not an INA226" % address)

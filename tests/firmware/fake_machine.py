@@ -14,11 +14,13 @@ from flipwalker.sitl.chips import INA226, MPU6050
 GPIOS = tuple(range(0, 20)) + (21, 22, 23, 25, 26, 27, 32, 33, 34, 35, 36, 37, 38, 39)
 INPUT_ONLY = (34, 35, 36, 37, 38, 39)
 PWM_CHANNELS = 16  # LEDC: 8 high-speed + 8 low-speed channels
+PWRON_RESET, HARD_RESET, WDT_RESET, DEEPSLEEP_RESET, SOFT_RESET = 1, 2, 3, 4, 5  # the ESP32 port's values
 
 pwms = {}  # GPIO -> the PWM driving it, for the tests to inspect
 devices = {}  # I2C address -> chip model on the bus
 watchdogs = []  # the WDT, once started (the ESP32 has one task watchdog; it cannot be stopped)
 ticks = [None]  # the board's millisecond clock for the WDT: a function the tests install (fw_support.board)
+cause = [PWRON_RESET]  # what reset_cause() answers: a test sets it to boot the board after another reset
 
 
 def reset():
@@ -26,6 +28,11 @@ def reset():
     pwms.clear()
     devices.clear()
     del watchdogs[:]
+    cause[0] = PWRON_RESET
+
+
+def reset_cause():
+    return cause[0]
 
 
 class WDT:
@@ -179,7 +186,7 @@ def _never():
 class INA226Chip(INA226):
     """flipwalker.sitl.chips.INA226 on a cell the test sets with measure(volts, amps)."""
 
-    def __init__(self, shunt_ohms=0.1):
+    def __init__(self, shunt_ohms=0.01):
         self.reading = (0.0, 0.0)
         INA226.__init__(self, lambda: self.reading, _never, shunt_ohms)
 

@@ -139,6 +139,7 @@ def test_the_default_access_point_is_wpa2_with_a_generated_passphrase_printed_be
     ({"hosts": ["x" * 300]}, "hosts"),
     ({"hosts": "robot.local"}, "hosts"),
     ({"ina226": {"shunt_ohms": 0}}, "shunt_ohms"),
+    ({"ina226": {"shunt_ohms": 0.1}}, r"a 0\.1 ohm shunt reads at most 0\.82 A .*less than max_amps 6"),  # clips
 ])
 def test_a_bad_config_is_refused_at_build_time_with_one_clear_line(tmp_path, settings, message):
     wiring = tmp_path / "robot.json"

@@ -85,11 +85,11 @@ def test_fake_board_refuses_what_the_esp32_refuses():
 
 def test_ina226_reads_the_cell_through_its_registers():
     _, chip = board(volts=3.30125, amps=0.35)
-    ina = INA226(fake_machine.I2C(0), shunt_ohms=0.1, max_amps=3.2)
-    assert chip.regs[0x05] == 524  # 0.00512 / (current LSB * R_shunt), datasheet eq. 1
+    ina = INA226(fake_machine.I2C(0), shunt_ohms=0.01, max_amps=6.0)  # the board's 10 mOhm shunt
+    assert chip.regs[0x05] == 2796  # 0.00512 / (current LSB * R_shunt), datasheet eq. 1
     assert close(ina.volts(), 2641 * 1.25e-3, 1e-12)  # bus LSB 1.25 mV
     assert close(ina.amps(), 0.35, 2 * ina.current_lsb)
-    assert close(ina.shunt_volts(), 0.035, 2.5e-6)
+    assert close(ina.shunt_volts(), 0.0035, 2.5e-6)
     assert close(ina.watts(), 3.30125 * 0.35, 25 * ina.current_lsb)
     chip.measure(4.2, -0.5)  # charging: the current reverses sign
     assert close(ina.amps(), -0.5, 2 * ina.current_lsb)

@@ -1,6 +1,6 @@
 // Run test modules inside a real MicroPython (the WebAssembly port, v1.27) under node.
 //
-//   node run.mjs --mount SRC:DEST [--mount ...] [--path DIR ...] [--setup PY] MODULE ...
+//   node run.mjs --mount SRC:DEST [--mount ...] [--path DIR ...] [--setup PY] [--pipe OUT,IN] MODULE ...
 //
 // --mount copies a file or folder of the host into MicroPython's in-memory filesystem (DEST absolute),
 // --path puts a folder on sys.path, --setup runs Python before the tests (e.g. install a fake module).
@@ -8,18 +8,21 @@
 // ("PASS mod.test" / "FAIL mod.test" + traceback), then "RESULT {json}". Exit status 1 if any failed.
 // With --setup and no MODULE only the setup runs (benchmarks/firmware.py measures the heap that way);
 // an exception in it is a failure too.
+// --pipe OUT,IN gives MicroPython `js.board(text)`: text goes out as one line on fd OUT and the call blocks
+// until a line comes back on fd IN, which it returns (the twin's process on the other end: pipe_board.py).
 
 import fs from "node:fs";
 import path from "node:path";
 import { loadMicroPython } from "@micropython/micropython-webassembly-pyscript";
 
-const mounts = [], paths = [], setups = [], modules = [];
+const mounts = [], paths = [], setups = [], modules = [], pipe = {};
 const argv = process.argv.slice(2);
 for (let k = 0; k < argv.length; k++) {
   const flag = argv[k];
   if (flag === "--mount") mounts.push(argv[++k]);
   else if (flag === "--path") paths.push(argv[++k]);
   else if (flag === "--setup") setups.push(argv[++k]);
+  else if (flag === "--pipe") [pipe.out, pipe.in] = argv[++k].split(",").map(Number);
   else modules.push(flag);
 }
 if (!modules.length && !setups.length) {
@@ -27,6 +30,18 @@ if (!modules.length && !setups.length) {
   process.exit(2);
 }
 
+function ask(text) {
+  fs.writeSync(pipe.out, text + "\n");
+  const chunks = [], chunk = Buffer.alloc(65536);
+  for (;;) {
+    const n = fs.readSync(pipe.in, chunk, 0, chunk.length, null);
+    if (n === 0) throw new Error("the board's end of the pipe closed");
+    chunks.push(Buffer.from(chunk.subarray(0, n)));
+    if (chunk[n - 1] === 10) return Buffer.concat(chunks).toString().slice(0, -1);
+  }
+}
+
+if (pipe.out !== undefined) globalThis.board = ask;
 let result = null;
 const mp = await loadMicroPython({
   heapsize: 64 * 1024 * 1024,

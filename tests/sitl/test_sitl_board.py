@@ -78,7 +78,7 @@ def test_the_imus_and_the_cell_reach_the_drivers_as_the_chips_encode_them(sessio
         assert max(map(abs, gyro)) < 0.05
     raw_z = bus.readfrom_mem(0x69, 0x3F, 2)
     assert raw_z[0] & 0x80  # b's chip is mounted upside down: its own z reads -1 g
-    ina = drivers["ina226"].INA226(bus, 0x40, 0.1, 3.2)
+    ina = drivers["ina226"].INA226(bus, 0x40, 0.01, 6.0)  # the config's 10 mOhm shunt
     assert abs(ina.volts() - session.twin.power.volts) <= 1.25e-3
     assert abs(ina.amps() - session.twin.power.amps) <= 2 * ina.current_lsb
     wrong = board.machine.I2C(0, scl=board.machine.Pin(18), sda=board.machine.Pin(19))

@@ -1,6 +1,6 @@
 """Each fault of sitl.faults, injected into the firmware's walk or drive: its answer, measured against what
 firmware/README.md promises (motion stopped and why, the wheels at 0 within the deadman, the watchdog's
-reset within WDT_MS and the board back, folded and idle)."""
+reset within WDT_MS and the board back, folded, saying why)."""
 
 import io
 
@@ -58,9 +58,10 @@ def test_wifi_lost_mid_drive_stops_the_wheels_within_the_deadman():
     assert protocol.DEADMAN_S - keepalive <= report["wheels_zero_after_s"] <= protocol.DEADMAN_S + 2 * TICK, report
 
 
-def test_a_hang_mid_flip_resets_the_board_within_the_watchdog_and_it_comes_back_folded_and_idle():
+def test_a_hang_mid_flip_resets_the_board_within_the_watchdog_and_it_comes_back_folded_saying_so():
     report = _fault("watchdog_reset")
     assert WDT_S <= report["reset_after_s"] <= WDT_S + 2 * TICK, report
     assert report["boots"] == 2 and report["answers_after_s"] - report["reset_after_s"] < 0.5
     after = report["after_reset"]
-    assert after["mode"] == "idle" and after["legs"] == {"a": 0.0, "b": 0.0} and after["current"] is None
+    assert after["legs"] == {"a": 0.0, "b": 0.0} and after["current"] is None and after["estop"] is False
+    assert after["mode"] == "error" and "WDT_RESET" in after["last_error"], after  # machine.reset_cause()

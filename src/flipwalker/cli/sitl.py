@@ -1,6 +1,7 @@
 """`flipwalker sitl`: the firmware bundle run against the twin, the ESP32 faked at its pins and registers
 (flipwalker.sitl, docs/sitl.md). It serves the firmware's own panel and API on a local port until Ctrl-C,
-or with --walk N flip-walks N cycles through that API and prints what `flipwalker run flat` prints."""
+or with --walk N flip-walks N cycles through that API and prints what `flipwalker run flat` prints; with
+--maneuver NAME it does that maneuver on its experiment's ground and prints what that experiment prints."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from flipwalker.cli.errors import Command, err, fail
 from flipwalker.cli.kit import echo_json
 from flipwalker.sim.terrain import TERRAINS
 from flipwalker.sitl.faults import FAULTS
+from flipwalker.sitl.maneuvers import MANEUVERS, grounds, world
 
 TABLE = ("advance_per_cycle_m", "speed_bl_per_s", "flips_ok", "flips_failed", "cost_of_transport", "sim_seconds",
          "wall_seconds", "outcome")
@@ -32,6 +34,10 @@ def sitl(
                                                 "cycles through the firmware's HTTP API, print the result, stop")] = None,
     port: Annotated[Optional[int], typer.Option(min=1, max=65535, help="the firmware's TCP port (default: a "
                                                 "free one); it listens on every interface, as on the robot")] = None,
+    maneuver: Annotated[Optional[str], typer.Option(metavar="NAME", help="do this maneuver through the API on "
+                                                    "its experiment's ground (cross_gap: run gap's gap; climb_step: "
+                                                    "a 50 mm step 80 mm ahead; travel: to a line 2 m ahead), print "
+                                                    "that experiment's result, stop: " + ", ".join(MANEUVERS))] = None,
     fault: Annotated[Optional[str], typer.Option(metavar="NAME", help="inject a fault 1 s into a walk or a "
                                                  "drive and print what the firmware did: " + ", ".join(FAULTS))] = None,
     serial: Annotated[bool, typer.Option("--serial/--quiet", help="show the board's serial console on stderr")] = True,
@@ -49,17 +55,15 @@ def sitl(
 
     if terrain not in TERRAINS:
         fail(f"--terrain {terrain!r}: allowed {', '.join(TERRAINS)}")
-    if fault is not None and fault not in FAULTS:
-        fail(f"--fault {fault!r}: allowed {', '.join(FAULTS)}")
-    if fault is not None and walk is not None:
-        fail("--fault runs its own walk or drive: leave out --walk")
-    if as_json and walk is None and fault is None:
-        fail("--json prints a walk's or a fault's result: give --walk CYCLES or --fault NAME")
+    _check_scenario(walk, maneuver, fault, terrain, as_json)
     console = sys.stderr if serial else io.StringIO()
     try:
-        with Session(design, terrain, seed, lockstep, speed, port, spread) as session:
+        where = terrain if maneuver is None else world(maneuver, design, terrain)
+        with Session(design, where, seed, lockstep, speed, port, spread) as session:
             if fault is not None:
                 result = session.fault(fault, serial=console)
+            elif maneuver is not None:
+                result = session.maneuver(maneuver, serial=console)
             elif walk is None:
                 err.print(f"firmware on the twin: http://127.0.0.1:{session.port}/  token {session.token}  "
                           "(Ctrl-C stops it)", soft_wrap=True, highlight=False)
@@ -72,9 +76,24 @@ def sitl(
     if as_json:
         echo_json(result)
         return
-    for key in TABLE if fault is None else result:
+    for key in TABLE if walk is not None else [k for k in result if k not in ("phases", "sitl")]:
         value = result[key]
         typer.echo(f"{key:>22}  {value:.4g}" if isinstance(value, float) else f"{key:>22}  {value}")
+
+
+def _check_scenario(walk, maneuver, fault, terrain, as_json) -> None:
+    """One clear line for options that do not go together: one scenario at a time, on a ground it runs on."""
+    given = [name for name, value in (("--walk", walk), ("--maneuver", maneuver), ("--fault", fault)) if value]
+    if len(given) > 1:
+        fail(f"{' and '.join(given)}: give one of them")
+    if fault is not None and fault not in FAULTS:
+        fail(f"--fault {fault!r}: allowed {', '.join(FAULTS)}")
+    if maneuver is not None and maneuver not in MANEUVERS:
+        fail(f"--maneuver {maneuver!r}: allowed {', '.join(MANEUVERS)}")
+    if maneuver is not None and terrain not in grounds(maneuver):
+        fail(f"--terrain {terrain!r}: {maneuver} runs on {', '.join(grounds(maneuver))}")
+    if as_json and not given:
+        fail("--json prints a walk's, a maneuver's or a fault's result: give --walk, --maneuver or --fault")
 
 
 def register(app: typer.Typer) -> None:

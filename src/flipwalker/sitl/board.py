@@ -67,7 +67,7 @@ class Board:
             self.motors[side] = (motor["pwm"], motor["dir"], motor.get("dir2"), -1.0 if motor.get("invert") else 1.0)
         self.bus = (settings["i2c"]["scl"], settings["i2c"]["sda"])
         ina = settings["ina226"]
-        self.devices = {ina["address"]: INA226(self._cell, self.clock.now, ina.get("shunt_ohms", 0.1))}
+        self.devices = {ina["address"]: INA226(self._cell, self.clock.now, ina["shunt_ohms"])}
         self.imu_address = {}
         for segment in ("a", "b"):
             imu = settings["imu"][segment]
@@ -95,8 +95,9 @@ class Board:
         self.clock.boot()
         self.boots += 1
 
-    def halt(self, reason, reboot, cause=machine.HARD_RESET):
-        """Stop the board now: its outputs float (wheels stop, servos get no pulses); `reboot` boots it again."""
+    def halt(self, reason, reboot, cause=None):
+        """Stop the board now: its outputs float (wheels stop, servos get no pulses); `reboot` boots it again,
+        and machine.reset_cause() says `cause` then."""
         if self.halted is not None:
             return self.halted
         self.on = False
@@ -108,8 +109,9 @@ class Board:
         return self.halted
 
     def reset(self):
-        """machine.reset(): the board restarts at once; the call never returns."""
-        raise Halt(self.halt("machine.reset()", True).reason, True)
+        """machine.reset(): the board restarts at once; the call never returns. The ESP32 port's reset_cause()
+        says HARD_RESET after it (esp_restart gives ESP_RST_SW; SOFT_RESET is MicroPython's own Ctrl-D)."""
+        raise Halt(self.halt("machine.reset()", True, machine.HARD_RESET).reason, True)
 
     def power_off(self, reason="powered off"):
         self.halt(reason, False)

@@ -84,7 +84,7 @@ class INA226:
     CONVERSION_US = (140, 204, 332, 588, 1100, 2116, 4156, 8244)
     POWER_ON = 0x4127  # 1 sample, 1.1 ms each, shunt and bus continuous
 
-    def __init__(self, cell, now, shunt_ohms=0.1):
+    def __init__(self, cell, now, shunt_ohms=0.01):
         self.cell, self.now, self.shunt_ohms = cell, now, shunt_ohms
         self._power_on()
 

@@ -6,7 +6,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from flipwalker.sitl import bundle, faults, ground
+from flipwalker.sitl import bundle, faults, ground, maneuvers
 from flipwalker.sitl.board import Board
 from flipwalker.sitl.clock import BoardClock
 
@@ -60,20 +60,39 @@ class Session:
     def walk(self, cycles, serial=None):
         """Walk `cycles` cycles through the firmware's API; run flat's result dict, plus "sitl": the board's
         side (requests made, boots, halts, the watchdog's longest wait)."""
-        link = ground.Link(self.port, self.token, self.board.radio)
         run = ground.Walked(self.twin, self.design, self.seed, self.trial, lambda: self.controller().sequencer)
+
+        async def walked(link):
+            return (await ground.walk(link, self.clock, run, cycles)).as_dict()
+
+        return self._operated(walked, "the walk is over", serial)
+
+    def maneuver(self, name, serial=None):
+        """Maneuver `name` (sitl.maneuvers) through the firmware's API, on a twin built on its world
+        (maneuvers.world); its twin experiment's result dict, plus "sitl"."""
+        async def done(link):
+            await link.ready(self.clock)
+            return await maneuvers.OPERATORS[name](self, link)
+
+        return self._operated(done, "the maneuver is over", serial)
+
+    def _operated(self, operator, why, serial):
+        """Run the firmware with `operator(link)` (a coroutine function: an HTTP client of its API) in its
+        event loop, until the operator's done (then the board powers off, `why`); its result, plus "sitl"."""
+        link = ground.Link(self.port, self.token, self.board.radio)
         done = {}
 
-        async def walker():
+        async def operate():
             try:
-                done["result"] = await ground.walk(link, self.clock, run, cycles)
+                done["result"] = await operator(link)
             finally:
-                self.board.power_off("the walk is over")
+                self.board.power_off(why)
 
-        _raise_failed(self.run([walker], serial))
+        _raise_failed(self.run([operate], serial))
         if "result" not in done:
-            raise RuntimeError("the firmware stopped before the walk was over: %s" % (self.board.halts or "main ended"))
-        result = done["result"].as_dict()
+            raise RuntimeError("the firmware stopped before the operator was done: %s"
+                               % (self.board.halts or "main ended"))
+        result = done["result"]
         result["sitl"] = self.facts(link)
         return result
 
