@@ -219,7 +219,8 @@ def test_a_csv_on_a_full_disk_keeps_its_whole_rows(tmp_path, walked, disk):
 
 
 def test_run_flat_on_a_full_disk_prints_its_results_and_one_line_and_the_csv_goes_on(tmp_path, disk):
-    disk(SPARE + STEP + 200_000)  # the MCAP cannot top its spare up past about 5 s; the CSV (26 kB/s) has room
+    disk(SPARE + STEP + 150_000)  # the MCAP's spare top-up fails first, then the CSV has room; the budget is
+    # the seeded run's bytes (200 kB let the MCAP run on until both filled): re-measure when a topic changes
     log, table = tmp_path / "run.mcap", tmp_path / "run.csv"
     result = cli.invoke(app, ["run", "flat", "--json", "--log", str(log), "--csv", str(table)])
     assert result.exit_code == 0, result.output

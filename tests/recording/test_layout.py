@@ -8,6 +8,8 @@ from pathlib import Path
 from flipwalker.recording.topics import JSON_TOPICS, TOPICS, WELL_KNOWN
 
 LAYOUT = Path(__file__).resolve().parents[2] / "docs" / "foxglove-layout.json"
+FIELDS = {"JointStates": r'joints\[:\]\{name=="[ab]"\}\.position', "PoseInFrame": r"pose\.position\.[xyz]"}
+"""The fields of a well-known schema the layout may plot (any other fails)."""
 
 
 def _panels(node):
@@ -46,6 +48,5 @@ def test_every_topic_and_field_the_layout_reads_is_recorded():
                 assert name in node["properties"], path
                 node = node["properties"][name]
         elif fields:
-            assert WELL_KNOWN[topic] == "JointStates", path
-            assert re.fullmatch(r'joints\[:\]\{name=="[ab]"\}\.position', fields), path
-    assert {"/scene", "/camera/onboard", "/commands", "/gait", "/legs", "/imu/a", "/battery"} <= topics_used
+            assert re.fullmatch(FIELDS[WELL_KNOWN[topic]], fields), path
+    assert {"/scene", "/camera/onboard", "/commands", "/gait", "/legs", "/imu/a", "/battery", "/odom"} <= topics_used

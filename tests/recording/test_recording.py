@@ -128,7 +128,8 @@ def test_the_last_messages_are_the_twin_at_the_end(recorded):
     for g in riding:  # each shape, through /tf, where the twin has its geom (within a leg's creep in a tick)
         assert min(math.dist(p, twin.data.geom_xpos[g]) for p in placed) < 1e-4, twin.model.geom(g).name
     transforms = {(t.parent_frame_id, t.child_frame_id): t for t in decoded["/tf"][-1].transforms}
-    assert set(transforms) == {("world", "a"), ("world", "b"), ("a", "a_legs"), ("b", "b_legs"), ("a", "onboard")}
+    assert set(transforms) == {("world", "a"), ("world", "b"), ("a", "a_legs"), ("b", "b_legs"), ("a", "onboard"),
+                               ("world", "odom")}
     assert transforms["world", "b"].translation.x == pytest.approx(twin.segment_pose("b")[0][0], abs=1e-12)
     legs = transforms["a", "a_legs"]  # the servo axis sits on the segment's mid-plane, turned about y
     assert (legs.translation.y, legs.translation.z, legs.rotation.x, legs.rotation.z) == pytest.approx((0, 0, 0, 0),

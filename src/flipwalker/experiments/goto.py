@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments.harness import Record, Run
+from flipwalker.recording.channels import in_odom, odom_origin
 
 GOAL_M = 0.15  # issue 22: goto ends within this of the goal
 TIMEOUT_S = 60.0  # body time goto may take, plus PER_M_S for each metre to the goal
@@ -45,20 +46,19 @@ class GotoResult(Record):
 
 
 class StartFrame:
-    """The twin's truth in the frame the robot started in: the pair's middle, x along a's heading then."""
+    """The twin's truth in the frame the robot started in (recording.channels' odometry frame: the pair's
+    middle, x along a's heading then)."""
 
     def __init__(self, twin):
         self.twin = twin
-        self.origin = twin.centroid()
-        m = twin.data.xmat[twin.model.body("a").id]
-        self.yaw = math.atan2(float(m[3]), float(m[0]))
+        self.origin = odom_origin(self._poses())
+
+    def _poses(self):
+        return {s: self.twin.segment_pose(s) for s in ("a", "b")}
 
     def position(self):
         """(x, y) m now."""
-        here = self.twin.centroid()
-        dx, dy = here[0] - self.origin[0], here[1] - self.origin[1]
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        return c * dx + s * dy, -s * dx + c * dy
+        return in_odom(self.origin, self._poses())
 
 
 def run_goto(design: Design = MODEL_L, x: float = 2.0, y: float = 1.0, seed: int = 0, terrain: str = "floor",

@@ -298,20 +298,40 @@ function draw(t) {
 const PLOT_S = 30;
 const LEG_MAX = 135;   // degrees either side of folded: the servo's range
 const samples = [];    // [uptime s, battery W, leg a deg, leg b deg]
+// the path: the odometry's x, y (m) and, over the twin, the truth in its frame (/api/twin: the robot has none)
+const path = { odom: [], truth: [] };
+let plotting = "time";
+function trace(list, x, y) {
+  const last = list[list.length - 1];
+  if (typeof x === "number" && !(last && Math.hypot(x - last[0], y - last[1]) < 0.005)) list.push([x, y]);
+  if (list.length > 2000) list.shift();
+}
 function record(t) {
   if (typeof t.uptime !== "number") return;
-  if (samples.length && t.uptime < samples[samples.length - 1][0]) samples.length = 0;   // the body restarted
+  const o = t.odom, last = path.odom[path.odom.length - 1];
+  if (samples.length && t.uptime < samples[samples.length - 1][0]) samples.length = path.odom.length = 0;   // the body restarted
+  if (o && !o.x && !o.y && !o.yaw && last && (last[0] || last[1])) path.odom.length = path.truth.length = 0;   // reset
+  if (o) trace(path.odom, o.x, o.y);
   samples.push([t.uptime, Number(t.battery.p) || 0, Number(t.legs.a) || 0, Number(t.legs.b) || 0]);
   while (samples[0][0] < t.uptime - PLOT_S) samples.shift();
   plot();
 }
+function line(g, points, colour, width = 2) {
+  g.strokeStyle = colour;
+  g.lineWidth = width;
+  g.beginPath();
+  points.forEach(([x, y], i) => (i ? g.lineTo(x, y) : g.moveTo(x, y)));
+  g.stroke();
+}
 function plot() {
   const canvas = $("plot"), g = canvas.getContext("2d"), w = canvas.width, h = canvas.height, half = h / 2, pad = 6;
+  g.clearRect(0, 0, w, h);
+  g.font = "12px system-ui, sans-serif";
+  if (plotting === "path") return drawPath(canvas, g, w, h);
   const now = samples.length ? samples[samples.length - 1][0] : 0;
   const top = 1.15 * Math.max(1, ...samples.map((s) => s[1]));   // W at the top of the upper band
   const y = [null, (v) => half - pad - (v / top) * (half - 2 * pad),   // upper band: power, 0 at its foot
     (v) => 1.5 * half - (v / LEG_MAX) * (half / 2 - pad)];            // lower band: legs, 0 in its middle
-  g.clearRect(0, 0, w, h);
   g.strokeStyle = "#2f3640";
   g.lineWidth = 1;
   g.beginPath();
@@ -319,21 +339,52 @@ function plot() {
   g.moveTo(0, y[2](0)); g.lineTo(w, y[2](0));
   for (let s = 5; s < PLOT_S; s += 5) { const x = w - (s / PLOT_S) * w; g.moveTo(x, 0); g.lineTo(x, h); }
   g.stroke();
-  g.lineWidth = 2;
-  [[1, "#34a853", y[1]], [2, "#1a73e8", y[2]], [3, "#e37400", y[2]]].forEach(([k, colour, at]) => {
-    g.strokeStyle = colour;
-    g.beginPath();
-    samples.forEach((s, i) => { const x = w - ((now - s[0]) / PLOT_S) * w; if (i) g.lineTo(x, at(s[k])); else g.moveTo(x, at(s[k])); });
-    g.stroke();
-  });
+  [[1, "#34a853", y[1]], [2, "#1a73e8", y[2]], [3, "#e37400", y[2]]].forEach(([k, colour, at]) =>
+    line(g, samples.map((s) => [w - ((now - s[0]) / PLOT_S) * w, at(s[k])]), colour));
   g.fillStyle = "#9aa0a6";
-  g.font = "12px system-ui, sans-serif";
   g.fillText(top.toFixed(1) + " W", 4, 14);
   g.fillText("0 W", 4, half - 4);
   g.fillText("+" + LEG_MAX + "°", 4, half + 14);
   g.fillText("-" + LEG_MAX + "°", 4, h - 4);
   for (let s = 10; s < PLOT_S; s += 10) g.fillText("-" + s + " s", w - (s / PLOT_S) * w + 3, 14);
   canvas.dataset.samples = samples.length;
+}
+function drawPath(canvas, g, w, h) {   // x (forward at the start) right, y up, one scale, the origin in view
+  const all = [[0, 0], ...path.odom, ...path.truth], lo = [0, 1].map((i) => Math.min(...all.map((p) => p[i])));
+  const hi = [0, 1].map((i) => Math.max(...all.map((p) => p[i])));
+  const k = Math.min((w - 24) / Math.max(0.2, hi[0] - lo[0]), (h - 24) / Math.max(0.2, hi[1] - lo[1]));   // px/m
+  const at = ([x, y]) => [w / 2 + (x - (lo[0] + hi[0]) / 2) * k, h / 2 - (y - (lo[1] + hi[1]) / 2) * k];
+  const grid = [0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10].find((m) => m * k >= 30) || 20;
+  g.strokeStyle = "#2f3640";
+  g.lineWidth = 1;
+  g.beginPath();
+  for (let i = -60; i <= 60; i++) {   // through the origin, every `grid` m
+    const [x, y] = at([i * grid, i * grid]);
+    g.moveTo(x, 0); g.lineTo(x, h); g.moveTo(0, y); g.lineTo(w, y);
+  }
+  g.stroke();
+  line(g, path.truth.map(at), "#34a853", 6);   // under the odometry's, wider: seen where they meet
+  line(g, path.odom.map(at), "#1a73e8");
+  g.fillStyle = "#1a73e8";
+  const [x, y] = at(path.odom[path.odom.length - 1] || [0, 0]);
+  g.fillRect(x - 3, y - 3, 6, 6);
+  g.fillStyle = "#9aa0a6";
+  g.fillText("grid " + grid + " m", 4, 14);
+  Object.assign(canvas.dataset, { odom: path.odom.length, truth: path.truth.length });
+}
+document.querySelectorAll("button[data-plot]").forEach((button) => button.addEventListener("click", () => {
+  plotting = button.dataset.plot;
+  document.querySelectorAll("button[data-plot]").forEach((b) => b.classList.toggle("on", b === button));
+  $("key-time").hidden = !($("key-path").hidden = plotting === "time");
+  plot();
+}));
+let truthPoll = null;
+function followTruth(twin) {
+  clearInterval(truthPoll);
+  $("key-truth").hidden = !twin;
+  if (twin) truthPoll = setInterval(() => api("api/twin").then((r) => {
+    if (r.ok) trace(path.truth, r.data.true_odom.x, r.data.true_odom.y);
+  }).catch(() => {}), 300);
 }
 
 // -- live links: telemetry (SSE, polling as fallback) and camera -----------------------------------
@@ -362,7 +413,8 @@ function connect() {
   };
   api("api/status").then((r) => { if (r.ok) show(r.data); }).catch(() => link(false));
   // the chase camera is a view from outside the robot: only the twin's server has it (/api/twin says so)
-  api("api/twin").then((r) => offerChase(r.ok)).catch(() => offerChase(false));
+  // and its truth, which the path plot draws beside the odometry
+  api("api/twin").then((r) => { offerChase(r.ok); followTruth(r.ok); }).catch(() => offerChase(false));
   api("api/robots").then((r) => offerRobots(r.ok ? r.data : null)).catch(() => offerRobots(null));
   const camera = $("camera");
   camera.onerror = () => { $("camnote").textContent = "camera: no stream, retrying"; setTimeout(() => { camera.src = streamURL() + "&t=" + Date.now(); }, 3000); };

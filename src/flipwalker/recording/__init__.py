@@ -102,7 +102,7 @@ class Recorder:
         if twin is not None:
             if self._truth is None or self._truth.twin is not twin:
                 self._truth = Truth(twin)
-            truth = self._truth.sample()
+            truth = self._truth.sample(self._sequencer)
             due = self._next_camera
             if self._period is not None and (due is None or t >= due - 1e-9):
                 jpeg = self._photo(twin)  # on a fixed cadence; after a gap (a reset's clock) it starts afresh

@@ -104,19 +104,44 @@ class Truth:
         self._legs = {s: twin.model.body(s + "_legs").id for s in SEGMENTS}
         self.camera = camera_mount(twin.model, "onboard")
         self.camera_fovy = math.radians(float(twin.model.cam_fovy[twin.model.camera("onboard").id]))  # vertical
+        self._odometry = self._origin = None  # the odometry last seen, and its origin (odom_origin)
 
-    def sample(self) -> dict:
+    def sample(self, sequencer=None) -> dict:
         """{"poses": segment -> (position m, quaternion wxyz), "leg_poses": segment -> the legs' body (position,
         quaternion wxyz)}, both in the world frame, "shapes": look.shapes (fixed), "camera": camera_mount's
-        (fixed) and "camera_fovy": its vertical field of view, rad (a viewer's pinhole needs it)."""
+        (fixed) and "camera_fovy": its vertical field of view, rad (a viewer's pinhole needs it); with a
+        `sequencer`, "odom": its odometry's origin in the world (odom_origin, taken when this Truth first saw
+        that odometry: a new Sequencer's, at a run's start and at each reset of the served twin)."""
         d = self.twin.data
         poses, leg_poses = {}, {}
         for s in SEGMENTS:
             poses[s] = self.twin.segment_pose(s)
             b = self._legs[s]
             leg_poses[s] = (tuple(d.xpos[b].tolist()), tuple(d.xquat[b].tolist()))
-        return {"poses": poses, "leg_poses": leg_poses, "shapes": self.shapes, "camera": self.camera,
-                "camera_fovy": self.camera_fovy}
+        out = {"poses": poses, "leg_poses": leg_poses, "shapes": self.shapes, "camera": self.camera,
+               "camera_fovy": self.camera_fovy}
+        if sequencer is not None:
+            if self._odometry is not sequencer.odometry:
+                self._odometry, self._origin = sequencer.odometry, odom_origin(poses)
+            out["odom"] = self._origin
+        return out
+
+
+def odom_origin(poses) -> tuple:
+    """(position m, quaternion wxyz) in the world of where gait/odometry.py starts, from the segments' true
+    poses then: the pair's middle, turned about the vertical to segment a's heading (x forward, y left)."""
+    (pa, (w, x, y, z)), (pb, _) = poses["a"], poses["b"]
+    yaw = math.atan2(2.0 * (x * y + w * z), 1.0 - 2.0 * (y * y + z * z))
+    return tuple(0.5 * (u + v) for u, v in zip(pa, pb)), (math.cos(yaw / 2.0), 0.0, 0.0, math.sin(yaw / 2.0))
+
+
+def in_odom(origin, poses) -> tuple:
+    """(x, y) m of the pair's middle now (the segments' true poses) in the odometry's frame at `origin`."""
+    (ox, oy, _), (w, _, _, z) = origin
+    (pa, _), (pb, _) = poses["a"], poses["b"]
+    dx, dy = 0.5 * (pa[0] + pb[0]) - ox, 0.5 * (pa[1] + pb[1]) - oy
+    c, s = 1.0 - 2.0 * z * z, 2.0 * w * z  # cos, sin of the origin's yaw
+    return c * dx + s * dy, c * dy - s * dx
 
 
 OPTICAL = (0.0, 1.0, 0.0, 0.0)  # wxyz: half a turn about x, from MuJoCo's camera axes (looks along -z, y up)

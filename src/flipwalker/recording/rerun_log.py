@@ -4,7 +4,9 @@ under the same names, as Rerun's archetypes, written by rerun-sdk.
 Entity paths: a JSON topic's numbers below it (`/imu/a/acc` three series x, y, z; `/battery/voltage`), its
 strings as text logged when they change (`/gait/phase`); `/legs` and `/legs/target` a series per segment;
 `/commands` a text log; `/tf/a`, `/tf/a/a_legs`, `/tf/a/onboard`, ...: the frames of /tf as a transform tree
-(the entity tree is the frame tree); `/scene/a/box`, `/scene/a_legs/cylinder`, ...: the robot's look
+(the entity tree is the frame tree), but for the odometry's frame, `/odom`: beside its series `/odom/x`,
+`/odom/y`, `/odom/yaw`, its pose `/odom/pose` (the MCAP's /odom) is a transform in it, which /tf's world ->
+odom places over the twin (on a robot `/odom` is the root's frame); `/scene/a/box`, `/scene/a_legs/cylinder`, ...: the robot's look
 (recording.look's shapes, as the MCAP's /scene), static, each in its frame; `/camera/onboard`: the JPEGs, under a pinhole at the `onboard` frame.
 Two timelines: `time` (the stamp, as in the MCAP file) and `body_time` (the body's clock).
 
@@ -19,11 +21,12 @@ import math
 from pathlib import Path
 
 from flipwalker.recording.channels import SEGMENTS, Frame
-from flipwalker.recording.topics import CAMERA_FRAME, JOINT_TOPICS, frame_tree, json_payloads
+from flipwalker.recording.topics import CAMERA_FRAME, JOINT_TOPICS, ODOM_FRAME, frame_tree, json_payloads, odom_pose
 
 FLUSH_FRAMES = 250  # frames kept before they are sent: 5 s of body time at the gait's 50 Hz
 LEVELS = {"Info": "INFO", "Warning": "WARN", "Error": "ERROR"}  # Recorder.note's levels -> Rerun's
 ROOT = "/tf"  # the entity of the world frame; a frame's entity is its parent's plus its name
+ODOM = "/" + ODOM_FRAME  # the odometry's frame's entity: not under /tf, which only the twin has
 IMAGE_PLANE = 0.05  # m: where the 3D view draws the camera's image, robot-sized (its default fits the scene)
 
 
@@ -56,6 +59,11 @@ class RerunLog:
         for topic, payload in json_payloads(frame).items():
             for key, value in payload.items():
                 self._field(row, f"{topic}/{key}", value)
+        if frame.odom:
+            for key, value in frame.odom.items():
+                self._field(row, "/odom/" + key, value)
+            position, (w, x, y, z) = odom_pose(frame.odom)
+            self._add(row, ODOM + "/pose", "transform", (position, (x, y, z, w)))
         for topic, field in JOINT_TOPICS:
             self._add(row, topic, "scalars", tuple(getattr(frame, field)[s] for s in SEGMENTS), SEGMENTS)
         for level, text in frame.events:
@@ -156,8 +164,12 @@ def _shapes(rr, kind, g):
 
 
 def _frame_entity(frame: str, parents: dict) -> str:
-    """The entity of a /tf frame: world is ROOT, the others their parent's entity plus their name."""
-    return ROOT if frame == "world" else _frame_entity(parents[frame], parents) + "/" + frame
+    """The entity of a /tf frame: world is ROOT, odom ODOM, the others their parent's entity plus their name."""
+    if frame == "world":
+        return ROOT
+    if frame == ODOM_FRAME:
+        return ODOM
+    return _frame_entity(parents[frame], parents) + "/" + frame
 
 
 def _columns(rr, np, kind, values):

@@ -1,7 +1,10 @@
 """The Foxglove topics a Frame becomes, on one foxglove.Context: the same for an MCAP file and a live server.
 
-Foxglove's well-known schemas where one fits (JointStates for the legs, Log for the commands, SceneUpdate,
-FrameTransforms, CompressedImage); JSON with a JSON Schema where none does (IMU, wheels, battery, gait).
+Foxglove's well-known schemas where one fits (JointStates for the legs, Log for the commands, PoseInFrame for
+the odometry, SceneUpdate, FrameTransforms, CompressedImage); JSON with a JSON Schema where none does (IMU,
+wheels, battery, gait). The odometry's pose is in frame ODOM_FRAME, where it started (REP 105's name for a
+dead-reckoned frame that drifts); over the twin /tf places that frame in the world where the twin's truth
+had the robot then, so a 3D view draws the belief beside the truth.
 SI units: m, rad, rad/s, m/s^2, V, A, W. The twin-only topics (scene, tf, camera) appear with their
 first message, so a robot's recording has none of them. The Rerun sink (rerun_log) logs the same topics from
 json_payloads, JOINT_TOPICS and frame_tree.
@@ -34,17 +37,15 @@ JSON_TOPICS = {
     "/gait": {"title": "flipwalker.Gait", "type": "object", "properties": {
         "phase": {"type": "string"}, "pose": {"type": "string"}, "top": _LABEL, "lead": _LABEL,
         "progress": _NUMBER, "flips_ok": {"type": "integer"}, "flips_failed": {"type": "integer"}}},
-    "/odom": {"title": "flipwalker.Odometry", "type": "object", "properties": {
-        "x": _NUMBER, "y": _NUMBER, "yaw": _NUMBER},
-        "description": "dead-reckoned pose from the start: x forward, y left, m; yaw counter-clockwise, rad"},
 }
 JSON_TOPICS["/imu/b"] = JSON_TOPICS["/imu/a"]
-WELL_KNOWN = {"/legs": "JointStates", "/legs/target": "JointStates", "/commands": "Log",
+WELL_KNOWN = {"/legs": "JointStates", "/legs/target": "JointStates", "/commands": "Log", "/odom": "PoseInFrame",
               "/scene": "SceneUpdate", "/tf": "FrameTransforms", "/camera/onboard": "CompressedImage"}
 TOPICS = sorted([*JSON_TOPICS, *WELL_KNOWN])
 """Every topic a twin's recording carries."""
 TWIN_ONLY = ("/scene", "/tf", "/camera/onboard")
 CAMERA_FRAME = "onboard"
+ODOM_FRAME = "odom"  # the odometry's frame: x forward, y left of where it started, z up
 JOINT_TOPICS = (("/legs", "legs"), ("/legs/target", "targets"))
 """(topic, the Frame's field): leg angles by segment, rad."""
 
@@ -94,6 +95,9 @@ class Topics:
             angles = getattr(frame, field)
             joints = [m.JointState(name=s, position=angles[s]) for s in SEGMENTS]
             self._channel(topic).log(m.JointStates(timestamp=stamp, joints=joints), log_time=t)
+        if frame.odom:
+            pose = _pose(m, *odom_pose(frame.odom))
+            self._channel("/odom").log(m.PoseInFrame(timestamp=stamp, frame_id=ODOM_FRAME, pose=pose), log_time=t)
         for level, text in frame.events:
             self._channel("/commands").log(m.Log(timestamp=stamp, level=getattr(m.LogLevel, level), message=text,
                                                  name="gait"), log_time=t)
@@ -109,23 +113,27 @@ class Topics:
 
 def json_payloads(frame: Frame) -> dict:
     """topic -> payload of each JSON topic of this frame (JSON_TOPICS' fields), NaN kept: Topics writes it
-    as null, Rerun plots a gap. /gait and /odom only with a gait."""
+    as null, Rerun plots a gap. /gait only with a gait."""
     out = {"/imu/" + s: {"acc": _xyz(frame.imu[s][0]), "gyro": _xyz(frame.imu[s][1])} for s in SEGMENTS}
     out["/wheels"] = {"duty": _xyz(frame.duties, WHEELS), "speed": _xyz(frame.wheel_speeds, WHEELS)}
     volts, amps = frame.battery
     out["/battery"] = {"voltage": volts, "current": amps, "power": volts * amps}
     if frame.gait:
         out["/gait"] = dict(frame.gait)
-    if frame.odom:
-        out["/odom"] = dict(frame.odom)
     return out
+
+
+def odom_pose(odom: dict) -> tuple:
+    """(position m, quaternion wxyz) in ODOM_FRAME of the odometry's pose {x, y, yaw} (a Frame's odom)."""
+    half = 0.5 * odom["yaw"]
+    return (odom["x"], odom["y"], 0.0), (math.cos(half), 0.0, 0.0, math.sin(half))
 
 
 def frame_tree(truth) -> list:
     """(parent, child, position m, quaternion wxyz) of every frame on /tf: world -> a, world -> b, each
-    segment -> its legs (the servo's turn), and the camera's body -> the camera's optical frame
-    (CAMERA_FRAME, the images' frame_id: Foxglove places them by it)."""
-    out = []
+    segment -> its legs (the servo's turn), the camera's body -> the camera's optical frame (CAMERA_FRAME,
+    the images' frame_id: Foxglove places them by it), and with a gait world -> ODOM_FRAME (Truth's "odom")."""
+    out = [("world", ODOM_FRAME, *truth["odom"])] if "odom" in truth else []
     for s in SEGMENTS:
         (p, q), (lp, lq) = truth["poses"][s], truth["leg_poses"][s]
         out.append(("world", s, p, q))

@@ -282,8 +282,8 @@ def _extras(app, backend, robots):
             return {"robots": list(robots[0]), "this": robots[1]}
 
     if backend.twin:
-        @app.get("/api/twin", summary="twin only: segment poses, sim time, "
-                 "real-time factor, camera fps, health", responses={401: ERROR})
+        @app.get("/api/twin", summary="twin only: segment poses, the odometry's start (odom_start) and the truth "
+                 "in its frame (true_odom), sim time, real-time factor, camera fps, health", responses={401: ERROR})
         async def twin_state():
             return await backend.state()
 

@@ -99,6 +99,14 @@ class TwinRunner:
         self._threads = []
         self._stepped = time.perf_counter()  # wall time of the last physics step that went through
         self._failing = 0  # ticks failing in a row
+        self.origin = self._origin()  # the odometry's origin in the world: twin's truth when it began
+
+    def _origin(self):
+        """Where the odometry starts in the world (recording.channels.odom_origin), from the truth now: at the
+        start and at each reset, when the sequencer (its odometry) is new."""
+        from flipwalker.recording.channels import odom_origin
+
+        return odom_origin({s: self.twin.segment_pose(s) for s in protocol.SEGMENTS})
 
     @classmethod
     def build(cls, design, terrain="floor", seed=0, state=None, controller_options=None, recorder=None, profile=None,
@@ -200,9 +208,14 @@ class TwinRunner:
             return jsonable(self.controller.telemetry())
 
     def state(self):
-        """Twin-only facts for tests and benchmarks: segment poses, simulated time, real-time factor."""
+        """Twin-only facts for tests, benchmarks and the panel: segment poses, the odometry's origin in the
+        world and the truth in its frame (the pair's middle: the panel draws it beside the odometry's path),
+        simulated time, real-time factor."""
+        from flipwalker.recording.channels import in_odom
+
         with self.twin.lock:
             poses = {s: self.twin.segment_pose(s) for s in protocol.SEGMENTS}
+            (position, (w, _, _, z)), true = self.origin, in_odom(self.origin, poses)
         lead = self.leader
         return jsonable({
             "sim_time": lead.sim_time,
@@ -211,6 +224,8 @@ class TwinRunner:
             "camera_fps": self.camera_fps(),
             "watchers": sum(self._watchers.values()),
             "segments": {s: {"pos": list(p[0]), "quat": list(p[1])} for s, p in poses.items()},
+            "odom_start": {"pos": list(position), "yaw": 2.0 * math.atan2(z, w)},
+            "true_odom": {"x": true[0], "y": true[1]},
             "healthy": self.alive and self.trouble() is None and lead.real_time_factor() > 0.9 * self.speed,
             "trouble": self.trouble(),
             "errors": self.errors,
@@ -234,6 +249,7 @@ class TwinRunner:
                 # reset has made false whenever the robot was stopped half way through a cycle
                 old = runner.controller.sequencer
                 runner.controller.sequencer = type(old)(runner.controller.body, old.settings)  # the tap too
+                runner.origin = runner._origin()  # and a new odometry: it starts here
             recorder = self.recorder
             if recorder is not None:
                 recorder.follow(self.controller.sequencer)
