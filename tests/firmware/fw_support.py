@@ -8,6 +8,7 @@ import os
 import clock
 import config
 import fake_machine
+import fake_network
 from body import from_config
 
 TOKEN = "test-token-0123"
@@ -67,6 +68,7 @@ def board(volts=3.9, amps=0.35, imus=(0x68, 0x69), real_time=False):
     """Power-cycle the fake board with an INA226 reading the cell and the MPU-6050s; install a fake clock
     (or the real one: real_time=True)."""
     fake_machine.reset()
+    fake_network.interfaces.clear()  # the radio powers up off
     fake = FakeClock()
     clock.ticks_ms, clock.ticks_diff, clock.sleep_ms = (
         REAL_CLOCK if real_time else (fake.ticks_ms, fake.ticks_diff, fake.sleep_ms))

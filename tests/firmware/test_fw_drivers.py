@@ -20,7 +20,7 @@ def test_servo_maps_270_degrees_linearly_onto_500_to_2500_us():
     assert pwm.freq() == 50 and pwm.duty_u16() == 0  # limp until the first command
     for degrees, us in ((0, 1500), (135, 2500), (-135, 500), (90, 1500 + 2000 * 90 / 270)):
         servo.set(math.radians(degrees))
-        assert close(pwm.pulse_us(), us, 0.4), (degrees, pwm.pulse_us())
+        assert close(pwm.high_us(), us, 0.4), (degrees, pwm.high_us())
 
 
 def test_servo_refuses_targets_beyond_135_degrees_without_touching_the_pwm():
@@ -38,7 +38,7 @@ def test_servo_trim_and_inversion_stay_inside_the_span():
     raises(ValueError, Servo, 13, trim_deg=5)  # 135 + 5 would need more than half of 270
     servo = Servo(13, limit_deg=120, trim_deg=10, invert=True)
     servo.set(math.radians(120))
-    assert close(fake_machine.pwms[13].pulse_us(), 1500 + 2000 * (-120 + 10) / 270, 0.4)
+    assert close(fake_machine.pwms[13].high_us(), 1500 + 2000 * (-120 + 10) / 270, 0.4)
     raises(ValueError, servo.set, math.radians(121))
 
 

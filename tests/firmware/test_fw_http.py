@@ -237,7 +237,7 @@ def test_serve_with_robot_forwards_the_same_api(robot):
         outcome = proxy.get("/api/command/%d" % record.json()["id"], headers=proxy_auth).json()
         assert outcome["status"] == protocol.DONE, outcome
         pwm = fake_machine.pwms[cfg["servos"]["b"]["pin"]]
-        assert abs(pwm.pulse_us() - (1500 + 2000 * 30 / 270)) < 0.4
+        assert abs(pwm.high_us() - (1500 + 2000 * 30 / 270)) < 0.4
         refused = proxy.post("/api/command", headers=proxy_auth, json={"cmd": "drive", "left": 2, "right": 0})
         assert refused.status_code == 400 and "out of range" in refused.json()["reason"]
         assert proxy.post("/api/command", headers=proxy_auth, json={"cmd": "estop"}).status_code == 200

@@ -62,9 +62,9 @@ class Robot:
         """Every pulse ever sent lies in the +-135 degree mapping, 500..2500 us (within one duty step)."""
         for segment in ("a", "b"):
             pwm = self.pwm("servos", segment)
-            step = pwm.pulse_us(1)
+            step = pwm.high_us(1)
             for duty in pwm.history:
-                if duty and not 500 - step <= pwm.pulse_us(duty) <= 2500 + step:
+                if duty and not 500 - step <= pwm.high_us(duty) <= 2500 + step:
                     return False
         return True
 
@@ -118,7 +118,7 @@ async def test_out_of_range_targets_are_refused_and_no_pulse_leaves_the_135_degr
     robot.run(1.0)
     outcome = (await robot.client.get("/api/command/%d" % res.json["id"], headers=AUTH)).json
     assert outcome["status"] == protocol.DONE, outcome
-    assert close(robot.pwm("servos", "a").pulse_us(), 2500, 0.4)
+    assert close(robot.pwm("servos", "a").high_us(), 2500, 0.4)
     assert robot.pulses_within_limits()
 
 
@@ -148,7 +148,7 @@ async def test_gait_settings_reach_the_sequencer():
     res = await robot.command({"cmd": "step"})
     await wait_final(robot, res.json["id"])
     peak = max(robot.pwm("servos", "b").history)  # b, the trailing segment, pushes off the ground
-    assert close(robot.pwm("servos", "b").pulse_us(peak), 1500 + 2000 * 120 / 270, 0.4)
+    assert close(robot.pwm("servos", "b").high_us(peak), 1500 + 2000 * 120 / 270, 0.4)
 
 
 async def test_a_flip_the_imus_never_see_fails_with_a_reason():

@@ -6,9 +6,9 @@ or with the wrong password, never connects, as on the board; an access point ref
 shorter than 8 characters, as the ESP-IDF does. The HTTP server itself listens on the host's own socket.
 """
 
-import types
+from flipwalker.sitl import esp32
+from flipwalker.sitl.esp32 import AP_IF, STA_IF
 
-STA_IF, AP_IF = 0, 1
 AUTH_OPEN, AUTH_WPA2_PSK = 0, 3
 STAT_IDLE, STAT_CONNECTING, STAT_GOT_IP, STAT_NO_AP_FOUND = 1000, 1001, 1010, 201
 AP_ADDRESS = ("192.168.4.1", "255.255.255.0", "192.168.4.1", "192.168.4.1")
@@ -22,28 +22,18 @@ class Radio:
         self.interfaces = {}  # STA_IF / AP_IF -> its WLAN, once made
 
 
-class WLAN:
+class WLAN(esp32.WLAN):
     radio = None  # set on each board's own subclass
 
     def __init__(self, interface=STA_IF):
-        if interface not in (STA_IF, AP_IF):
-            raise ValueError("invalid WLAN interface identifier")
-        known = self.radio.interfaces.get(interface)
-        self.interface = interface
-        self.on, self.joined, self.settings = (known.on, known.joined, known.settings) if known else (False, None, {})
+        esp32.WLAN.__init__(self, interface)
+        known = self.radio.interfaces.get(interface)  # one radio: a second WLAN object is the same interface
+        if known is not None:
+            self.on, self.joined, self.settings = known.on, known.joined, known.settings
         self.radio.interfaces[interface] = self
 
-    def active(self, on=None):
-        if on is None:
-            return self.on
-        self.on = bool(on)
-        if not self.on:
-            self.joined = None
-        return None
-
     def connect(self, ssid=None, password=None, bssid=None):
-        if not self.on or self.interface != STA_IF:
-            raise OSError("STA must be active")
+        self._joining()
         found = self.radio.networks.get(ssid, object())
         self.joined = ssid if found == password else None
 
@@ -78,6 +68,8 @@ class WLAN:
 
 def module(radio):
     """A fresh `network` module whose interfaces live in `radio`."""
+    import types
+
     m = types.ModuleType("network")
     m.WLAN = type("WLAN", (WLAN,), {"radio": radio})
     m.STA_IF, m.AP_IF, m.AUTH_OPEN, m.AUTH_WPA2_PSK = STA_IF, AP_IF, AUTH_OPEN, AUTH_WPA2_PSK
