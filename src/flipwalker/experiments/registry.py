@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 import os
 
+from flipwalker.experiments.column import MAX_ROBOTS, SPACING
 from flipwalker.experiments.gap import PLACEMENT
 from flipwalker.experiments.spec import MM, Experiment, Measure, Option
 from flipwalker.protocol import DONE, GOTO_WAYS
@@ -140,6 +141,13 @@ def _goto(design, o, seed):
     return GOTO.result(r.as_dict(), r.outcome)
 
 
+def _column(design, o, seed):
+    from flipwalker.experiments.column import run_column
+
+    r = run_column(design, o["robots"], o["spacing_m"], seed, terrain=o["terrain"], end=o["end_m"])
+    return COLUMN.result(r.as_dict(), r.outcome)
+
+
 def _search_outcome(found: dict, height: str) -> str:
     """A search for the highest: done where it found a height, else why the lowest try failed."""
     return DONE if found[height] is not None else (found["failure"] or "failed: climbed nothing")
@@ -209,6 +217,19 @@ GOTO = register(Experiment("goto", (
      ("flips_failed", "int64"), ("phases", "int64")),
     Measure("final_error_m", "distance from the goal at the end (the twin's truth)", **_HEIGHT), _goto,
     "to a point by the robot's own odometry, turning on the stack (gait/goto.py): the truth's final error"))
+
+COLUMN = register(Experiment("column", (
+    Option("robots", "robots", int, 3, help="robots in the column, one world", low=2, high=MAX_ROBOTS, closed=True),
+    Option("spacing", "spacing_m", float, SPACING, "mm", MM, "the gap each follower keeps behind the robot ahead",
+           low=0.0, high=1.0),
+    Option("terrain", "terrain", str, "course", help="the ground", choices=TERRAINS),
+    Option("end", "end_m", float, None, "mm", MM, "the line every rear end must cross (default: the course's end, "
+           "else 2000 ahead of the leader)", low=0.0, high=20.0)),
+    (("reached", "int64"), ("closest_approach_m", "float64"), ("touching_ticks", "int64"), ("time_s", "float64"),
+     ("sim_seconds", "float64"), ("flips_ok", "int64"), ("flips_failed", "int64")),
+    Measure("reached", "robots past the end", ""), _column,
+    "a column of robots over the course, each keeping the spacing behind the one ahead by the poses they radio "
+    "(gait/column.py): who reached the end, the truth's closest approach"))
 
 
 def _target_experiment():
