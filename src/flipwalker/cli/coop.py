@@ -23,13 +23,18 @@ def coop(
     seed: SEED = 0,
     seeds: Annotated[int, typer.Option(min=1, max=100, help="repeat over this many seeds from --seed")] = 1,
     video: Annotated[Optional[Path], typer.Option(help="record the climber's chase camera to this MP4")] = None,
+    sensed: Annotated[bool, typer.Option("--sensed", help="the planner is told no height and no distance: it "
+                                         "senses the face (the wheels stall) and the height (the climber's "
+                                         "IMUs); the stage only. --height still sets the twin's stage")] = False,
     as_json: AS_JSON = False,
 ) -> None:
     """Two robots climb together: the assistant drives to the face and lies as a ramp (flat, or stacked where
     the step left would pass eq. (3)'s h), the climber flip-walks over it onto the top, the assistant then
     tries alone. One robot alone tries the same obstacle; where it climbs it, the lowest height found that it
-    fails is run with two robots too. Exits 1 if a cooperative climb failed (after printing)."""
+    fails is run with two robots too (not with --sensed: experiments.coop_sensing). Exits 1 if a cooperative
+    climb failed (after printing)."""
     from flipwalker.experiments import coop as experiment
+    from flipwalker.experiments import coop_sensing
     from flipwalker.sim import SimulationError
     from flipwalker.sim.terrain import Step
 
@@ -37,13 +42,16 @@ def coop(
     check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
     if seeds > 1 and video is not None:
         fail("--seeds: record one run at a time (leave out --video)")
+    if sensed and obstacle != "stage":
+        fail("--sensed: the stage only (a stacked ramp needs the height before the climb that senses it)")
+    trial = coop_sensing.run_sensed if sensed else experiment.coop_trial
     hook, closers = _frame_hooks(video, False)
     follow = None if hook is None else (lambda world: hook(world.robots[1]))  # the climber
     runs = []
     with seeded_bars(as_json) as track:
         for run_seed in range(seed, seed + seeds):
             try:
-                runs.append(experiment.coop_trial(
+                runs.append(trial(
                     design, obstacle, None if height is None else height / 1000.0, run_seed, follow,
                     track(f"two robots at the {obstacle}, seed {run_seed}")))
             except SimulationError as e:
@@ -75,6 +83,10 @@ def _say(r: dict) -> None:
     from flipwalker.report.cooperation import alone
 
     typer.echo(_line(r, f"FlipWalker {r['model']} x 2, {r['obstacle']}") + f" in {r['sim_seconds']:.1f} s")
+    if r.get("sensed"):
+        ahead, true = (", ".join(f"{mm(a)} mm" for a in r[k]) for k in ("sensed_ahead_m", "true_ahead_m"))
+        typer.echo(f"  sensed: height {mm(r['sensed_height_m'])} mm (true {mm(r['height_m'])} mm), distances to "
+                   f"the face {ahead} (true {true})")
     for robot, name, start, end, outcome in r["phases"]:
         typer.echo(f"  {start:5.1f}-{end:5.1f} s  {('assistant', 'climber')[robot]}: {name}: {outcome}")
     typer.echo(f"  {alone(r['single_robot'])}")

@@ -119,13 +119,15 @@ class Planner:
     """The two robots' moves from their sensed states, the obstacle's height and where its face stands."""
 
     def __init__(self, crew: Crew, design: Design, height: float, ahead: list):
-        from flipwalker.design.climbing import climbing_height
-
         self.crew, self.design, self.height = crew, design, height
         self.rear = [-a - 2 * design.segment_length for a in ahead]  # each robot's rear end, m past the face
-        flat_top = design.segment_thickness + WHEEL_DROP  # a flat robot's top: t plus its wheels' drop
-        self.ramp = "flat" if height - flat_top <= climbing_height(design) else "stacked"
+        self.ramp = ramp_for(design, height)
         self.phases, self.t0 = [], crew.world.now()
+        self.on_flip = None  # on_flip(robot) after each flip of a climb that landed (coop_sensing's altimeter)
+
+    def follows(self) -> bool:
+        """Whether the assistant climbs after the climber: over a flat ramp (room to back off and climb)."""
+        return self.ramp == "flat"
 
     def _phase(self, robot, name, run):
         start = self.crew.world.now() - self.t0
@@ -180,6 +182,8 @@ class Planner:
                 outcome = self.crew.command(robot, STEP)
                 if outcome != protocol.DONE:
                     return outcome
+                if self.on_flip is not None:
+                    self.on_flip(robot)
                 if sequencer.estimator.pose == "stacked":
                     self.rear[robot] += self.design.segment_length
                 elif self.rear[robot] > past:
@@ -200,20 +204,39 @@ def single_try(design: Design, kind: str, height: float, seed: int = 0) -> dict:
     return {a: run_step(design, height, a, seed, obstacle=_shape(kind)) for a in APPROACHES}
 
 
+def starts(design: Design) -> tuple:
+    """The two robots' start poses (segment a's centre, a leading): the assistant ASSIST_GAP short of the face,
+    the climber CLIMB_GAP behind it."""
+    assist = FACE - design.segment_length / 2 - ASSIST_GAP
+    return (assist, 0.0, 0.0), (assist - 2 * design.segment_length - CLIMB_GAP, 0.0, 0.0)
+
+
+def ramp_for(design: Design, height: float) -> str:
+    """The ramp a `height` m obstacle takes: flat where the step left above a flat robot (its top t plus its
+    wheels' drop) is within eq. (3)'s climbing height, else stacked."""
+    from flipwalker.design.climbing import climbing_height
+
+    return "flat" if height - (design.segment_thickness + WHEEL_DROP) <= climbing_height(design) else "stacked"
+
+
+def told(crew: Crew, design: Design, height: float):
+    """The planner the operator tells the height and the distances, and its steps."""
+    seg = design.segment_length
+    planner = Planner(crew, design, height, [ASSIST_GAP, ASSIST_GAP + 2 * seg + CLIMB_GAP])
+    room = 2 * seg if planner.ramp == "flat" else 0.0  # on, to leave the assistant room to follow
+    return planner, (lambda: planner.to_face(0), lambda: planner.form_ramp(0),
+                     lambda: planner.climb(1, "climb over the ramp onto the top", room))
+
+
 def run_coop(design: Design = MODEL_L, kind: str = "stage", height: float | None = None, seed: int = 0,
-             hook=None, progress=None) -> CoopResult:
-    """Two robots at the obstacle (the paper's height by default), and one alone: see the module docstring."""
+             hook=None, progress=None, plan=None) -> CoopResult:
+    """Two robots at the obstacle (the paper's height by default), and one alone: see the module docstring.
+    `plan(crew, design)` gives the planner and its steps (default: told(), the operator's height)."""
     from flipwalker import paper
 
     height = (paper.STAGE.si if kind == "stage" else paper.FRAME.si) if height is None else height
-    seg = design.segment_length
-    assist = FACE - seg / 2 - ASSIST_GAP  # segment a's centre: a leads, b trails
-    climb = assist - 2 * seg - CLIMB_GAP
-    crew = Crew(design, obstacle(kind, height), seed, ((assist, 0.0, 0.0), (climb, 0.0, 0.0)), hook)
-    planner = Planner(crew, design, height, [ASSIST_GAP, ASSIST_GAP + 2 * seg + CLIMB_GAP])
-    room = 2 * seg if planner.ramp == "flat" else 0.0  # on, to leave the assistant room to follow
-    steps = (lambda: planner.to_face(0), lambda: planner.form_ramp(0),
-             lambda: planner.climb(1, "climb over the ramp onto the top", room))
+    crew = Crew(design, obstacle(kind, height), seed, starts(design), hook)
+    planner, steps = (plan or (lambda c, d: told(c, d, height)))(crew, design)
     outcome = protocol.DONE
     for i, step in enumerate(steps):
         outcome = step()
@@ -224,7 +247,7 @@ def run_coop(design: Design = MODEL_L, kind: str = "stage", height: float | None
     climber, assistant = crew.world.robots[1], crew.world.robots[0]
     up = outcome == protocol.DONE and _on_top(climber, height, FACE)
     heights = [climber.segment_pose(s)[0][2] for s in "ab"]
-    if up and planner.ramp == "flat":  # a stacked ramp lies at the face, no room to back off and climb
+    if up and planner.follows():  # a stacked ramp lies at the face, no room to back off and climb
         planner.follow(0)
     if progress is not None:
         progress(len(steps) + 1, len(steps) + 2)
