@@ -17,6 +17,7 @@ from needs import unavailable
 from panel.panel_kit import ARGS, CHROMIUM
 from polling import wait_for
 
+PROXY_TOKEN = "laptop-token-7"  # serve --robot's own token, beside the bundle's
 STARTED = re.compile(r"(http://127\.0\.0\.1:\d+/)\s+token (\S+)")
 
 
@@ -81,6 +82,41 @@ def page(board, tmp_path):
         yield shown
         context.close()
     assert not errors, errors
+
+
+def test_serve_robot_drives_the_firmware_under_sitl_and_records_it(board, tmp_path):
+    """`flipwalker serve --robot URL --log DIR` over the firmware under SITL, as over a robot: a command goes
+    through to the firmware (its own status shows the leg moved), and the MCAP holds the robot's telemetry."""
+    import math
+    import signal
+
+    from mcap_read import read_mcap
+
+    from flipwalker.recording.topics import TWIN_ONLY
+    from flipwalker.server import launch
+
+    url, token, client = board
+    process, served = launch.serve("--robot", url, "--robot-token", token, "--token", PROXY_TOKEN,
+                                   "--log", str(tmp_path / "logs"))
+    try:
+        with httpx.Client(base_url=served, headers={"Authorization": "Bearer " + PROXY_TOKEN}, timeout=10) as proxy:
+            record = proxy.post("/api/command", json={"cmd": "leg", "segment": "b", "angle": -40}).json()
+            assert record["status"] in ("running", "done"), record
+            assert wait_for(lambda: abs(client.get("/api/status").json()["legs"]["b"] + 40) < 0.5, 10)
+            time.sleep(1.5)  # the robot's telemetry comes at 2 Hz: a record or two of the bent leg for the MCAP
+            back = proxy.post("/api/command", json={"cmd": "leg", "segment": "b", "angle": 0, "lease": record["lease"]})
+            assert back.status_code == 202, back.text
+            assert wait_for(lambda: abs(proxy.get("/api/status").json()["legs"]["b"]) < 0.5, 10)
+            proxy.post("/api/command", json={"cmd": "release", "lease": record["lease"]})  # the panel's turn next
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=20) in (0, 130)
+    finally:
+        process.kill()
+    (path,) = (tmp_path / "logs").glob("*.mcap")
+    summary, _, decoded, _ = read_mcap(path)
+    assert not set(TWIN_ONLY) & {c.topic for c in summary.channels.values()}  # a robot's recording: no truth
+    bent = min(j.position for proto in decoded["/legs"] for j in proto.joints if j.name == "b")
+    assert bent == pytest.approx(math.radians(-40), abs=0.02)
 
 
 def test_the_firmwares_panel_flips_the_twin_forward_and_latches_the_estop(board, page):
