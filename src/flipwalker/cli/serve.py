@@ -63,11 +63,11 @@ def register(app: typer.Typer) -> None:
         if robot and calibration is not None:
             fail("--calibration builds the twin; a real robot (--robot) is its own")
         profile, state = calibration_profile(calibration), _state_file(state)
-        _check_origins(foxglove_origin, foxglove or foxglove_port is not None)
         if foxglove and foxglove_port is None:
             from flipwalker.recording.live import DEFAULT_PORT
 
             foxglove_port = DEFAULT_PORT
+        _check_before_the_port(speed, robot, foxglove_origin, foxglove or foxglove_port is not None)
         try:
             sock = listening_socket(host, port)
         except OSError as error:
@@ -139,8 +139,7 @@ def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recor
     from flipwalker.server.backends import RobotBackend, TwinBackend
 
     if robot:
-        if not robot.startswith(("http://", "https://")):
-            raise ValueError("--robot must be an http:// or https:// URL, got %r" % robot)
+        _check_robot(robot)
         return RobotBackend(robot, robot_token, recorder=recorder)
     from flipwalker.server.runner import TwinRunner
 
@@ -151,6 +150,24 @@ def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recor
     runner = TwinRunner.build(design, terrain=terrain, seed=seed, speed=speed, fps=fps, state=state,
                               recorder=recorder, profile=profile)
     return TwinBackend(runner.start())
+
+
+def _check_before_the_port(speed, robot, origins, foxglove):
+    """The cheap checks, before the port is taken: a bad option says so even where the port is busy."""
+    from flipwalker.server.runner import check_speed
+
+    _check_origins(origins, foxglove)
+    try:
+        check_speed(speed)
+        _check_robot(robot)
+    except ValueError as error:
+        fail(str(error))
+
+
+def _check_robot(robot):
+    """Raise ValueError unless --robot (None: the twin) is an http(s) URL."""
+    if robot and not robot.startswith(("http://", "https://")):
+        raise ValueError("--robot must be an http:// or https:// URL, got %r" % robot)
 
 
 def _close(recorder):
