@@ -15,8 +15,8 @@ import json
 import math
 import statistics
 
-import numpy as np
 
+from flipwalker.experiments.goto import StartFrame
 from flipwalker.versions import stamped
 
 GOAL = {"floor": 0.05, "grass": 0.10, "rocks": 0.10}  # issue 22: error over distance
@@ -35,14 +35,14 @@ def course(terrain):
     return [leg, leg[:1] + [turn(-1.0)] * 2, leg, leg[:1]]
 
 
-class Truth:
-    """The twin's pose in the frame the robot started in: (x, y, yaw), yaw unwrapped between readings."""
+class Truth(StartFrame):
+    """The twin's pose in the frame the robot started in (goto's StartFrame, the odometry's frame): (x, y,
+    yaw), the yaw segment a's heading, unwrapped between readings."""
 
     def __init__(self, twin):
-        self.twin, self.a = twin, twin.model.body("a").id
-        self.origin = np.array(twin.centroid()[:3])
-        self.yaw0 = self._heading()
-        self.turned, self._was = 0.0, self.yaw0
+        StartFrame.__init__(self, twin)
+        self.a = twin.model.body("a").id
+        self.turned, self._was = 0.0, self._heading()
 
     def _heading(self):
         m = self.twin.data.xmat[self.a]
@@ -52,9 +52,8 @@ class Truth:
         now = self._heading()
         self.turned += math.atan2(math.sin(now - self._was), math.cos(now - self._was))
         self._was = now
-        d = np.array(self.twin.centroid()[:3]) - self.origin
-        c, s = math.cos(self.yaw0), math.sin(self.yaw0)
-        return float(c * d[0] + s * d[1]), float(-s * d[0] + c * d[1]), self.turned
+        x, y = self.position()
+        return float(x), float(y), self.turned
 
 
 def trial(design, terrain, seed) -> dict:
