@@ -12,6 +12,7 @@ raises ValueError with one line naming the field, what it must be, and what it i
 import json
 
 from flipwalker import protocol
+from flipwalker.gait.settings import DEFAULTS as GAIT_DEFAULTS, MAY_BE_OFF as GAIT_MAY_BE_OFF, RANGES as GAIT_RANGES
 
 SHUNT_FULL_SCALE_V = 0.08192  # the INA226's shunt input range, V
 
@@ -31,20 +32,14 @@ DEFAULTS = {
     # (81.92 mV); the cell draws 3.8 A as the wheels start. The common module's 0.1 ohm reads at most 0.82 A
     "imu": {"a": {"address": 0x68}, "b": {"address": 0x69}},  # one MPU-6050 per segment (AD0 high on b)
     "camera_url": "",  # shown by the panel when the board has no camera module, e.g. an ESP32-CAM's stream
-    "gait": {},  # Sequencer geometry overrides in SI (rad, s, m), e.g. {"push_angle": 2.2}; {} = Model L
+    "gait": {},  # Sequencer settings over gait.settings.DEFAULTS in SI (rad, s, m), e.g. {"push_angle": 2.2}; the
+    # build writes its --model's (gait.settings.settings_for), then --config's "gait" over them
     "hosts": [],  # host names to serve besides IP addresses and localhost (e.g. "flipwalker.local")
 }
 
 FALLBACK_SSID = "flipwalker"
 GPIOS = tuple(range(0, 20)) + (21, 22, 23, 25, 26, 27, 32, 33, 34, 35, 36, 37, 38, 39)
 OUTPUTS = tuple(p for p in GPIOS if p < 34 and p not in (6, 7, 8, 9, 10, 11))  # 6-11: the SPI flash
-GAIT_RANGES = {  # Sequencer geometry: what a setting may be (rad, s, m; retries a count)
-    "leg_limit": (0.1, 2.4), "push_angle": (-2.4, 2.4), "pry_angle": (-2.4, 2.4), "rest_angle": (-2.4, 2.4),
-    "leg_tolerance": (0.001, 0.5), "flip_timeout": (0.5, 30.0), "settle_time": (0.01, 5.0),
-    "retract_timeout": (0.1, 10.0), "retries": (0, 5), "stall_rate": (0.0, 10.0), "fold_at": (0.0, 1.0),
-    "coast_at": (0.0, 1.0), "drive_speed": (0.01, 2.0), "step_start": (0.0, 0.5),
-    "cycle_advance": (0.01, 2.0), "gap_placement": (0.0, 0.2),
-}
 
 
 class _Bad(ValueError):
@@ -194,8 +189,11 @@ def _rest(config):
     gait = config["gait"]
     _fields("gait", gait, GAIT_RANGES)
     for key in gait:
+        if gait[key] is None and key in GAIT_MAY_BE_OFF:
+            continue
         low, high = GAIT_RANGES[key]
-        (_int if key == "retries" else _num)("gait." + key, gait[key], low, high)
+        whole = isinstance(GAIT_DEFAULTS[key], int)
+        (_int if whole else _num)("gait." + key, gait[key], low, high)
     hosts = config["hosts"]
     if not isinstance(hosts, list) or len(hosts) > 8:
         _fail("hosts", "a list of at most 8 host names", hosts)

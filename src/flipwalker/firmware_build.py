@@ -19,6 +19,7 @@ import tempfile
 from pathlib import Path
 
 import flipwalker
+from flipwalker.gait.settings import settings_for
 
 PACKAGE = Path(flipwalker.__file__).resolve().parent
 FIRMWARE = PACKAGE.parent.parent / "firmware"  # a source checkout: src/flipwalker -> repo/firmware
@@ -92,9 +93,12 @@ def robot_settings(path):
     return settings
 
 
-def bundle_config(token, wifi_mode, ssid, password, camera_url, settings):
+def bundle_config(token, wifi_mode, ssid, password, camera_url, settings, design):
     """(config.json's dict, Wi-Fi passphrase generated or None), checked in full by firmware/config.py's own
     validate: a config the board would refuse at boot is refused here, with the same one-line message.
+
+    Its "gait" is gait.settings.settings_for(design), as the twin runs that design, with the "gait" of
+    `settings` over it.
 
     The access point is WPA2 only: without --password a passphrase is generated, and in mode 'sta' one more
     (wifi.ap_password) for the access point the robot opens when it cannot join."""
@@ -104,6 +108,8 @@ def bundle_config(token, wifi_mode, ssid, password, camera_url, settings):
     if wifi_mode == "ap" and not password:
         password = generated = ap_password
     config = dict(settings or {})
+    gait = config.get("gait", {})  # not an object: merged says so, in the board's words
+    config["gait"] = {**settings_for(design), **gait} if isinstance(gait, dict) else gait
     wifi = dict(config.get("wifi") or {})
     wifi.update({"mode": wifi_mode, "ssid": ssid, "password": password,
                  "ap_password": password if wifi_mode == "ap" else ap_password})
@@ -125,15 +131,18 @@ def kept_token(out):
 
 
 def build(out, token=None, wifi_mode="ap", ssid="flipwalker", password="", camera_url="", mpy=False,
-          settings=None, new_token=False):
+          settings=None, new_token=False, design=None):
     """Write the bundle to `out`; return a report dict with every file's size in bytes and the token.
 
     Without `token` a rebuild into an older bundle keeps its token (new_token: a fresh one).
-    settings: more config.json entries (a robot_settings() dict), e.g. pins; the options above win."""
+    settings: more config.json entries (a robot_settings() dict), e.g. pins; the options above win.
+    design: the robot the gait is for (a design.params.Design; None: Model L), its settings_for in "gait"."""
     kept = None if token is not None or new_token else kept_token(out)
     generated = token is None and kept is None
     token = kept or (secrets.token_urlsafe(16) if generated else token)
-    config, wifi_generated = bundle_config(token, wifi_mode, ssid, password, camera_url, settings)
+    if design is None:
+        from flipwalker.design.params import MODEL_L as design
+    config, wifi_generated = bundle_config(token, wifi_mode, ssid, password, camera_url, settings, design)
     out = Path(out)
     if out.exists() and any(out.iterdir()) and not (out / "main.py").is_file():
         raise BuildError("%s is not empty and is not a firmware bundle; choose another --out" % out)
@@ -173,5 +182,5 @@ def build(out, token=None, wifi_mode="ap", ssid="flipwalker", password="", camer
         groups[part] = groups.get(part, 0) + entry["shipped_bytes"]
     return {"out": str(out), "arch": ARCH, "mpy": mpy, "files": entries, "groups": groups,
             "total_bytes": sum(e["shipped_bytes"] for e in entries), "token": token, "token_generated": generated,
-            "token_kept": kept is not None,
+            "token_kept": kept is not None, "design": design.name,
             "ssid": ssid, "wifi_password": wifi_generated, "ap_password": config["wifi"]["ap_password"]}

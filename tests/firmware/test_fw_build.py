@@ -10,7 +10,9 @@ from pathlib import Path
 import pytest
 
 from flipwalker import firmware_build
+from flipwalker.design.params import MODEL_L
 from flipwalker.firmware_build import ARCH, BuildError, build, compile_mpy
+from flipwalker.gait.settings import settings_for
 
 SRC = Path(firmware_build.__file__).resolve().parent
 
@@ -62,7 +64,7 @@ def test_a_settings_file_reaches_config_json_and_unknown_settings_are_refused(tm
     wiring.write_text(json.dumps({"servos": {"a": {"pin": 18}, "b": {"pin": 19}}, "gait": {"retries": 2}}))
     build(tmp_path / "bundle", token="robot-token-42", settings=firmware_build.robot_settings(wiring))
     config = json.loads((tmp_path / "bundle" / "config.json").read_text())
-    assert config["servos"]["a"] == {"pin": 18} and config["gait"] == {"retries": 2}
+    assert config["servos"]["a"] == {"pin": 18} and config["gait"] == {**settings_for(MODEL_L), "retries": 2}
     assert config["token"] == "robot-token-42"
     wiring.write_text(json.dumps({"servo": {}}))
     with pytest.raises(BuildError, match="unknown setting.*servo"):

@@ -5,7 +5,8 @@ import pytest
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L
 from flipwalker.gait.sequencer import Sequencer
-from flipwalker.sim import Twin, gait_settings
+from flipwalker.gait.settings import settings_for
+from flipwalker.sim import Twin
 from flipwalker.sim.terrain import SlottedFrame
 from flipwalker.sim.physics import World
 
@@ -39,7 +40,7 @@ def test_the_world_holds_two_prefixed_robots_and_each_reads_its_own_parts():
 
 def test_both_robots_walk_independently_each_with_its_own_sequencer():
     world = World(MODEL_L, "floor", 0, APART)
-    walker, driver = (Sequencer(r, gait_settings(MODEL_L)) for r in world.robots)
+    walker, driver = (Sequencer(r, settings_for(MODEL_L)) for r in world.robots)
     walker.start(protocol.parse_command({"cmd": "flip_forward", "steps": 2}))
     driver.start(protocol.parse_command({"cmd": "drive", "left": 1.0, "right": 1.0, "duration": 1.0}))
     x0 = [r.centroid()[0] for r in world.robots]
@@ -64,7 +65,7 @@ def test_robots_collide_one_pushes_the_other():
 
 def test_a_world_is_deterministic_for_a_seed_and_rewinds_bit_for_bit():
     def walk(world):
-        sequencers = [Sequencer(r, gait_settings(MODEL_L)) for r in world.robots]
+        sequencers = [Sequencer(r, settings_for(MODEL_L)) for r in world.robots]
         for s in sequencers:
             s.start(protocol.parse_command({"cmd": "flip_forward", "steps": 2}))
         _tick(world, sequencers, 120)
@@ -83,7 +84,7 @@ def test_one_robot_in_a_world_runs_bit_for_bit_as_the_single_twin():
     twin, world = Twin(MODEL_L, seed=2), World(MODEL_L, "floor", 2)
     runs = []
     for body, step in ((twin, twin.step), (world.robots[0], world.step)):
-        sequencer = Sequencer(body, gait_settings(MODEL_L))
+        sequencer = Sequencer(body, settings_for(MODEL_L))
         sequencer.start(protocol.parse_command({"cmd": "flip_forward", "steps": 2}))
         for _ in range(120):
             sequencer.tick()

@@ -6,7 +6,7 @@ import typer
 
 from flipwalker.cli.console import tables
 from flipwalker.cli.kit import echo_json
-from flipwalker.cli.errors import Command, Group, fail
+from flipwalker.cli.errors import Command, Group, fail, preset
 
 firmware_app = typer.Typer(cls=Group, no_args_is_help=True,
                            help="The robot's MicroPython firmware: bundle it for the ESP32.")
@@ -27,15 +27,19 @@ def build(
     config: Path = typer.Option(None, "--config", help="JSON file of more settings for config.json (pins, imu, gait; "
                                 "see firmware/config.py), kept across rebuilds"),
     mpy: bool = typer.Option(False, "--mpy", help="ship the compiled .mpy files (less RAM on the ESP32) instead of .py"),
+    model: str = typer.Option("L", "--model", help="the robot, S or L (Table 1): config.json's gait is its "
+                              "gait.settings.settings_for, as the twin's; --config's gait wins"),
     as_json: bool = typer.Option(False, "--json", help="print one JSON object instead of a table"),
 ) -> None:
     """Bundle firmware/, protocol.py, gate.py, gait/, the panel and microdot into OUT, each .py checked with
-    mpy-cross -march=xtensawin, plus config.json with the token and Wi-Fi; print the sizes in bytes."""
+    mpy-cross -march=xtensawin, plus config.json with the token, Wi-Fi and the model's gait; print the sizes
+    in bytes."""
     from flipwalker.firmware_build import BuildError, build as build_bundle, robot_settings
 
+    design = preset(model)
     try:
         settings = robot_settings(config) if config else None
-        report = build_bundle(out, token, wifi, ssid, password, camera_url, mpy, settings, new_token)
+        report = build_bundle(out, token, wifi, ssid, password, camera_url, mpy, settings, new_token, design)
     except (BuildError, OSError) as error:
         fail(str(error))
     if as_json:
@@ -57,6 +61,7 @@ def _print(report):
     console.print(table)
     console.print("by part: " + ", ".join("%s %d" % kv for kv in sorted(report["groups"].items())))
     console.print("total: [bold]%d bytes[/bold] to copy" % report["total_bytes"])
+    console.print("gait: Model %s's (gait.settings.settings_for) in config.json" % report["design"])
     if report["token_generated"]:
         console.print("API token (generated; it is in config.json): [bold]%s[/bold]" % report["token"], soft_wrap=True)
     elif report["token_kept"]:

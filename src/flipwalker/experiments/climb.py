@@ -129,7 +129,8 @@ def slow_push(design: Design, drop: float, seconds: float = 9.0):
     """Push the hanging segment with a slow servo, legs held at the gait's push angle: (the highest its
     axis gets above the horizontal, deg (90: upright over the hinge), the hinge's height above the floor
     as it came upright, or at its highest if it never did, m)."""
-    from flipwalker.sim import Twin, gait_settings
+    from flipwalker.gait.settings import settings_for
+    from flipwalker.sim import Twin
     from flipwalker.sim.model import geometry
     from flipwalker.sim.terrain import Ledge
 
@@ -137,7 +138,7 @@ def slow_push(design: Design, drop: float, seconds: float = 9.0):
     g = geometry(slow)
     twin = Twin(slow, terrain=Ledge(drop, -g.e - 0.25 * g.end_radius))
     twin.advance(1.0)  # hang and settle
-    twin.set_leg("b", gait_settings(slow)["push_angle"])
+    twin.set_leg("b", settings_for(slow)["push_angle"])
     a, b, best, hinge, upright = twin.model.body("a").id, twin.model.body("b").id, -90.0, None, None
     for _ in range(int(seconds / 0.02)):
         twin.advance(0.02)
@@ -157,9 +158,9 @@ def static_reach(design: Design = MODEL_L, drops=None) -> dict:
     pushes that got it upright, "short_m": the lowest hinge of those that did not, "pushes": [(drop m,
     angle deg, hinge m)]}; None where no push fell on that side."""
     from flipwalker.design.climbing import height
-    from flipwalker.sim import gait_settings
+    from flipwalker.gait.settings import settings_for
 
-    eq3 = height(design.servo_offset, design.leg_length, theta=gait_settings(design)["push_angle"],
+    eq3 = height(design.servo_offset, design.leg_length, theta=settings_for(design)["push_angle"],
                  interface=design.interface_distance)
     if drops is None:
         drops = [eq3 + x for x in REACH_DROPS]

@@ -81,7 +81,7 @@ class Crew:
 
     def __init__(self, design, terrain, seed, starts, hook=None):
         from flipwalker.gait.sequencer import Sequencer
-        from flipwalker.sim import gait_settings
+        from flipwalker.gait.settings import settings_for
         from flipwalker.sim.loop import GaitLoop
         from flipwalker.sim.physics import World
 
@@ -91,7 +91,7 @@ class Crew:
         now = conditions()
         trials = [draw(robot_seed(seed, i)) for i in range(len(starts))] if now.spread else None
         self.world = World(design, terrain, seed, starts, trials=trials, profile=now.profile)
-        self.sequencers = [Sequencer(r, gait_settings(design)) for r in self.world.robots]
+        self.sequencers = [Sequencer(r, settings_for(design)) for r in self.world.robots]
         hooks = [] if hook is None else [lambda outcomes: hook(self.world)]
         self.loop = GaitLoop(self.world, self.sequencers, hooks=hooks)
 

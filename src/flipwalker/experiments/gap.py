@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments.harness import Record, Run, counted
-from flipwalker.gait.sequencer import DEFAULTS
+from flipwalker.gait.settings import DEFAULTS
 
 PLACEMENT = DEFAULTS["gap_placement"]  # m between the robot's front and the near edge, where cross_gap bridges:
 # the middle of the placements that cross 180 mm (5 to 30 mm, `placements`)

@@ -144,7 +144,7 @@ class Record:
 
 class Run:
     """A Twin with the shared Sequencer, ticked at the gait rate; `frame_hook(twin)` sees every tick, and
-    `gait` overrides the sequencer's settings (gait.sequencer.DEFAULTS, SI) for experiments on the gait,
+    `gait` overrides the sequencer's settings (gait.settings.DEFAULTS, SI) for experiments on the gait,
     `sensing` is the Twin's (sim.body.SENSING), and `spread` makes the seed a physical trial: the robot's
     uncertain parameters drawn from their ranges (sim.trials; `trial` holds them), not the datasheet robot
     (None: as conditions() says, off unless set), `operator` is the operator's wait between one command's end
@@ -158,8 +158,8 @@ class Run:
     def __init__(self, design: Design = MODEL_L, terrain="floor", seed: int = 0, frame_hook=None,
                  gait: dict | None = None, recorder=None, sensing: str = "robot", spread: bool | None = None,
                  operator: float | None = None):
-        from flipwalker.gait.sequencer import DEFAULTS, Sequencer
-        from flipwalker.sim import gait_settings
+        from flipwalker.gait.sequencer import Sequencer
+        from flipwalker.gait.settings import DEFAULTS, settings_for
 
         unknown = sorted(set(gait or {}) - set(DEFAULTS))
         if unknown:
@@ -175,7 +175,7 @@ class Run:
         self.operator = Operator(pause, seed if self.trial is not None else None) if pause > 0 else None
         self.operator_s, self._commands = 0.0, 0
         body = self.twin if recorder is None else recorder.tap(self.twin)
-        self.sequencer = Sequencer(body, {**gait_settings(design), **(gait or {})})
+        self.sequencer = Sequencer(body, {**settings_for(design), **(gait or {})})
         self.hook, self.recorder = frame_hook, recorder  # an experiment may put its own hook in
         if recorder is not None:
             recorder.follow(self.sequencer)

@@ -25,32 +25,7 @@ from flipwalker import protocol
 from flipwalker.gait import goto, maneuvers
 from flipwalker.gait.estimator import Estimator, other
 from flipwalker.gait.odometry import Odometry
-
-DEFAULTS = {
-    "leg_limit": math.radians(protocol.LEG_LIMIT_DEG),  # servo range either side of folded, rad
-    "push_angle": math.radians(133.0),  # legs' target when pushing the ground, rad
-    "pry_angle": -math.radians(133.0),  # stationary legs' target when lifting the stacked segment, rad
-    "rest_angle": 0.0,  # legs folded along their segment, rad
-    "leg_tolerance": math.radians(4.0),  # a leg is "there" within this, rad
-    "flip_timeout": 4.0,  # s from the push until the flip must have ended
-    "settle_time": 0.25,  # s the robot must stay at rest to count as landed or fallen back
-    "landed_quiet": 0.04,  # s of quiet IMUs (Estimator.quiet_for) that count as landed before settle_time
-    # has passed (automatic flip timing: benchmarks/gait_speed.py); None: always wait settle_time
-    "retract_timeout": 1.5,  # s allowed for legs to fold back
-    "retries": 1,  # further attempts after a failed flip (also from a segment propped on its edge)
-    "stall_rate": 0.3,  # rad/s: a flipping segment turning slower than this has stalled
-    "fold_at": 0.52,  # flip progress (share of the half turn) after which the pushing legs fold once they
-    # have reached their push angle (a slow servo's legs, folded earlier, drag the segment back)...
-    "coast_at": 0.7,  # ...or at once: by then the segment has outrun them
-    "drive_speed": 0.28,  # m/s on flat ground at full duty, b in tow (`run flat --mode drive`: L 0.289, S 0.303):
-    # the maneuvers' dead reckoning over short distances
-    "cycle_advance": 0.49,  # m a flip-walking cycle carries the robot on the level: two segment lengths,
-    # less about 1.3 % (`run flat --seeds 10`: Model L 0.493, S 0.435); gait_settings sets 2 x its segment
-    "gap_placement": 0.02,  # m short of a gap's edge from where cross_gap bridges it (Model L crosses 180 mm
-    # from 5-30 mm short: experiments.gap.placements)
-    "step_start": 0.10,  # m between the front and a step's face from where the cycle climbs highest
-    # (`flipwalker run step`: 80 to 120 mm are best for both models)
-}
+from flipwalker.gait.settings import DEFAULTS
 
 CYCLE_STEP = {("flat", "a"): 1, ("stacked", "b"): 2, ("flat", "b"): 3, ("stacked", "a"): 4}
 

@@ -59,11 +59,11 @@ def _controller(design, body, state, options):
     memory only); the lease and the deadman run on the wall clock: the one who must show signs of life does."""
     from flipwalker.gait.controller import Controller
     from flipwalker.gait.sequencer import Sequencer
+    from flipwalker.gait.settings import settings_for
     from flipwalker.gait.store import FileStore
-    from flipwalker.sim import gait_settings
 
     store = FileStore(str(state)) if state else None
-    return Controller(body, Sequencer(body, gait_settings(design)), store=store, clock=time.monotonic,
+    return Controller(body, Sequencer(body, settings_for(design)), store=store, clock=time.monotonic,
                       **(options or {}))
 
 

@@ -7,7 +7,6 @@ when first asked for, so the terrains and the model generator can be read (the C
 without it.
 """
 
-import math
 import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -25,15 +24,4 @@ def __getattr__(name):
     raise AttributeError("module 'flipwalker.sim' has no attribute %r" % (name,))
 
 
-def gait_settings(design):
-    """The plain dict of SI floats that gait.sequencer.Sequencer takes for `design`."""
-    limit = design.theta_max
-    return {
-        "leg_limit": limit,
-        "push_angle": limit - math.radians(2.0),
-        "pry_angle": -(limit - math.radians(2.0)),
-        "cycle_advance": 2.0 * design.segment_length,
-    }
-
-
-__all__ = ["SimulationError", "Twin", "World", "gait_settings"]
+__all__ = ["SimulationError", "Twin", "World"]

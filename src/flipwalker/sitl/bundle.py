@@ -26,9 +26,7 @@ FAKED = ("machine", "network")
 def build(folder, design, port, token=None):
     """Bundle the firmware into `folder` for `design` (its gait in config.json) serving on `port`; returns
     (token, settings as the board's config.load gives them)."""
-    from flipwalker.sim import gait_settings
-
-    report = firmware_build.build(folder, token=token, settings={"port": port, "gait": gait_settings(design)})
+    report = firmware_build.build(folder, token=token, settings={"port": port}, design=design)
     check_shared(folder)
     config = firmware_build.firmware_config()
     given = json.loads((Path(folder) / "config.json").read_text())
