@@ -107,6 +107,12 @@ class Snow:
 
 
 GRASS_MAT = 0.01  # m: the artificial grass mat's thickness, a step down onto the stones' bed
+MAT_BOX = 0.1  # m: how deep the mat's collision box reaches below its top, through the floor plane under it.
+# MuJoCo pushes a geom out of a box through the face nearest its centre: a shell end that lands 16-22 mm into
+# the soft pile (a flip's landing) had its centre past the middle of a 10 mm box, was pushed out through the
+# underside and held there against the floor plane by two ~1.2 kN contacts (4 of Model L's 10 course seeds,
+# at step 2). In a box this deep the top is always the nearest face, and the mat's soft contact bears the
+# robot as the `grass` plane does (the same landings; tests/sim/test_grass_mat.py).
 COURSE = (("grass", 1.0), ("rocks", 2.0), ("marble", 3.0))  # Fig. 6a's surfaces in a row, each to this x, m
 
 
@@ -114,8 +120,8 @@ def _course(seed):
     """Fig. 6a in a row: the robot starts on an artificial-grass mat that ends at x = 1 m, then river rocks
     to 2 m and marble stones to 3 m on a floor GRASS_MAT lower; floor beyond (COURSE)."""
     rng, start = random.Random(seed), -0.8
-    grass = _box("grass", ((start + COURSE[0][1]) / 2, 0, -GRASS_MAT / 2),
-                 ((COURSE[0][1] - start) / 2, 0.4, GRASS_MAT / 2), "0.3 0.6 0.25 1", "grass")
+    grass = _box("grass", ((start + COURSE[0][1]) / 2, 0, -MAT_BOX / 2),
+                 ((COURSE[0][1] - start) / 2, 0.4, MAT_BOX / 2), "0.3 0.6 0.25 1", "grass")
     out = [_plane(-GRASS_MAT), grass]
     for (_, x0), (kind, x1) in zip(COURSE, COURSE[1:]):
         out += _strewn(rng, kind, x0, x1, -GRASS_MAT, first=len(out))
