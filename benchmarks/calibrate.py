@@ -34,12 +34,12 @@ def main():
     from flipwalker.calibration import fit, goals
     from flipwalker.experiments.targets import measure
 
-    to, source = goals("paper")
+    goal = goals("paper")
     measure(0, "fit")  # imports and the first models compiled before the clock starts
     figures = {"fit_targets_s": seconds(lambda: measure(0, "fit"))}
     if args.held_out:
         figures["held_out_targets_s"] = seconds(lambda: measure(0, "held-out"))
-    fit_s = seconds(lambda: fit(to, source, trials=args.trials, workers=args.workers, check_seeds=0))
+    fit_s = seconds(lambda: fit(goal, trials=args.trials, workers=args.workers, check_seeds=0))
     box = reference_step()
     scale = 1e6 * box / REFERENCE_BOX_US
     figures.update(fit_s=fit_s, trials=args.trials, workers=args.workers, projected_60_s=60 * fit_s / args.trials,

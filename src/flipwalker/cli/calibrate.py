@@ -1,4 +1,4 @@
-"""`flipwalker calibrate --to paper|FILE`: fit a calibration profile to measurements (flipwalker.calibration)
+"""`flipwalker calibrate --to paper|FILE.mcap|FILE`: fit a calibration profile to measurements (flipwalker.calibration)
 and write it as JSON, with a plot of each fit target's residual over the trials beside it.
 
 Targets in SI inside; the table shows them in their edge units (mm, BL/s). Errors are one line, exit 2.
@@ -16,32 +16,24 @@ from flipwalker.cli.errors import Command, fail
 from flipwalker.cli.kit import echo_json
 
 
-def _shown(target, value) -> str:
-    if value is None:
-        return "—"
-    return f"{value:.2f}" if target.outcome else f"{value * target.factor:.4g}"
-
-
-def _table(result, title: str) -> None:
+def _table(goal, result, title: str) -> None:
+    """Each figure the fit counted, then each it held out: goal, the best profile's value, the held-out check's
+    (the paper's targets: over drawn robots), the residual in its tolerance, met."""
     from rich.table import Table
 
-    from flipwalker.experiments.targets import TARGETS
-
     table = Table(title=title)
-    for col in ("target", "role", "goal", "fitted (seed)", "over drawn robots", "residual", "tolerance", "met"):
-        table.add_column(col, justify="left" if col in ("target", "role") else "right")
-    for t in TARGETS:
-        checked = result.check.get(t.name, {})
-        measured = result.measured.get(t.name)
-        mean = checked.get("mean")
-        residual = checked.get("residual")
-        if residual is None and t.name in result.to:
-            residual = t.residual(measured, result.to[t.name])
-        table.add_row(f"{t.label}{' (' + t.unit + ')' if t.unit and not t.outcome else ''}", t.role,
-                      _shown(t, result.to.get(t.name, t.paper)), _shown(t, measured), _shown(t, mean),
-                      "—" if residual is None else (f"{residual:+.2f}" if t.outcome else f"{residual:+.0%}"),
-                      "equal" if t.outcome else f"{t.tolerance:.0%}",
-                      "—" if not checked else ("yes" if checked.get("met") else "no"))
+    for col in ("figure", "role", "goal", "fitted", "checked" if goal.kind == "recording" else "over drawn robots",
+                "residual", "tolerance", "met"):
+        table.add_column(col, justify="left" if col in ("figure", "role") else "right")
+    for name in dict.fromkeys([*result.rows, *result.check]):
+        fitted, checked = result.rows.get(name, {}), result.check.get(name, {})
+        row = checked or fitted
+        residual, outcome = row.get("residual"), row.get("tolerance") == 0
+        table.add_row(goal.label(name), row.get("role", ""), goal.shown(name, row.get("goal")),
+                      goal.shown(name, fitted.get("measured")), goal.shown(name, checked.get("mean")),
+                      "—" if residual is None else (f"{residual:+.2f}" if outcome else f"{residual:+.0%}"),
+                      "equal" if outcome else f"{row.get('tolerance', 0):.0%}",
+                      "—" if not row else ("yes" if row.get("met") else "no"))
     tables().print(table)
 
 
@@ -60,23 +52,22 @@ def _factors(result) -> None:
     tables().print(table)
 
 
-def plot(result, path: Path) -> None:
-    """Each fit target's residual (in its tolerances) over the trials, and the best loss so far."""
+def plot(goal, result, path: Path) -> None:
+    """Each fit figure's residual (in its tolerances) over the trials, and the best loss so far."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from flipwalker.experiments.targets import TARGET
-
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     numbers = [t["number"] for t in result.trials]
-    for name, goal in result.to.items():
-        if TARGET[name].role != "fit":
-            continue
-        values = [t["measured"].get(name) for t in result.trials]
-        top.plot(numbers, [None if v is None else (v / goal - 1) / TARGET[name].tolerance for v in values], ".",
-                 label=TARGET[name].label)
+    for name in goal.fitted():
+        scaled = []
+        for t in result.trials:
+            row = goal.row(name, t["measured"].get(name))
+            scaled.append(None if row["residual"] is None or not row["tolerance"] else
+                          row["residual"] / row["tolerance"])
+        top.plot(numbers, scaled, ".", label=goal.label(name))
     top.axhspan(-1, 1, color="0.9")
     top.set_ylabel("residual / tolerance")
     top.legend(fontsize=7)
@@ -84,7 +75,7 @@ def plot(result, path: Path) -> None:
     for t in result.trials:
         lowest = min(lowest, t["loss"])
         best.append(lowest)
-    bottom.semilogy(numbers, best)
+    bottom.semilogy(numbers, [max(b, 1e-6) for b in best])
     bottom.set_xlabel("trial")
     bottom.set_ylabel("best loss so far")
     fig.tight_layout()
@@ -97,9 +88,10 @@ def register(app: typer.Typer) -> None:
 
 
 def calibrate(
-        to: Annotated[str, typer.Option(metavar="paper|FILE", help="what to fit: the paper's measurements, or a JSON "
-                                        "file {\"targets\": {name: SI value}} (names: flipwalker.experiments.targets)")]
-        = "paper",
+        to: Annotated[str, typer.Option(metavar="paper|FILE.mcap|FILE", help="what to fit: the paper's measurements; "
+                                        "a recording (run --log, serve [--robot URL] --log: its flips' IMU traces, "
+                                        "durations and cell current); or a JSON file {\"targets\": {name: SI "
+                                        "value}} (names: flipwalker.experiments.targets)")] = "paper",
         trials: Annotated[int, typer.Option(min=1, max=2000, help="profiles to try (a resumed study counts its own)")] = 60,
         workers: Annotated[int, typer.Option(min=1, max=256, help="local processes measuring profiles at once")] = 2,
         scheduler: Annotated[Optional[str], typer.Option(
@@ -128,11 +120,11 @@ def calibrate(
     if not out.parent.is_dir():
         fail(f"--out {out}: no folder {out.parent}")
     try:
-        goals, source = calibration.goals(to)
+        goal = calibration.goals(to)
         with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                       console=Console(stderr=True), disable=as_json, transient=True) as bar:
             task = bar.add_task("calibrating: profiles tried", total=trials + check_seeds)
-            result = calibration.fit(goals, source, free, trials=trials, workers=workers, scheduler=scheduler,
+            result = calibration.fit(goal, free, trials=trials, workers=workers, scheduler=scheduler,
                                      study=study, seed=seed, check_seeds=check_seeds,
                                      progress=lambda done, total: bar.update(task, completed=done, total=total))
     except CalibrationError as e:
@@ -147,17 +139,18 @@ def calibrate(
         import json
 
         out.write_text(json.dumps(profile, indent=1) + "\n")
-        plot(result, out.with_suffix(".png"))
+        plot(goal, result, out.with_suffix(".png"))
     except OSError as e:
         fail(f"--out {out}: {e.strerror or e}")
     if as_json:
         echo_json(profile)
         return
-    _table(result, f"Calibration to {source}: loss {result.loss:.3g} (datasheet twin "
+    _table(goal, result, f"Calibration to {goal.source}: loss {result.loss:.3g} (datasheet twin "
                    f"{result.datasheet_loss if result.datasheet_loss is None else format(result.datasheet_loss, '.3g')})"
                    f", {len(result.trials)} trials")
     _factors(result)
     held = [k for k, v in result.check.items() if v["role"] == "held-out"]
     missed = [k for k in held if not result.check[k]["met"]]
-    typer.echo(f"held-out targets met: {len(held) - len(missed)} of {len(held)}"
-               + (f" (missed: {', '.join(missed)})" if missed else "") + f"; wrote {out} and {out.with_suffix('.png')}")
+    typer.echo(f"held out, met: {len(held) - len(missed)} of {len(held)}" + (f" (missed: {', '.join(missed)})"
+               if missed else "") + f"; pinned down (spread within 10 %): {', '.join(result.identified) or 'none'}; "
+               f"wrote {out} and {out.with_suffix('.png')}")

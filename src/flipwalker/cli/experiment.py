@@ -15,6 +15,7 @@ from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, Group, fail
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.lengths import SMALLEST, plausible
+from flipwalker.experiments.spec import Refused
 
 KEYWORD = inspect.Parameter.KEYWORD_ONLY
 
@@ -69,7 +70,10 @@ def command(experiment):
                 progress(len(results), None)
             return results
 
-        results = spinning(f"{experiment.name}, {design.name}", as_json, work)
+        try:
+            results = spinning(f"{experiment.name}, {design.name}", as_json, work)
+        except Refused as e:
+            fail(str(e))
         if as_json:
             echo_json({"experiment": experiment.name, "model": design.name, "options": options,
                        "runs": [{"seed": s, **r.as_row()} for s, r in results]})

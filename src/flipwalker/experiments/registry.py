@@ -13,7 +13,7 @@ import os
 
 from flipwalker.experiments.column import MAX_ROBOTS, SPACING
 from flipwalker.experiments.gap import PLACEMENT
-from flipwalker.experiments.spec import MM, Experiment, Measure, Option
+from flipwalker.experiments.spec import MM, Experiment, Measure, Option, Refused
 from flipwalker.protocol import DONE, GOTO_WAYS
 
 EXPERIMENTS: dict = {}
@@ -116,18 +116,33 @@ def _terrain(design, o, seed):
     return TERRAIN.result({**r.as_dict(), "success": float(r.success)}, r.outcome)
 
 
+def _factor_options() -> tuple:
+    """An option for each calibration factor (sim.profile.FACTORS): None leaves the run's own."""
+    from flipwalker.sim.profile import FACTORS
+
+    return tuple(Option(f.name, f.name, float, None, help=f"x the datasheet twin's ({f.low:g}-{f.high:g}; "
+                        "default: the run's --calibration, else 1)", low=f.low, high=f.high, closed=True)
+                 for f in FACTORS)
+
+
+def _profile(o) -> dict:
+    """The profile the factor options give over the run's own (its --calibration, else the datasheet's)."""
+    from flipwalker.experiments.harness import conditions
+    from flipwalker.sim.profile import DATASHEET, FACTORS
+
+    base = conditions().profile or DATASHEET
+    return {f.name: base[f.name] if o[f.name] is None else o[f.name] for f in FACTORS}
+
+
 def _targets(design, o, seed):
     """The paper's targets on the profile the options give; a factor or spread left None is the run's own
     (`run --calibration F --nominal paper_targets` measures F's mean robot)."""
     from flipwalker.experiments.harness import Conditions, conditions, under
     from flipwalker.experiments.targets import TARGETS, loss, measure
-    from flipwalker.sim.profile import DATASHEET, FACTORS
 
     now = conditions()
-    base = now.profile or DATASHEET
-    profile = {f.name: base[f.name] if o[f.name] is None else o[f.name] for f in FACTORS}
     spread = now.spread if o["spread"] is None else bool(o["spread"])
-    with under(Conditions(spread, now.operator_s, profile)):
+    with under(Conditions(spread, now.operator_s, _profile(o))):
         found = measure(seed, o["role"])
     unmeasured = [t.label for t in TARGETS if t.name in found and found[t.name] is None]
     return TARGETS_RUN.result({**{t.name: found.get(t.name) for t in TARGETS}, "loss": loss(found)},
@@ -234,12 +249,8 @@ COLUMN = register(Experiment("column", (
 
 def _target_experiment():
     from flipwalker.experiments.targets import ROLES, TARGETS
-    from flipwalker.sim.profile import FACTORS
 
-    factors = tuple(Option(f.name, f.name, float, None, help=f"x the datasheet twin's ({f.low:g}-{f.high:g}; "
-                           "default: the run's --calibration, else 1)", low=f.low, high=f.high, closed=True)
-                    for f in FACTORS)
-    return Experiment("paper_targets", factors + (
+    return Experiment("paper_targets", _factor_options() + (
         Option("role", "role", str, "fit", help="which targets: the fit's, the held-out ones, or all", choices=ROLES),
         Option("spread", "spread", int, None, help="1: the seed draws the robot around the profile (sim.trials), "
                "0: the mean robot (default: the run's --spread/--nominal)", low=0, high=1, closed=True)),
@@ -249,6 +260,39 @@ def _target_experiment():
 
 
 TARGETS_RUN = register(_target_experiment())
+
+
+def _replay(design, o, seed):
+    """A recording's commands replayed on the profile the options give (experiments.replay); the
+    features of the replay and their loss against the recording's, the fit half and the held-out half."""
+    from flipwalker.experiments.harness import Conditions, under
+    from flipwalker.experiments.replay import features, from_mcap, loss, replay
+
+    if o["recording"] is None:
+        raise Refused("replay needs --recording FILE.mcap")
+    trace = from_mcap(o["recording"])
+    with under(Conditions(False, 0.0, _profile(o))):
+        found = features(replay(trace, design), trace)
+    goals = features(trace)
+    out = {f"{part}_{k}": v for part, values in found.items() for k, v in values.items()}
+    out.update(loss=loss(found["fit"], goals["fit"]), held_out_loss=loss(found["held_out"], goals["held_out"]))
+    return REPLAY.result(out, DONE)
+
+
+def _replay_experiment():
+    from flipwalker.experiments.replay import FEATURES, PARTS
+
+    return Experiment("replay", _factor_options() + (
+        Option("recording", "recording", str, None, help="the MCAP recording whose commands are replayed "
+               "(run --log, serve --log)"),),
+        tuple((f"{part}_{k}", "float64") for part in PARTS for k in FEATURES)
+        + (("loss", "float64"), ("held_out_loss", "float64")),
+        Measure("loss", "the replay's loss against the recording (its first half of flips, in tolerances)", ""),
+        _replay, "a recording's commands replayed on a calibration profile, its IMU and cell features compared "
+        "(flipwalker calibrate --to FILE.mcap)")
+
+
+REPLAY = register(_replay_experiment())
 
 
 def _plugins() -> list:

@@ -13,12 +13,18 @@ MM = 1e-3
 NAME = "abcdefghijklmnopqrstuvwxyz_"  # an experiment's or option's name: lower case and underscores
 
 
+class Refused(ValueError):
+    """An input an experiment cannot run on (a recording that is not one, say), in one sentence: `run` prints
+    it and exits 2, a sweep's row carries it."""
+
+
 @dataclass(frozen=True)
 class Option:
     """An experiment option: `--NAME` (run) or `--param NAME=...` (sweep) sets it, in `unit`; the row
     carries it as `column`, SI.
 
-    default and bounds are SI (factor: edge unit to SI); kind is float, int or str (str: one of choices)."""
+    default and bounds are SI (factor: edge unit to SI); kind is float, int or str (str: one of choices, or
+    any text where there are none: a file's path)."""
 
     name: str
     column: str
@@ -35,6 +41,8 @@ class Option:
     def check(self, value) -> str | None:
         """Why `value` (SI) is not allowed, or None."""
         if self.kind is str:
+            if not self.choices:
+                return None if isinstance(value, str) and value else "a text (a file's path)"
             return None if value in self.choices else f"allowed: {', '.join(self.choices)}"
         if not (isinstance(value, (int, float)) and math.isfinite(value)):
             return "a finite number"
