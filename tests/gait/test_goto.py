@@ -7,8 +7,9 @@ import math
 import pytest
 
 from flipwalker import protocol
-from flipwalker.gait.goto import AIM, ARRIVED_M, BACK_M, MANEUVERS, aim, along, goto, plan, wrapped
+from flipwalker.gait.goto import AIM, ARRIVED_M, BACK_M, aim, along, goto, plan, wrapped
 from flipwalker.gait.maneuvers import MANEUVERS as OTHERS
+from flipwalker.gait.sequencer import MANEUVERS
 
 
 def pose(x=0.0, y=0.0, yaw=0.0):

@@ -183,5 +183,3 @@ def rest(seq, timeout, hold=0.0):
         yield None
     return protocol.DONE
 
-
-MANEUVERS = dict(maneuvers.MANEUVERS, goto=goto)  # every maneuver the sequencer runs, by command name

@@ -28,6 +28,7 @@ from flipwalker.gait.odometry import Odometry
 from flipwalker.gait.settings import DEFAULTS
 
 CYCLE_STEP = {("flat", "a"): 1, ("stacked", "b"): 2, ("flat", "b"): 3, ("stacked", "a"): 4}
+MANEUVERS = dict(maneuvers.MANEUVERS, goto=goto.goto)  # every maneuver the sequencer runs, by command name
 
 
 class Sequencer:
@@ -101,9 +102,9 @@ class Sequencer:
             task = _task(self.stack())
         elif name == "leg":
             task = self._leg(command["segment"], math.radians(command["angle"]))
-        elif name in goto.MANEUVERS:
+        elif name in MANEUVERS:
             self.timeline = maneuvers.Timeline(self)
-            task = goto.MANEUVERS[name](self, command)
+            task = MANEUVERS[name](self, command)
         else:
             raise ValueError("the sequencer does not run %r" % (name,))
         self._task = task
