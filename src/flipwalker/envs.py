@@ -65,6 +65,7 @@ ENERGY_WEIGHT = 0.01
 ACC_RANGE, GYRO_RANGE = 16.0 * G, math.radians(2000.0)  # MPU-6050 full scale, m/s^2 and rad/s
 HIGH = np.array([ACC_RANGE] * 3 + [GYRO_RANGE] * 3 + [ACC_RANGE] * 3 + [GYRO_RANGE] * 3
                 + [math.pi] * 2 + [MAX_SPEED] * 2 + [math.pi], dtype=np.float32)
+IMU_HIGH = HIGH[:12].tolist()  # the first 12: both IMUs' full scales, as the observation's float32 bounds
 
 
 class FlipWalkerEnv(gym.Env):
@@ -135,10 +136,9 @@ class FlipWalkerEnv(gym.Env):
         t = self.twin
         (acc_a, gyro_a), (acc_b, gyro_b) = t.imu("a"), t.imu("b")
         bend = math.remainder(tilt(acc_b) - tilt(acc_a), 2.0 * math.pi)
-        obs = np.array(acc_a + gyro_a + acc_b + gyro_b + (t.leg_angle("a"), t.leg_angle("b"))
-                       + t.wheel_speeds() + (bend,), dtype=np.float32)
-        np.clip(obs[:12], -HIGH[:12], HIGH[:12], out=obs[:12])  # the IMU saturates at its full scale
-        return obs
+        imu = [min(high, max(-high, v)) for v, high in zip(acc_a + gyro_a + acc_b + gyro_b, IMU_HIGH)]  # the IMU
+        # saturates at its full scale (in Python: a numpy clip of 12 values costs more than the list)
+        return np.array(imu + [t.leg_angle("a"), t.leg_angle("b"), *t.wheel_speeds(), bend], dtype=np.float32)
 
     def _info(self, centroid):
         return {"centroid": centroid, "energy_j": self.twin.power.energy,
@@ -171,15 +171,19 @@ class FlipWalkerEnv(gym.Env):
     def _targets(self, action):
         """Validate `action` fully before anything moves, clip it to the box; returns (leg a, leg b, left,
         right) in SI."""
-        try:
-            a = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"action {action!r}: expected 4 numbers in [-1, 1]") from None
-        if a.shape != (4,):
-            raise ValueError(f"action of shape {a.shape}: expected (4,) = leg a, leg b, wheel left, wheel right")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action {a.tolist()}: every entry must be finite")
-        a0, a1, a2, a3 = (min(1.0, max(-1.0, v)) for v in a.tolist())  # into the box
+        if isinstance(action, np.ndarray) and action.shape == (4,) and action.dtype.kind in "fi":
+            values = action.tolist()  # what an agent gives: no conversion needed
+        else:
+            try:
+                a = np.asarray(action, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(f"action {action!r}: expected 4 numbers in [-1, 1]") from None
+            if a.shape != (4,):
+                raise ValueError(f"action of shape {a.shape}: expected (4,) = leg a, leg b, wheel left, wheel right")
+            values = a.tolist()
+        if not all(map(math.isfinite, values)):
+            raise ValueError(f"action {values}: every entry must be finite")
+        a0, a1, a2, a3 = (min(1.0, max(-1.0, v)) for v in values)  # into the box
         limit = self.twin.leg_limit  # |a| <= 1, so |a * limit| <= limit exactly
         return a0 * limit, a1 * limit, a2, a3
 

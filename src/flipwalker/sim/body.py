@@ -90,6 +90,7 @@ class RobotBody(Body):
         self._motors = itemgetter(self._servo["a"], self._servo["b"], *self._wheel)  # actuator forces
         self._duties = itemgetter(*self._wheel)  # the driver's duty of each wheel motor
         self._speeds = itemgetter(self._servo_v["a"], self._servo_v["b"], *self._wheel_v)  # and their speeds
+        self._wheel_qvel = itemgetter(*self._wheel_v)
         self._sensor = {}
         for s in "ab":  # acc then gyro of one segment: one slice of six readings
             acc, gyro = (int(m.sensor_adr[m.sensor(p + kind + "_" + s).id]) for kind in ("acc", "gyro"))
@@ -222,8 +223,9 @@ class RobotBody(Body):
         """Encoder speeds where the Design fits encoders (or sensing "measured"), else the firmware's estimate
         from the duties, rad/s."""
         if self._encoders:
-            return tuple(float(self.data.qvel[i]) for i in self._wheel_v)
-        return tuple(wheel_speed(float(self.data.ctrl[i]), self._wheel_no_load) for i in self._wheel)
+            return self._wheel_qvel(self.data.qvel.tolist())
+        left, right = self._duties(self.data.ctrl.tolist())
+        return wheel_speed(left, self._wheel_no_load), wheel_speed(right, self._wheel_no_load)
 
     def imu(self, segment):
         check_segment(segment)
