@@ -31,7 +31,10 @@ registered TimeLimit, after max_episode_steps.
 reset(seed=...) is reproducible: the same seed gives the same terrain (a seeded one such as rocks or
 marble gets new stones from each seed) and the same observations bit for bit; reset() without a seed keeps
 the terrain and draws new sensor noise. reset(options={"terrain": name, "model": "S" | "L" | Design})
-changes the ground or the robot from that episode on.
+changes the ground or the robot from that episode on. With spread=True every reset draws a physical robot
+(sim.trials: frictions, masses, servo and motor spread, start heading, each from its documented range) from
+the env's seeded generator and builds a twin of it: domain randomization for a policy that must work on a
+robot it was not trained on (info["trial"] says which; a rebuild costs about one compile of the model).
 
 render_mode "rgb_array" returns the onboard camera (segment a's) by default, or with camera="chase" a
 third-person camera following the robot, uint8 (height, width, 3), 320 x 240 unless width/height say
@@ -86,6 +89,7 @@ class FlipWalkerEnv(gym.Env):
     | `height`      | **int**         | `240`       | rgb_array frame height, px (up to 480)                                 |
     | `calibration` | **str or dict** | `None`      | the robot's calibration profile: a file, a shipped name or factors     |
     |               |                 |             | (flipwalker.sim.profile; None: the datasheet twin)                     |
+    | `spread`      | **bool**        | `False`     | each reset draws a physical robot around that profile (sim.trials)    |
 
     ## Checking
     `gymnasium.utils.env_checker.check_env` opens every declared render mode, "human" too, which needs a
@@ -100,7 +104,7 @@ class FlipWalkerEnv(gym.Env):
 
     def __init__(self, design: Design = MODEL_L, terrain: str = "floor", arena: float = 3.0, fall: float = 0.05,
                  render_mode: str | None = None, camera: str = "onboard", width: int = 320, height: int = 240,
-                 calibration: str | dict | None = None):
+                 calibration: str | dict | None = None, spread: bool = False):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode {render_mode!r}: allowed None, 'human' or 'rgb_array'")
         if camera not in CAMERAS:
@@ -110,7 +114,7 @@ class FlipWalkerEnv(gym.Env):
         if render_mode == "human" and not has_display():
             raise RuntimeError("render_mode='human' needs a desktop display (DISPLAY is not set); "
                                "use render_mode='rgb_array'")
-        self.profile = _profile(calibration)
+        self.profile, self.spread, self.trial = _profile(calibration), bool(spread), None
         self.render_mode, self.camera, self.size = render_mode, camera, (width, height)
         self.arena, self.fall = arena, fall
         self._views = {}  # "chase" -> ChaseCamera, "human" -> PacedViewer, made on first use
@@ -119,9 +123,11 @@ class FlipWalkerEnv(gym.Env):
         self.observation_space = spaces.Box(-HIGH, HIGH, dtype=np.float32)
         self._ended, self._start, self._clock0 = True, (0.0, 0.0, 0.0), 0.0
 
-    def _build(self, design, terrain, terrain_seed):
-        """A fresh Twin of `design` on `terrain` laid out from `terrain_seed` (the old one's views closed)."""
-        twin = Twin(design=design, terrain=terrain, seed=terrain_seed, profile=self.profile)  # an unknown terrain raises
+    def _build(self, design, terrain, terrain_seed, trial=None):
+        """A fresh Twin of `design` (the drawn robot `trial`, None: the mean one) on `terrain` laid out from
+        `terrain_seed` (the old one's views closed)."""
+        twin = Twin(design=design, terrain=terrain, seed=terrain_seed, trial=trial, profile=self.profile)  # an
+        # unknown terrain raises
         if hasattr(self, "twin"):
             self._close_views()
         self.twin, self.design, self.terrain_seed = twin, design, terrain_seed
@@ -144,6 +150,12 @@ class FlipWalkerEnv(gym.Env):
         return {"centroid": centroid, "energy_j": self.twin.power.energy,
                 "time_s": self.twin.now() - self._clock0}  # since the episode's reset
 
+    def _reset_info(self, centroid):
+        info = self._info(centroid)
+        if self.spread:
+            info["trial"] = dict(self.trial)  # the robot this episode runs
+        return info
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Back to the settled initial pose; a seed (or options) lays the ground out afresh, see the module
         docstring. The twin's noise seed comes from the env's seeded generator."""
@@ -157,7 +169,12 @@ class FlipWalkerEnv(gym.Env):
         terrain_seed = self.terrain_seed
         if seed is not None:
             terrain_seed = int(self.np_random.integers(2**31 - 1)) if _seeded(terrain) else 0
-        if (design, terrain, terrain_seed) != (self.design, self.twin.terrain, self.terrain_seed):
+        if self.spread:  # a new robot every episode
+            from flipwalker.sim.trials import draw
+
+            self.trial = draw(int(self.np_random.integers(2**31 - 1)))
+            self._build(design, terrain, terrain_seed, self.trial)
+        elif (design, terrain, terrain_seed) != (self.design, self.twin.terrain, self.terrain_seed):
             self._build(design, terrain, terrain_seed)
         self.twin.reset(seed=int(self.np_random.integers(2**31 - 1)))
         self._ended = False
@@ -166,7 +183,7 @@ class FlipWalkerEnv(gym.Env):
         if self.render_mode == "human":
             self._human().clock.restart()
             self.render()
-        return self._obs(), self._info(self._start)
+        return self._obs(), self._reset_info(self._start)
 
     def _targets(self, action):
         """Validate `action` fully before anything moves, clip it to the box; returns (leg a, leg b, left,
