@@ -67,6 +67,21 @@ def test_a_fit_to_a_recording_recovers_the_servo_it_pins_down(hidden, tmp_path):
     assert profile["targets"]["fit_flip_s"]["role"] == "fit"
 
 
+def test_a_multi_objective_fit_keeps_the_front_of_motion_against_current(hidden, tmp_path):
+    out = tmp_path / "multi.json"
+    result = runner.invoke(app, ["calibrate", "--to", str(hidden), "--factors", "servo_speed,servo_torque",
+                                 "--trials", "6", "--workers", "2", "--multi", "--out", str(out), "--json"])
+    assert result.exit_code == 0, result.output
+    profile = json.loads(out.read_text())
+    front = profile["pareto"]
+    assert front and all(set(p["objectives"]) == {"motion", "current"} for p in front)
+    for p in front:
+        assert p["loss"] == pytest.approx(sum(p["objectives"].values()))
+        assert not any(all(q["objectives"][k] <= p["objectives"][k] for k in p["objectives"]) and q["loss"] < p["loss"]
+                       for q in front)  # none on the front is beaten in both by another
+    assert profile["loss"] == min(p["loss"] for p in front)  # the profile: the front's lowest total
+
+
 def test_recordings_that_cannot_be_fitted_are_one_line(tmp_path):
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(b"not an mcap")

@@ -23,7 +23,8 @@ from flipwalker.sim.profile import DATASHEET, FACTORS
 
 FAILED_LOSS = 1e4  # a profile whose point did not run (diverged, invalid): the worst score, not a crash
 SPREAD_LOSS = 1.0  # a fit within this much loss of the best is as good as the data can tell
-IDENTIFIED = 0.10  # a factor whose spread among the near-best fits is within +-10 % of its value is pinned down
+IDENTIFIED = 0.10  # a factor whose spread among the near-best fits is within +-10 % of its value is pinned down,
+MIN_NEAR = 3  # ...where at least this many fits are near the best (one fit alone has no spread to read)
 
 __all__ = ["CalibrationError", "Fit", "check", "fit"]
 
@@ -45,13 +46,14 @@ class Fit:
     check: dict = field(default_factory=dict)  # held out: figure -> {"values", "mean", "goal", "residual", "met"}
     spread: dict = field(default_factory=dict)  # factor -> [low, high]
     identified: list = field(default_factory=list)  # the free factors the spread pins within IDENTIFIED
+    pareto: list = field(default_factory=list)  # multi-objective: the front, {"number", "factors", "loss", "objectives"}
     trials: list = field(default_factory=list)  # {"number", "factors", "loss", "measured"}
 
     def profile(self, name: str, versions: dict) -> dict:
         """The profile JSON `run --calibration FILE` reads ("factors") with everything the fit found."""
         return {"name": name, "fitted_to": self.source, "kind": self.kind, "factors": self.factors,
                 "free": self.free, "loss": self.loss, "datasheet_loss": self.datasheet_loss, "targets": self.rows,
-                "check": self.check, "spread": self.spread, "identified": self.identified,
+                "check": self.check, "spread": self.spread, "identified": self.identified, "pareto": self.pareto,
                 "trials": len(self.trials), "versions": versions}
 
     def as_dict(self) -> dict:
@@ -74,8 +76,9 @@ def _measure(points, workers, scheduler) -> dict:
     return rows
 
 
-def _study(path, seed: int, to: dict, free: list):
-    """The Optuna study, from the journal at `path` if there is one (its goals must be these)."""
+def _study(path, seed: int, to: dict, free: list, objectives: list):
+    """The Optuna study, from the journal at `path` if there is one (its goals must be these): one objective
+    (the loss), or one per group of `objectives` (multi-objective TPE: its Pareto front)."""
     import optuna
     from optuna.samplers import TPESampler
 
@@ -88,8 +91,8 @@ def _study(path, seed: int, to: dict, free: list):
         storage = JournalStorage(JournalFileBackend(str(path)))
     sampler = TPESampler(seed=seed, multivariate=True, constant_liar=True, n_startup_trials=8)
     study = optuna.create_study(study_name="flipwalker-calibrate", storage=storage, sampler=sampler,
-                                direction="minimize", load_if_exists=True)
-    asked = {"to": to, "free": free}
+                                directions=["minimize"] * max(1, len(objectives)), load_if_exists=True)
+    asked = {"to": to, "free": free, "objectives": objectives}
     if "asked" in study.user_attrs and study.user_attrs["asked"] != asked:
         raise CalibrationError(f"the study in {path} fitted other goals or factors: give another --study, or "
                                "delete it to start over")
@@ -98,9 +101,12 @@ def _study(path, seed: int, to: dict, free: list):
 
 
 def fit(goal, free=None, fixed: dict | None = None, trials: int = 60, workers: int = 2,
-        scheduler: str | None = None, study=None, seed: int = 0, check_seeds: int = 5, progress=None) -> Fit:
+        scheduler: str | None = None, study=None, seed: int = 0, check_seeds: int = 5, progress=None,
+        multi: bool = False) -> Fit:
     """Fit the factors named in `free` (default: all) to `goal` (calibration.goals); progress(done, total)
-    after each trial, then after the held-out check (done past total). The rest stay at `fixed` (default 1)."""
+    after each trial, then after the held-out check (done past total). The rest stay at `fixed` (default 1).
+    `multi`: one objective per group of the goal's figures (goal.groups(): where they conflict, the fit
+    keeps its Pareto front; the profile is the front's lowest total loss) instead of their one sum."""
     import optuna
 
     free = [f.name for f in FACTORS] if free is None else list(free)
@@ -109,7 +115,8 @@ def fit(goal, free=None, fixed: dict | None = None, trials: int = 60, workers: i
         raise CalibrationError(f"factors {', '.join(unknown) or '(none)'}: choose from {', '.join(DATASHEET)}")
     base = {**DATASHEET, **(fixed or {})}
     ranges = {f.name: optuna.distributions.FloatDistribution(f.low, f.high) for f in FACTORS if f.name in free}
-    st = _study(study, seed, goal.to, free)
+    objectives = list(goal.groups()) if multi else []
+    st = _study(study, seed, goal.to, free, objectives)
     if not st.trials:
         st.enqueue_trial({k: base[k] for k in free})  # the datasheet twin (or the fixed base) first
     total = max(trials, len(st.trials))
@@ -120,15 +127,15 @@ def fit(goal, free=None, fixed: dict | None = None, trials: int = 60, workers: i
         for t, p in zip(batch, points):
             row = rows.get(p.key)
             if row is None or row["status"] != "ok":
-                st.tell(t, FAILED_LOSS)
+                st.tell(t, [FAILED_LOSS] * len(objectives) if objectives else FAILED_LOSS)
                 continue
             value, measured, held_out = goal.score(row)
             t.set_user_attr("measured", measured)
             t.set_user_attr("held_out", held_out)  # kept unread until the fit has ended
-            st.tell(t, value)
+            st.tell(t, goal.losses(measured) if objectives else value)
         if progress is not None:
             progress(_finished(st), total)
-    return _summarise(st, goal, free, base, workers, scheduler, seed, check_seeds, progress, total)
+    return _summarise(st, goal, free, base, workers, scheduler, seed, check_seeds, progress, total, objectives)
 
 
 def _finished(study) -> int:
@@ -137,22 +144,30 @@ def _finished(study) -> int:
     return sum(t.state in (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.FAIL) for t in study.trials)
 
 
-def _summarise(st, goal, free, base, workers, scheduler, seed, check_seeds, progress, total) -> Fit:
+def _loss(trial):
+    """A finished trial's total loss (the sum of its objectives), None if it has none."""
+    return None if trial.values is None else sum(trial.values)
+
+
+def _summarise(st, goal, free, base, workers, scheduler, seed, check_seeds, progress, total, objectives) -> Fit:
     """The Fit of a finished study: its best, the datasheet's loss, the spread, the held-out check."""
-    done = [t for t in st.trials if t.value is not None and t.value < FAILED_LOSS]
+    done = [t for t in st.trials if _loss(t) is not None and max(t.values) < FAILED_LOSS]
     if not done:
         raise CalibrationError("no profile could be measured (every trial failed): see the sweep's errors")
-    best = min(done, key=lambda t: t.value)
+    front = st.best_trials if objectives else []
+    best = min(front or done, key=_loss)
     factors = {**base, **best.params}
-    near = [t for t in done if t.value <= best.value + SPREAD_LOSS]
+    near = [t for t in done if _loss(t) <= _loss(best) + SPREAD_LOSS]
     spread = {k: [min(t.params[k] for t in near), max(t.params[k] for t in near)] for k in free}
-    identified = [k for k in free if spread[k][1] - spread[k][0] <= 2 * IDENTIFIED * factors[k]]
-    first = st.trials[0] if st.trials and st.trials[0].value is not None else None
+    identified = [k for k in free if len(near) >= MIN_NEAR and spread[k][1] - spread[k][0] <= 2 * IDENTIFIED * factors[k]]
+    first = _loss(st.trials[0]) if st.trials else None
     measured = dict(best.user_attrs.get("measured", {}))
-    result = Fit(goal.to, goal.source, free, factors, best.value, None if first is None else first.value, measured,
+    result = Fit(goal.to, goal.source, free, factors, _loss(best), first, measured,
                  kind=goal.kind, rows={k: goal.row(k, v) for k, v in measured.items()}, spread=spread,
                  identified=identified,
-                 trials=[{"number": t.number, "factors": {**base, **t.params}, "loss": t.value,
+                 pareto=[{"number": t.number, "factors": {**base, **t.params}, "loss": _loss(t),
+                          "objectives": dict(zip(objectives, t.values))} for t in front],
+                 trials=[{"number": t.number, "factors": {**base, **t.params}, "loss": _loss(t),
                           "measured": t.user_attrs.get("measured", {})} for t in done])
     if isinstance(goal, TargetGoals) and check_seeds:
         result.check = check(factors, goal, range(seed, seed + check_seeds), workers, scheduler)

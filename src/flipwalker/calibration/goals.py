@@ -29,11 +29,36 @@ def _points(experiment: str, design, profiles: list, extra: dict, seeds):
     return out
 
 
-class TargetGoals:
+class _Goals:
+    """What both kinds share: the groups of a multi-objective fit (GROUPS: each a set of figures that pull
+    together) and their losses."""
+
+    GROUPS: dict = {}
+
+    def groups(self) -> dict:
+        """{objective: its figures among the goals}, the empty ones left out."""
+        found = {g: [n for n in names if n in self.to] for g, names in self.GROUPS.items()}
+        return {g: names for g, names in found.items() if names}
+
+    def losses(self, measured: dict) -> list:
+        """The loss of each group, as the one loss counts it (their sum is that loss)."""
+        out = []
+        for names in self.groups().values():
+            total = 0.0
+            for name in names:
+                row = self.row(name, measured.get(name))
+                total += 100.0 if row["residual"] is None else (row["residual"] / row["tolerance"]) ** 2
+            out.append(total)
+        return out
+
+
+class TargetGoals(_Goals):
     """The paper's targets (experiments.targets), or measured values of them: each profile is measured by
     the paper_targets experiment; the held-out targets over drawn robots after the fit (fit.check)."""
 
     kind = "targets"
+    GROUPS = {"climb": ("climb_l_m",), "speed": ("drive_l_bl_s", "drive_s_bl_s", "flip_l_bl_s"),
+              "energy": ("cot_flip", "cot_drive")}  # what conflicts: a slow servo helps the climb, not the speeds
 
     def __init__(self, to: dict, source: str):
         self.to, self.source = to, source
@@ -69,11 +94,13 @@ class TargetGoals:
                 "role": t.role, "met": t.met(value, goal)}
 
 
-class RecordingGoals:
+class RecordingGoals(_Goals):
     """A recording's features (experiments.replay): each profile replays its commands (the replay
     experiment); the held-out half of its flips is compared on the best profile after the fit."""
 
     kind = "recording"
+    GROUPS = {"motion": ("fit_flip_s", "fit_flip_peak_rad_s", "fit_flip_trace"),
+              "current": ("fit_flip_amps", "fit_drive_amps")}  # the IMUs' figures, and the cell's
 
     def __init__(self, path: str):
         from flipwalker.design.params import PRESETS

@@ -52,6 +52,20 @@ def _factors(result) -> None:
     tables().print(table)
 
 
+def _front(result) -> None:
+    """The Pareto front of a multi-objective fit: each profile on it, its loss in each objective."""
+    from rich.table import Table
+
+    names = list(result.pareto[0]["objectives"])
+    table = Table(title=f"Pareto front: {len(result.pareto)} profiles no other beats in every objective")
+    for col in ("trial", *names, "total", *result.free):
+        table.add_column(col, justify="right")
+    for p in sorted(result.pareto, key=lambda p: p["loss"]):
+        table.add_row(str(p["number"]), *(f"{p['objectives'][n]:.3g}" for n in names), f"{p['loss']:.3g}",
+                      *(f"{p['factors'][f]:.3f}" for f in result.free))
+    tables().print(table)
+
+
 def plot(goal, result, path: Path) -> None:
     """Each fit figure's residual (in its tolerances) over the trials, and the best loss so far."""
     import matplotlib
@@ -106,6 +120,9 @@ def calibrate(
         seed: Annotated[int, typer.Option(min=0, help="seed of the fit's runs and its sampler")] = 0,
         check_seeds: Annotated[int, typer.Option(min=0, max=100, help="drawn robots the best profile is checked "
                                                  "on afterwards, every target (held-out ones too)")] = 5,
+        multi: Annotated[bool, typer.Option("--multi", help="one objective per group of figures that conflict (the "
+                                            "paper's: climb, speeds, energy; a recording's: motion, current), "
+                                            "keeping their Pareto front, instead of one summed loss")] = False,
         as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False) -> None:
     """Fit the twin's calibration factors to measurements (Optuna TPE over the sweep engines) and write the
     profile, a plot of the residuals (FILE.png beside it), and the held-out check."""
@@ -125,7 +142,7 @@ def calibrate(
                       console=Console(stderr=True), disable=as_json, transient=True) as bar:
             task = bar.add_task("calibrating: profiles tried", total=trials + check_seeds)
             result = calibration.fit(goal, free, trials=trials, workers=workers, scheduler=scheduler,
-                                     study=study, seed=seed, check_seeds=check_seeds,
+                                     study=study, seed=seed, check_seeds=check_seeds, multi=multi,
                                      progress=lambda done, total: bar.update(task, completed=done, total=total))
     except CalibrationError as e:
         fail(str(e))
@@ -149,6 +166,8 @@ def calibrate(
                    f"{result.datasheet_loss if result.datasheet_loss is None else format(result.datasheet_loss, '.3g')})"
                    f", {len(result.trials)} trials")
     _factors(result)
+    if result.pareto:
+        _front(result)
     held = [k for k, v in result.check.items() if v["role"] == "held-out"]
     missed = [k for k in held if not result.check[k]["met"]]
     typer.echo(f"held out, met: {len(held) - len(missed)} of {len(held)}" + (f" (missed: {', '.join(missed)})"
