@@ -15,6 +15,8 @@ import typer
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.errors import Command, calibration_profile, fail
 
+DRAWN = 5  # drawn robots per twin behind the calibration columns (as `flipwalker calibrate --check-seeds`)
+
 
 def _progress_bar(disable: bool):
     """A rich progress bar on stderr, one task per twin run; returns (bar, progress(label, done, total))."""
@@ -50,12 +52,18 @@ def register(app: typer.Typer) -> None:
             "default: datasheet)")] = None,
         workers: Annotated[Optional[int], typer.Option(min=1, max=256, help="processes the twin runs share "
                                                        "(default: one per core; the same numbers either way)")] = None,
+        drawn: Annotated[Optional[int], typer.Option(min=0, max=50, metavar="N", help="with --calibration: the "
+                                                     "targets' columns over N drawn robots of each twin too "
+                                                     f"(default {DRAWN}; 0 with --quick: the mean robot only)")] = None,
     ) -> None:
         """Regenerate every number of the paper this project can compute, beside the paper's value.
 
         Table 1, Section III-B, Section IV-C, Table 2, and what the twin cannot reproduce yet.
 
         --html DIR: a page too, every table and figures from runs: trajectories, energy, chase-camera frames.
+
+        --calibration NAME|FILE: the twin rows on that profile, and a section with the paper's targets on the
+        datasheet twin and on the profile side by side (docs/calibration.md).
 
         It shows eq. (3)'s (d, L) surface with the twin's climbing heights; it opens offline (no script).
 
@@ -73,12 +81,14 @@ def register(app: typer.Typer) -> None:
         if html is not None:
             _html_folder(html)
         profile = calibration_profile(calibration)
+        columns, n = _columns(calibration, drawn, quick)
         bar, progress = _progress_bar(disable=as_json)
         seconds, took = {}, {}
         try:
             with bar, under(Conditions(profile=profile)):
                 t0 = time.perf_counter()
-                data = rep.reproduce(quick=quick, seed=seed, progress=progress, seconds=seconds, workers=workers)
+                data = rep.reproduce(quick=quick, seed=seed, progress=progress, seconds=seconds, workers=workers,
+                                     calibration=columns, drawn=n)
                 took["tables"] = time.perf_counter() - t0
                 if html is not None:
                     from flipwalker.report import figures
@@ -90,7 +100,8 @@ def register(app: typer.Typer) -> None:
             fail(f"twin run failed: {e}")
         except OSError as e:  # a figure could not be written
             fail(f"--html {str(html)!r}: cannot write: {e.strerror or e}")
-        calibrated = f" --calibration {calibration}" if calibration is not None else ""
+        calibrated = (f" --calibration {calibration}" if calibration is not None else "") + (
+            f" --drawn {drawn}" if drawn is not None else "")
         data["command"] += calibrated
         text = rep.markdown(data)
         if html is not None:
@@ -103,6 +114,14 @@ def register(app: typer.Typer) -> None:
             except OSError as e:
                 fail(f"--html {str(html)!r}: cannot write: {e.strerror or e}")
         _deliver(data, text, out, as_json, None if html is None else f"wrote {index} in {sum(took.values()):.0f} s")
+
+
+def _columns(calibration: str | None, drawn: int | None, quick: bool) -> tuple:
+    """(the profile the calibration columns compare, None: no columns; how many drawn robots of each twin)."""
+    columns = None if calibration in (None, "datasheet") else calibration
+    if drawn is not None and columns is None:
+        fail("--drawn: only with --calibration NAME|FILE (other than datasheet)")
+    return columns, (0 if quick else DRAWN) if drawn is None else drawn
 
 
 def _deliver(data: dict, text: str, out, as_json: bool, page: str | None) -> None:

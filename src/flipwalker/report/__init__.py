@@ -337,7 +337,7 @@ def registered(designs: dict, seed: int = 0, progress=None) -> dict:
 
 
 def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, progress=None,
-              seconds: dict | None = None, workers: int | None = None) -> dict:
+              seconds: dict | None = None, workers: int | None = None, calibration=None, drawn: int = 0) -> dict:
     """Every row, by section, as one JSON-ready dict. designs: {"S": Design, "L": Design} (default the presets).
 
     quick: 0.5 m runs instead of the paper's 2.5 m, one cycle on one seed per terrain instead of four cycles
@@ -345,8 +345,9 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     figures are then rougher). seconds, a dict, gets each section's title: the wall seconds of the runs its
     rows read (runs two sections read count in both); the rows carry no time, so a seed's rows stay the same.
     workers: processes the twin runs share (report.jobs; None: every core, 1: this process); the same rows.
+    calibration: a profile's NAME|FILE: the data get "calibration_columns" too (report.calibration, on `drawn`).
     """
-    from flipwalker.report import obstacles, trials
+    from flipwalker.report import calibration as columns, obstacles, trials
     from flipwalker.report.jobs import run_jobs
 
     designs = {**PRESETS, **(designs or {})}
@@ -358,6 +359,7 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
     for key in ("L", "S"):
         jobs.update({f"climbs {key}": (twin_climb, designs[key], quick, seed),
                      f"runs {key}": (twin_runs, designs[key], distance, seed)})
+    jobs.update(columns.jobs(calibration, seed, drawn))  # issue 19's three columns, with --calibration only
     done, took = run_jobs(jobs, progress, workers)
     runs, climbs = ({key: done[f"{kind} {key}"] for key in ("S", "L")} for kind in ("runs", "climbs"))
     ground, surfaces, gaps, coop = done["ground"], done["surfaces"], done["gaps"], done["coop"]
@@ -391,4 +393,5 @@ def reproduce(designs: dict | None = None, quick: bool = False, seed: int = 0, p
 
     return {"command": command, "quick": quick, "seed": seed, "versions": versions(),
             "calibration": conditions().profile,  # the profile the twin ran (report --calibration), None: datasheet
-            "distance_m": distance, "sections": [{"title": t, "rows": r} for t, r in sections.items()]}
+            "distance_m": distance, "sections": [{"title": t, "rows": r} for t, r in sections.items()],
+            **columns.data(calibration, seed, drawn, done, took)}

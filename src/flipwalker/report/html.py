@@ -101,6 +101,10 @@ def page(data: dict, command: str, seconds: dict, figures: list, took: dict, des
              f"<h2>Contents</h2><ul>{contents}</ul><p>Figures:</p><ul>{pictures}</ul>"]
     for section in data["sections"]:
         lines += table(section, command, seconds.get(section["title"]))
+    if "calibration_columns" in data:  # report --calibration: issue 19's three columns
+        from flipwalker.report.calibration import html
+
+        lines += html(data["calibration_columns"])
     lines.append("<h2 id=\"figures\">Figures</h2><p>Each from runs of the experiments' own functions "
                  "(<code>flipwalker.experiments</code>), sampled every gait tick; a run is made twice on its seed, "
                  "the second time with the chase camera looking (the same run, tick for tick).</p>")

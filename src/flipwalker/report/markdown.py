@@ -67,6 +67,10 @@ def markdown(data: dict) -> str:
             lines.append(f"| {r['quantity']} | {r['unit']} | {_fmt(r['paper'])} | {_fmt(r['ours'])} | "
                          f"{_diff(r)} | {r['kind']} | {r['status']} |")
         lines.append("")
+    if "calibration_columns" in data:  # report --calibration: issue 19's three columns
+        from flipwalker.report.calibration import lines as columns
+
+        lines += columns(data["calibration_columns"])
     return "\n".join(lines + sweep_figures())
 
 
