@@ -2,7 +2,7 @@
 
 The paper's operator drove the robot to the edge by its camera; so does this experiment: it places the
 robot `placement` m short of the near edge (PLACEMENT by default). The twin's robot cannot sense an edge
-ahead: its wheels sit just ahead of segment a's centre of mass, and when they roll over an edge the pitch
+ahead but by its camera (experiments/gap_edge.py, docs/gap-edge.md): its wheels sit just ahead of segment a's centre of mass, and when they roll over an edge the pitch
 (-7 degrees) and the cell current (-30 %) say so only once they hang in the air, from where they cannot
 back out (docs/paper-errata.md). From there the maneuver senses everything itself (gait/maneuvers.py):
 it flips a bridge, backs up until the bridge's legs find the near side, flips onto the far segment and

@@ -295,6 +295,26 @@ def _replay_experiment():
 REPLAY = register(_replay_experiment())
 
 
+def _gap_edge(design, o, seed):
+    from flipwalker.experiments.gap_edge import run_gap_edge
+
+    r = run_gap_edge(design, o["start_m"], o["way"], seed)
+    return GAP_EDGE.result(r.as_dict(), r.outcome)
+
+
+GAP_EDGE = register(Experiment("gap_edge", (
+    Option("start", "start_m", float, 0.6, "mm", MM, "start this far short of the gap's near edge", low=0.0,
+           high=1.6, closed=True),
+    Option("way", "way", str, "camera", help="into cross_gap's window by the odometry (the operator tells the "
+           "distance once) or by the onboard camera", choices=("odometry", "camera"))),
+    (("crossed", "float64"), ("handover_m", "float64"), ("placement_error_m", "float64"), ("in_window", "float64"),
+     ("believed_m", "float64"), ("looks", "int64"), ("approach_s", "float64"), ("time_s", "float64"),
+     ("energy_j", "float64"), ("flips_ok", "int64"), ("flips_failed", "int64")),
+    Measure("crossed", "share of seeds across the gap", ""), _gap_edge,
+    "from 0.3-1.5 m short of the gap into cross_gap's window by the odometry or the onboard camera, then across "
+    "(docs/gap-edge.md)"))
+
+
 def _plugins() -> list:
     """Import the modules that register experiments of their own (module docstring); returns why each one
     that could not be imported or registered failed (the CLI says so in one line; a sweep names them)."""
@@ -315,3 +335,4 @@ def _plugins() -> list:
 
 
 BROKEN = _plugins()  # sentences: the plugins that did not load
+

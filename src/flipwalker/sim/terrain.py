@@ -185,11 +185,13 @@ class Ledge:
 class Gap:
     """Two platforms `depth` m above the floor with a gap `width` m wide between them, its near edge at x =
     `edge` m (paper Fig. 5: 180 mm, wider than the distance between the robot's wheels). 0.3 m deep: far
-    more than any step the robot climbs, so a robot that falls in cannot walk out the other side."""
+    more than any step the robot climbs, so a robot that falls in cannot walk out the other side. The near
+    deck reaches `run_up` m behind the edge (a robot that starts farther back needs a longer one)."""
 
     width: float = paper.GAP.si
     edge: float = START_FRONT
     depth: float = 0.3
+    run_up: float = 1.2
 
     MAX_WIDTH = 0.5  # m: two segments end to end
 
@@ -198,13 +200,15 @@ class Gap:
             raise ValueError("gap width %r m: allowed above 0 up to %g m" % (self.width, self.MAX_WIDTH))
         if not (math.isfinite(self.edge) and math.isfinite(self.depth) and self.depth > 0):
             raise ValueError("gap edge %r m and depth %r m: must be finite, the depth above 0" % (self.edge, self.depth))
+        if not (math.isfinite(self.run_up) and 0.0 < self.run_up <= 10.0):
+            raise ValueError("gap run-up %r m: allowed above 0 up to 10 m" % (self.run_up,))
 
     def __str__(self):
         return "gap %.1f mm" % (1e3 * self.width)
 
     def geoms(self, seed=0):
         d = self.depth
-        near = _box("near", (self.edge - 0.6, 0, -d / 2), (0.6, 0.4, d / 2))
+        near = _box("near", (self.edge - self.run_up / 2, 0, -d / 2), (self.run_up / 2, 0.4, d / 2))
         far = _box("far", (self.edge + self.width + 0.6, 0, -d / 2), (0.6, 0.4, d / 2))
         return [_plane(-d), near, far]
 
