@@ -29,10 +29,7 @@ class LiveServer:
 
     def __enter__(self):
         self.thread.start()
-        deadline = time.monotonic() + 20
-        while not self.server.started:
-            assert time.monotonic() < deadline, "uvicorn did not start"
-            time.sleep(0.02)
+        assert wait_for(lambda: self.server.started, 20, 0.02), "uvicorn did not start"
         return self
 
     def __exit__(self, *exc):

@@ -1,11 +1,9 @@
 """The firmware over a real socket: microdot's own server on CPython (the fake board, the real clock, the
 50 Hz control loop feeding the fake watchdog, and a thread that plays the kinematic flips to the fake IMUs),
-driven with httpx, by clients that are killed, and by `flipwalker serve --robot` forwarding the same API.
-CPython only (threads, sockets, processes)."""
+driven with httpx and by `flipwalker serve --robot` forwarding the same API. CPython only (threads, sockets,
+processes). What a killed client leaves behind is among the contracts both bodies keep (test_both_bodies.py)."""
 
-import asyncio
 import socket
-import threading
 import time
 
 import httpx
@@ -14,60 +12,20 @@ import pytest
 import fake_machine
 import main
 from flipwalker import protocol
-from fw_support import AUTH, PANEL, TOKEN, board, settings
-from kinematic import KinematicFlips
-from live_server import final_record, kill, killable
+from fw_served import served_firmware
+from fw_support import AUTH, TOKEN
 from polling import wait_for
 
-IMUS = {"a": 0x68, "b": 0x69}
 SERVED = {}  # the app the robot fixture serves, for a test that sets its limits back to the shipped ones
-
-
-def world(body, flips, stop):
-    """The ground the robot flips on, in real time: every 20 ms the legs' angles move the kinematic flips,
-    and the fake MPU-6050s read them."""
-    last = time.monotonic()
-    while not stop.wait(0.02):
-        now = time.monotonic()
-        flips.step(now - last, {"a": body.leg_angle("a"), "b": body.leg_angle("b")})
-        last = now
-        for segment in IMUS:
-            fake_machine.devices[IMUS[segment]].move(*flips.imu(segment))
 
 
 @pytest.fixture(scope="module")
 def robot():
-    """The firmware serving on 127.0.0.1:<free port> in a thread; yields (url, settings, controller, flips)."""
-    board(real_time=True)
-    cfg = settings()
-    app, controller = main.build(cfg, PANEL)
-    app.read_timeout_s, app.max_connections = 0.5, 4  # short, for the test of the limits
-    SERVED["app"] = app
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-    loop = asyncio.new_event_loop()
-    flips, stop = KinematicFlips(), threading.Event()
-
-    async def serve():
-        loop_task = asyncio.create_task(main.control_loop(controller, cfg["gait_hz"], main.watchdog()))
-        await app.start_server(host="127.0.0.1", port=port)
-        loop_task.cancel()
-
-    thread = threading.Thread(target=loop.run_until_complete, args=(serve(),), daemon=True)
-    thread.start()
-    threading.Thread(target=world, args=(controller.body, flips, stop), daemon=True).start()
-    url = "http://127.0.0.1:%d" % port
-    for _ in range(100):
-        try:
-            httpx.get(url + "/", timeout=1)
-            break
-        except httpx.TransportError:
-            time.sleep(0.05)
-    yield url, cfg, controller, flips
-    stop.set()
-    loop.call_soon_threadsafe(app.shutdown)
-    thread.join(5)
+    """The firmware serving on 127.0.0.1:<free port> in a thread (fw_served.py), with short limits for the
+    test of the limits; yields (url, settings, controller, flips)."""
+    with served_firmware(read_timeout_s=0.5, max_connections=4) as served:
+        SERVED["app"] = served.app
+        yield served.url, served.cfg, served.controller, served.flips
 
 
 def test_the_api_over_a_real_socket(robot):
@@ -97,51 +55,15 @@ def test_the_api_over_a_real_socket(robot):
     assert cross.status_code == 403 and controller.telemetry()["estop"] is False
 
 
-def test_a_killed_clients_drive_stops_within_the_deadman(robot):
-    url, cfg, controller, _ = robot
-    left = fake_machine.pwms[cfg["motors"]["left"]["pwm"]]
-    process, answer = killable(url, {"cmd": "drive", "left": 0.5, "right": 0.5, "duration": protocol.MAX_DRIVE_S},
-                               TOKEN)
-    try:
-        assert answer["status"] == protocol.RUNNING, answer
-        time.sleep(1.0)  # past the deadman: its keepalives keep it going
-        assert left.duty_u16() == 32768
-        killed = kill(process)
-        assert wait_for(lambda: left.duty_u16() == 0, 2.0, 0.005)
-        stopped = time.monotonic() - killed
-        assert stopped < protocol.DEADMAN_S + 0.1, stopped  # its last keepalive came before the kill
-        outcome = httpx.get(url + "/api/command/%d" % answer["id"], headers=AUTH).json()
-        assert outcome["status"] == protocol.CANCELLED and outcome["reason"].startswith("deadman"), outcome
-    finally:
-        process.kill()
-        httpx.post(url + "/api/command", headers=AUTH, json={"cmd": "release", "lease": answer["lease"]})
-
-
-def test_a_killed_clients_flip_sequence_stops_at_the_end_of_the_current_flip(robot):
-    url, cfg, controller, flips = robot
-    before = flips.flips
-    process, answer = killable(url, {"cmd": "flip_forward", "steps": 100}, TOKEN)
-    try:
-        assert answer["status"] == protocol.RUNNING, answer
-        time.sleep(1.0)
-        kill(process)
-        with httpx.Client(base_url=url, headers=AUTH, timeout=10) as client:
-            record = final_record(client, answer["id"], 15)
-        assert record["status"] == protocol.CANCELLED and "stopped after flip" in record["reason"], record
-        done = int(record["reason"].split("stopped after flip ")[1].split("/")[0])
-        assert 1 <= done <= 2 and flips.flips - before == done and flips.turning is None, (record, flips.flips)
-        time.sleep(1.0)
-        assert flips.flips - before == done  # and no more
-    finally:
-        process.kill()
-        httpx.post(url + "/api/command", headers=AUTH, json={"cmd": "release", "lease": answer["lease"]})
+# A killed client's drive stops within the deadman, and its flip sequence at the end of the flip in the air:
+# contracts both bodies keep, written once in tests/contracts.py and run over both by test_both_bodies.py.
 
 
 def test_the_watchdog_is_fed_by_the_running_loop(robot):
     wdt = fake_machine.watchdogs[0]
     fed = wdt.feeds
-    time.sleep(0.3)
-    assert wdt.feeds - fed >= 5 and not wdt.expired() and wdt.timeout == main.WDT_MS
+    assert wait_for(lambda: wdt.feeds - fed >= 5, 0.3, 0.01), wdt.feeds - fed  # 50 Hz: 15 in 0.3 s
+    assert not wdt.expired() and wdt.timeout == main.WDT_MS
 
 
 def test_half_sent_requests_are_cut_after_the_read_timeout_and_the_oldest_makes_room(robot):
@@ -152,8 +74,8 @@ def test_half_sent_requests_are_cut_after_the_read_timeout_and_the_oldest_makes_
         sock = socket.create_connection(("127.0.0.1", port))
         sock.sendall(b"GET /api/status HTTP/1.1\r\nHost: 127.0.0.1\r\n")  # never the blank line
         slow.append(sock)
-        time.sleep(0.02)
-    time.sleep(0.1)
+        time.sleep(0.02)  # one at a time, so the server takes them in this order (nothing tells when it has)
+    time.sleep(0.1)  # for the last to be taken: the panel's request after it is the test (it drops the third)
     assert httpx.get(url + "/", timeout=2).status_code == 200  # every place was taken: the oldest made room
     started = time.monotonic()
     answers = []
@@ -219,7 +141,7 @@ def test_an_estop_over_a_new_connection_latches_under_400_connections_without_th
 
 
 def test_serve_with_robot_forwards_the_same_api(robot):
-    from live_server import LiveServer
+    from live_server import LiveServer, final_record
 
     from flipwalker.server.app import create_app
     from flipwalker.server.backends import RobotBackend
@@ -228,13 +150,12 @@ def test_serve_with_robot_forwards_the_same_api(robot):
     cfg = robot[1]
     proxy_auth = {"Authorization": "Bearer proxy-token-9"}
     with LiveServer(create_app(RobotBackend(url, TOKEN), "proxy-token-9")) as live, \
-            httpx.Client(base_url=live.url, timeout=10) as proxy:
+            httpx.Client(base_url=live.url, headers=proxy_auth, timeout=10) as proxy:
         assert sorted(proxy.get("/api/status", headers=proxy_auth).json()) == sorted(protocol.TELEMETRY_FIELDS)
         record = proxy.post("/api/command", headers=proxy_auth, json={"cmd": "leg", "segment": "b", "angle": 30})
         assert record.status_code == 202, record.text
         lease = record.json()["lease"]  # the robot's lease, through the proxy
-        time.sleep(0.5)
-        outcome = proxy.get("/api/command/%d" % record.json()["id"], headers=proxy_auth).json()
+        outcome = final_record(proxy, record.json()["id"], 5)
         assert outcome["status"] == protocol.DONE, outcome
         pwm = fake_machine.pwms[cfg["servos"]["b"]["pin"]]
         assert abs(pwm.high_us() - (1500 + 2000 * 30 / 270)) < 0.4
@@ -261,14 +182,22 @@ def test_serve_robot_log_records_the_robots_telemetry_and_commands(robot, tmp_pa
     from flipwalker.server.backends import RobotBackend
 
     path = tmp_path / "robot.mcap"
-    backend = RobotBackend(robot[0], TOKEN, recorder=open_recorder(mcap=path))
+    recorder, notes = open_recorder(mcap=path), []
+    note = recorder.note
+
+    def noted(level, text):  # what the server notes on /commands, seen as it is noted
+        notes.append(text)
+        note(level, text)
+
+    recorder.note = noted
+    backend = RobotBackend(robot[0], TOKEN, recorder=recorder)
     proxy_auth = {"Authorization": "Bearer proxy-token-9"}
     with LiveServer(create_app(backend, "proxy-token-9")) as live, \
             httpx.Client(base_url=live.url, headers=proxy_auth, timeout=10) as proxy:
         record = proxy.post("/api/command", json={"cmd": "leg", "segment": "b", "angle": -40}).json()
         assert record["status"] == "running", record
         assert wait_for(lambda: abs(proxy.get("/api/status").json()["legs"]["b"] + 40) < 0.5, 5)
-        assert wait_for(lambda: not backend._commands.pending, 5)  # the recording asked for its outcome
+        assert wait_for(lambda: "#%d leg: done" % record["id"] in notes, 5)  # the recording asked for its outcome
         frames = backend.recorder.frames
         assert wait_for(lambda: backend.recorder.frames > frames, 5)  # a record from after it (2 Hz here)
         proxy.post("/api/command", json={"cmd": "release", "lease": record["lease"]})

@@ -380,7 +380,7 @@ async def test_a_gone_clients_drive_stops_at_the_deadman_and_its_flips_at_the_en
         robot.run(0.02)
         if robot.pwm("motors", "left").duty_u16() == 0:
             break
-    gone = robot.controller.body.now() - robot.controller._lease.live["seen"]
+    gone = (await robot.client.get("/api/status", headers=AUTH)).json["lease"]["idle_s"]  # since its sign of life
     assert robot.pwm("motors", "left").duty_u16() == 0 and gone <= protocol.DEADMAN_S + 0.021, gone
     outcome = (await robot.client.get("/api/command/%d" % res.json["id"], headers=AUTH)).json
     assert outcome["status"] == protocol.CANCELLED and outcome["reason"].startswith("deadman")

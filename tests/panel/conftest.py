@@ -1,13 +1,13 @@
 """Fixtures: a real `flipwalker serve` subprocess over the twin, and Debian's chromium driven by Playwright."""
 
 import os
-import time
 
 import httpx
 import pytest
 
 from needs import unavailable
 from panel_kit import ARGS, ARTIFACTS, CHROMIUM, TOKEN, start_serve
+from polling import wait_for
 
 
 @pytest.fixture(scope="module")
@@ -15,9 +15,7 @@ def served():
     """(panel URL, authorised httpx client) of `flipwalker serve --port 0` over the twin."""
     process, url = start_serve("--token", TOKEN)
     with httpx.Client(base_url=url, headers={"Authorization": "Bearer " + TOKEN}, timeout=10) as client:
-        deadline = time.monotonic() + 10
-        while client.get("/api/twin").json()["real_time_factor"] <= 0 and time.monotonic() < deadline:
-            time.sleep(0.1)
+        assert wait_for(lambda: client.get("/api/twin").json()["real_time_factor"] > 0, 10), "the twin is not running"
         yield url, client
     process.terminate()
     process.wait(timeout=10)

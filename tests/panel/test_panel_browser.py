@@ -108,7 +108,7 @@ def test_leg_buttons_move_that_leg(panel):
     page.fill("#angle", "200")  # the panel sends it; the protocol refuses it; nothing moves
     page.click("button[data-cmd=leg][data-segment=b]")
     page.wait_for_selector("#log li:first-child:text('out of range')", timeout=5000)
-    time.sleep(0.3)
+    time.sleep(0.3)  # nothing to wait for: the leg is given the time to move, and must not
     assert abs(status(client)["legs"]["b"]) < 5
 
 
@@ -147,7 +147,7 @@ def test_arrow_keys_drive_while_held(panel):
     page, client = panel
     page.keyboard.down("ArrowUp")
     assert wait_for(lambda: abs(status(client)["wheels"]["left"]) > 1.0, 2.0), status(client)["wheels"]
-    time.sleep(1.0)
+    time.sleep(1.0)  # held past the deadman: only the key's repeats keep it going
     assert abs(status(client)["wheels"]["left"]) > 1.0
     page.keyboard.up("ArrowUp")
     released = time.monotonic()
@@ -159,14 +159,14 @@ def test_estop_stops_and_latches_until_clear(panel):
     page, client = panel
     page.click("button[data-cmd=flip_forward]")
     page.wait_for_selector("#mode:text('flipping')", timeout=5000)
-    time.sleep(0.5)
+    assert wait_for(lambda: status(client)["config"]["pose"] == "flipping", 5), status(client)  # in the air
     page.screenshot(path=str(ARTIFACTS / "panel.png"))
     page.click("#estop")
     page.wait_for_selector("#mode:text('E-STOP latched')", timeout=5000)
     record = status(client)
     assert record["estop"] is True and record["current"] is None
     legs = record["legs"]
-    time.sleep(0.8)
+    time.sleep(0.8)  # nothing to wait for: the legs are given the time to sag, and must not
     assert status(client)["legs"] == pytest.approx(legs, abs=3.0)  # the servos hold where they were
     # a segment the e-stop caught part-lifted may still settle under gravity: judge the refused command from rest
     poses = [segments(client)]
@@ -176,7 +176,7 @@ def test_estop_stops_and_latches_until_clear(panel):
     page.click("button[data-cmd=flip_forward]")
     page.wait_for_selector("#log li:first-child:text('emergency stop')", timeout=5000)
     assert status(client)["current"] is None
-    time.sleep(0.5)
+    time.sleep(0.5)  # nothing to wait for: the refused flip is given the time to move it, and must not
     for s in "ab":
         assert math.dist(segments(client)[s]["pos"], pose[s]["pos"]) < 0.03
     page.click("button[data-cmd=clear]")
@@ -215,7 +215,10 @@ def test_the_same_panel_drives_a_robot_through_serve_robot(panel, browser):
         page.wait_for_function("document.getElementById('camera').naturalWidth === 320", timeout=15000)
         page.wait_for_selector("#view-chase:text('chase: twin only')", timeout=5000)  # a robot has no chase camera
         assert page.locator("#view-chase").is_disabled()
+        lease = page.evaluate("sessionStorage.getItem('flipwalker-lease')")  # the twin's, through the proxy
         page.close()
+        if lease:  # freed here too: the page's own release on pagehide may not pass the proxy before it ends
+            client.post("/api/command", json={"cmd": "release", "lease": lease})
     finally:
         process.terminate()
         process.wait(timeout=10)
@@ -255,7 +258,7 @@ def test_the_panel_shows_who_drives_and_takes_over_once_the_lease_is_free(panel)
     page.fill("#angle", "45")
     page.click("button[data-cmd=leg][data-segment=a]")  # refused, and it says why
     page.wait_for_selector("#log li:first-child:text('lease held by')", timeout=5000)
-    time.sleep(0.3)
+    time.sleep(0.3)  # nothing to wait for: the refused leg is given the time to move, and must not
     assert abs(status(client)["legs"]["a"] - 20) < 5
     client.post("/api/command", json={"cmd": "release", "lease": taken})
     page.wait_for_selector("#lease:text('nobody drives')", timeout=5000)
@@ -325,13 +328,17 @@ def test_the_chase_camera_and_the_live_plot_of_power_and_legs(panel):
     page.fill("#angle", "90")
     page.click("button[data-cmd=leg][data-segment=a]")
     assert wait_for(lambda: abs(status(client)["legs"]["a"] - 90) < 5, 10), status(client)["legs"]
-    time.sleep(1.0)  # telemetry (10 Hz) with the leg there for more than the plot's last 12 px (0.56 s)
+    seen = {}
+
+    def drawn_at_90():  # telemetry (10 Hz) with the leg there across the plot's last 12 px (0.56 s)
+        plot = page.evaluate(PLOT_PIXELS)
+        right = [y for x, y in plot["found"] if x > plot["width"] - 12]  # the newest samples: leg a at +90 degrees
+        half = plot["height"] / 2
+        seen.update(right=right, expected=1.5 * half - 90 / 135 * (half / 2 - 6))
+        return right and abs(sorted(right)[len(right) // 2] - seen["expected"]) < 3  # median: the line's
+
+    assert wait_for(drawn_at_90, 5, 0.1), seen
     assert int(page.get_attribute("#plot", "data-samples")) > 10
-    plot = page.evaluate(PLOT_PIXELS)
-    right = [y for x, y in plot["found"] if x > plot["width"] - 12]  # the newest samples: leg a at +90 degrees
-    half = plot["height"] / 2
-    expected = 1.5 * half - 90 / 135 * (half / 2 - 6)
-    assert right and abs(sorted(right)[len(right) // 2] - expected) < 3, (right, expected)  # median: the line's
     page.screenshot(path=str(ARTIFACTS / "panel-chase.png"), full_page=True)
     chase, onboard = first_jpeg(client, "chase"), first_jpeg(client, "onboard")
     assert chase.size == onboard.size == (320, 240)

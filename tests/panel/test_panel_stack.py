@@ -24,7 +24,7 @@ def test_the_stack_button_puts_b_on_a_and_the_drive_pad_then_carries_both(panel)
     page.eval_on_selector("#duty", "e => { e.value = 1; }")
     page.hover("button[data-drive=up]")
     page.mouse.down()
-    time.sleep(1.5)
+    time.sleep(1.5)  # the drive under test: held this long
     page.mouse.up()
     end = client.get("/api/twin").json()["segments"]
     moved = [math.hypot(end[s]["pos"][0] - start[s]["pos"][0], end[s]["pos"][1] - start[s]["pos"][1]) for s in "ab"]

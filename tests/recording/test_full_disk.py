@@ -16,7 +16,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 
 import httpx
 import pytest
@@ -30,6 +29,7 @@ from flipwalker.recording.csv_log import CsvLog
 from flipwalker.recording.mcap_log import MAGIC, SPARE, McapLog
 from flipwalker.recording.output import RecordingStopped
 from mcap_read import PER_TICK, read_mcap
+from polling import wait_for
 
 START_NS = 1_700_000_000_000_000_000
 ENOSPC = "[Errno %d] %s" % (errno.ENOSPC, os.strerror(errno.ENOSPC))
@@ -71,12 +71,30 @@ class Disk:
         self._file(fd)[1] = min(self._file(fd)[1], size)  # the blocks past the end go back
 
 
+class HalfTheTopUp(Disk):
+    """A Disk as small as a recording's own bytes make it: its size is set at the MCAP's first top-up of its
+    spare (the allocation after the one at open) to the bytes in use then plus half what the top-up asks for.
+    Nothing before needed more, so it is a disk of that size from the start; that top-up fails, and the MCAP
+    ends in its spare, while the CSV beside it (its header so far) has room."""
+
+    def __init__(self):
+        super().__init__(1 << 40)
+        self.allocations = 0
+
+    def allocate(self, fd, offset, length):
+        self.allocations += 1
+        if self.allocations == 2:
+            more = offset + length - max(self._file(fd))
+            self.capacity = self.capacity - self.free() + more // 2
+        super().allocate(fd, offset, length)
+
+
 @pytest.fixture
 def disk(monkeypatch):
-    """disk(capacity, fallocate=True): a Disk under recording.output from now on (fallocate=False: a file
-    system without fallocate, so no spare)."""
+    """disk(capacity, fallocate=True): a Disk of `capacity` bytes (or the Disk given) under recording.output
+    from now on (fallocate=False: a file system without fallocate, so no spare)."""
     def make(capacity, fallocate=True):
-        model = Disk(capacity)
+        model = capacity if isinstance(capacity, Disk) else Disk(capacity)
         monkeypatch.setattr(output, "_write", model.write)
         monkeypatch.setattr(output, "_allocate", model.allocate if fallocate else None)
         monkeypatch.setattr(output, "_truncate", model.truncate)
@@ -219,11 +237,11 @@ def test_a_csv_on_a_full_disk_keeps_its_whole_rows(tmp_path, walked, disk):
 
 
 def test_run_flat_on_a_full_disk_prints_its_results_and_one_line_and_the_csv_goes_on(tmp_path, disk):
-    disk(SPARE + STEP + 150_000)  # the MCAP's spare top-up fails first, then the CSV has room; the budget is
-    # the seeded run's bytes (200 kB let the MCAP run on until both filled): re-measure when a topic changes
+    model = disk(HalfTheTopUp())  # sized by the run's own first chunk: the MCAP stops there, the CSV goes on
     log, table = tmp_path / "run.mcap", tmp_path / "run.csv"
     result = cli.invoke(app, ["run", "flat", "--json", "--log", str(log), "--csv", str(table)])
     assert result.exit_code == 0, result.output
+    assert model.allocations >= 2, "the MCAP never topped its spare up: the disk was never sized"
     data = json.loads(result.stdout)  # the results, whole
     assert data["outcome"] == "done"
     lines = result.stderr.strip().splitlines()
@@ -268,20 +286,36 @@ def test_the_served_twin_says_its_recording_stopped_and_why(tmp_path, disk):
         with LiveServer(create_app(TwinBackend(runner), TOKEN)) as server, \
                 httpx.Client(base_url=server.url, headers=AUTH, timeout=10) as client:
             assert client.get("/api/twin").json()["recording"] is True
-            deadline = time.monotonic() + 60
-            while (state := client.get("/api/twin").json())["recording"] and time.monotonic() < deadline:
-                time.sleep(0.1)
+            state = wait_for(lambda: _stopped(client), 60, 0.1) or client.get("/api/twin").json()
             assert state["recording"] is False and state["trouble"] is None, state
             line = state["recording_error"]
             assert line.startswith("recording stopped: %s holds its first " % path), state
             assert line.endswith("reads back whole; writing more failed: " + ENOSPC), line
             sim = state["sim_time"]
-            time.sleep(0.5)
-            assert client.get("/api/twin").json()["sim_time"] > sim  # the twin runs on
+            assert wait_for(lambda: client.get("/api/twin").json()["sim_time"] > sim, 5)  # the twin runs on
     finally:
         runner.close()
     summary, messages, _, _ = read_mcap(path)
     assert summary is not None and {len(messages[topic]) for topic in PER_TICK} == {held(line)}
+
+
+def _stopped(client):
+    """/api/twin's state once it says the recording stopped, else None."""
+    state = client.get("/api/twin").json()
+    return None if state["recording"] else state
+
+
+def _end_session(process):
+    """Stop `process` and everything it started, whatever the test left them doing: it was started in a
+    session of its own, so the `flipwalker serve` its shell runs in the background (which a kill of the shell
+    alone would leave running, holding its port and its tmpfs) goes with one SIGKILL to the group."""
+    try:
+        os.killpg(process.pid, signal.SIGKILL)
+    except ProcessLookupError:  # the shell and serve have both exited already
+        pass
+    process.wait(timeout=30)
+    for pipe in (process.stdout, process.stderr):
+        pipe.close()
 
 
 def _namespace_tmpfs():
@@ -331,20 +365,17 @@ def test_serve_log_on_a_real_full_file_system_says_so_in_api_twin(tmp_path):
               'wait $pid; wait $pid; code=$?; cp "$1"/*.mcap "$2/"; exit $code')
     process = subprocess.Popen(["unshare", "-rm", "sh", "-c", script, "sh", str(disk_dir), str(out),
                                 sys.executable], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               env={**os.environ, "PYTHONUNBUFFERED": "1"})
+                               env={**os.environ, "PYTHONUNBUFFERED": "1"}, start_new_session=True)
     try:
         url = process.stdout.readline().split()[-1].split("#")[0]
         with httpx.Client(base_url=url, headers={"Authorization": "Bearer full-disk-token"}, timeout=10) as client:
-            deadline = time.monotonic() + 60
-            while (state := client.get("/api/twin").json())["recording"] and time.monotonic() < deadline:
-                time.sleep(0.2)
+            state = wait_for(lambda: _stopped(client), 60, 0.2) or client.get("/api/twin").json()
             sim = state["sim_time"]
-            time.sleep(0.5)
-            assert client.get("/api/twin").json()["sim_time"] > sim  # the twin runs on
+            assert wait_for(lambda: client.get("/api/twin").json()["sim_time"] > sim, 5)  # the twin runs on
         process.send_signal(signal.SIGINT)
         _, errors = process.communicate(timeout=30)
     finally:
-        process.kill()
+        _end_session(process)
     line = state["recording_error"] or ""
     assert state["recording"] is False and line.startswith("recording stopped: %s/serve-" % disk_dir), state
     assert line.endswith("reads back whole; writing more failed: " + ENOSPC), line

@@ -86,7 +86,7 @@ def test_out_of_range_and_malformed_arguments_move_nothing(client, runner, body,
     response = post(client, body)
     assert response.status_code == 400
     assert words in response.json()["reason"]
-    time.sleep(0.2)
+    time.sleep(0.2)  # nothing to wait for: the time a wrongly taken command would take to show
     status = client.get("/api/status").json()
     assert status["current"] is None
     assert status["legs"] == pytest.approx(before, abs=1.0)
@@ -144,7 +144,7 @@ def test_estop_latches_until_clear(client):
         refused = post(client, body)
         assert refused.status_code == 409 and "emergency stop" in refused.json()["reason"]
     legs = client.get("/api/status").json()["legs"]
-    time.sleep(0.3)
+    time.sleep(0.3)  # nothing to wait for: the legs are given the time to move, and must not
     status = client.get("/api/status").json()
     assert status["estop"] is True and status["mode"] == "estop"
     assert status["legs"] == pytest.approx(legs, abs=1.0)
@@ -192,7 +192,7 @@ def test_flood_of_1000_commands_gets_answers_and_the_twin_stays_healthy(client, 
     assert post(client, {"cmd": "stop"}).status_code == 200
     status = client.get("/api/status").json()
     assert status["queue"] == 0 and status["current"] is None
-    time.sleep(1.0)
+    time.sleep(1.0)  # the twin runs on a while after the flood: its health over that second is the test
     state = client.get("/api/twin").json()
     assert runner.alive and state["errors"] == 0
     assert runner.sim_time > sim_before

@@ -13,6 +13,7 @@ from flipwalker.server.backends import TwinBackend
 from flipwalker.server.robots import Robots
 from flipwalker.server.runner import TwinRunner
 from live_server import AUTH, TOKEN, LiveServer
+from polling import wait_for
 
 
 @pytest.fixture(scope="module")
@@ -28,10 +29,11 @@ def _legs(http, prefix):
 
 
 def _settled(http, prefix, segment, angle, timeout=5.0):
-    end = time.monotonic() + timeout
-    while abs(_legs(http, prefix)[segment] - angle) > 1.0:
-        assert time.monotonic() < end, _legs(http, prefix)
-        time.sleep(0.05)
+    assert wait_for(lambda: abs(_legs(http, prefix)[segment] - angle) <= 1.0, timeout), _legs(http, prefix)
+
+
+def _flat(http, prefix):
+    return http.get(prefix + "/api/twin").json()["segments"]["a"]["pos"][2] < 0.03
 
 
 def test_each_robot_answers_under_its_own_prefix_and_the_bare_paths_are_robot_1s(two):
@@ -52,8 +54,7 @@ def test_a_reset_is_the_worlds_and_folds_every_robot(two):
     _settled(two, "/r1", "a", 60.0)
     assert two.post("/r2/api/twin/reset").status_code == 200
     assert _legs(two, "/r1") == {"a": 0.0, "b": 0.0} and _legs(two, "/r2") == {"a": 0.0, "b": 0.0}
-    time.sleep(0.3)
-    assert all(two.get(p + "/api/twin").json()["segments"]["a"]["pos"][2] < 0.03 for p in ("/r1", "/r2"))  # flat
+    assert wait_for(lambda: all(_flat(two, p) for p in ("/r1", "/r2")), 5)  # both fold down flat
 
 
 def test_the_token_guards_every_robot_and_a_bare_prefix_is_redirected(two):
@@ -72,7 +73,7 @@ def test_a_trailing_slash_or_an_odd_path_under_a_prefix_never_reaches_another_ro
     assert two.post("/r2/api/command/", json={"cmd": "estop"}, follow_redirects=True).status_code == 404
     assert two.post("/r2/api/command/", json={"cmd": "leg", "segment": "a", "angle": 60},
                     follow_redirects=True).status_code == 404
-    time.sleep(0.3)
+    time.sleep(0.3)  # nothing to wait for: robot 1 is given the time to do what it must not
     after = two.get("/r1/api/status").json()
     assert not after["estop"] and after["legs"] == before["legs"]  # robot 1 neither latched nor moved
     bare = httpx.Client(base_url=str(two.base_url), timeout=10)

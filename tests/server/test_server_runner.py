@@ -10,7 +10,7 @@ from polling import wait_for
 
 def test_simulated_time_follows_the_wall_clock(runner):
     wall0, sim0 = time.perf_counter(), runner.sim_time
-    time.sleep(1.0)
+    time.sleep(1.0)  # the wall-clock second the rate is measured over
     rate = (runner.sim_time - sim0) / (time.perf_counter() - wall0)
     assert 0.7 < rate < 1.1  # never ahead of the clock; behind only on a machine that is very busy
 
@@ -20,9 +20,9 @@ def test_speed_scales_the_clock():
 
     fast = TwinRunner.build(MODEL_S, speed=3.0).start()
     try:
-        time.sleep(0.3)
+        assert wait_for(lambda: fast.sim_time > 0.9, 5)  # under way (0.3 s of wall time at speed 3)
         wall0, sim0 = time.perf_counter(), fast.sim_time
-        time.sleep(1.0)
+        time.sleep(1.0)  # the wall-clock second the rate is measured over
         rate = (fast.sim_time - sim0) / (time.perf_counter() - wall0)
     finally:
         fast.close()
@@ -31,16 +31,16 @@ def test_speed_scales_the_clock():
 
 def test_camera_renders_only_while_watched(runner):
     before = runner.frame()[0]
-    time.sleep(0.5)
+    time.sleep(0.5)  # nothing to wait for: the time in which an unwatched camera must render nothing
     assert runner.frame()[0] == before  # nobody watches: no frames rendered
     runner.watch()
     try:
         assert wait_for(lambda: runner.frame()[0] >= before + 3, 10), runner.camera_error
     finally:
         runner.unwatch()
-    time.sleep(0.3)
+    time.sleep(0.3)  # the frame in flight at unwatch() lands (nothing tells when; one more is allowed below)
     stopped = runner.frame()[0]
-    time.sleep(0.5)
+    time.sleep(0.5)  # ...and then none for this long
     assert runner.frame()[0] <= stopped + 1
 
 

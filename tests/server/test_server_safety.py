@@ -1,5 +1,6 @@
-"""The served twin as a stranger meets it: one driver at a time, a deadman that outlives a killed client,
-an e-stop that outlives a restart, and every odd request refused with its 4xx. Real servers, real sockets."""
+"""The served twin as a stranger meets it: one driver at a time, an e-stop that outlives a restart, and every
+odd request refused with its 4xx. Real servers, real sockets. (The deadman that outlives a killed client is
+one of the contracts both bodies keep: tests/contracts.py, run over both by tests/firmware/test_both_bodies.py.)"""
 
 import json
 import socket
@@ -11,7 +12,7 @@ import pytest
 from flipwalker import gate, protocol
 from flipwalker.server.app import create_app
 from flipwalker.server.backends import RobotBackend, TwinBackend
-from live_server import AUTH, TOKEN, Driver, LiveServer, final_record, kill, killable
+from live_server import AUTH, TOKEN, Driver, LiveServer
 from polling import wait_for
 
 JSON = {"Content-Type": "application/json"}
@@ -21,57 +22,7 @@ def record_of(client, command_id):
     return client.get("/api/command/%d" % command_id).json()
 
 
-def release_for(client, process_answer):
-    """Free the lease a killed client left behind (the test knows its ID; nobody else would)."""
-    client.post("/api/command", json={"cmd": "release", "lease": process_answer["lease"]})
-
-
-# -- motion only while someone is there ------------------------------------------------------------------
-
-
-def test_a_killed_clients_drive_stops_within_the_deadman(live, runner):
-    with httpx.Client(base_url=live.url, headers=AUTH, timeout=10) as client:
-        process, answer = killable(live.url, {"cmd": "drive", "left": 0.8, "right": 0.8,
-                                              "duration": protocol.MAX_DRIVE_S})
-        try:
-            assert answer["status"] == "running" and answer["lease"], answer
-            time.sleep(1.0)  # past the deadman: only its keepalives keep it going
-            assert record_of(client, answer["id"])["status"] == "running"
-            assert abs(client.get("/api/status").json()["wheels"]["left"]) > 1.0
-            killed = kill(process)
-            assert wait_for(lambda: record_of(client, answer["id"])["status"] != "running", 2.0, 0.01)
-            stopped = time.monotonic() - killed
-            record = record_of(client, answer["id"])
-            assert record["status"] == "cancelled" and record["reason"].startswith("deadman"), record
-            assert stopped < protocol.DEADMAN_S + 0.1, stopped  # its last keepalive came before the kill
-            assert wait_for(lambda: abs(client.get("/api/status").json()["wheels"]["left"]) < 0.5, 1.0)
-        finally:
-            process.kill()
-            release_for(client, answer)
-
-
-def test_a_killed_clients_flip_sequence_stops_at_the_end_of_the_current_flip(live, runner):
-    with httpx.Client(base_url=live.url, headers=AUTH, timeout=10) as client:
-        assert client.post("/api/twin/reset").status_code == 200
-        process, answer = killable(live.url, {"cmd": "flip_forward", "steps": 100})
-        try:
-            assert answer["status"] == "running", answer
-            time.sleep(1.0)
-            kill(process)
-            record = final_record(client, answer["id"], 15)
-            assert record["status"] == "cancelled" and "stopped after flip" in record["reason"], record
-            flips = int(record["reason"].split("stopped after flip ")[1].split("/")[0])
-            assert 1 <= flips <= 2, record  # the one in the air when the kill came (or the next, if it had begun)
-            status = client.get("/api/status").json()
-            assert status["config"]["pose"] in ("flat", "stacked") and status["current"] is None, status
-            before = client.get("/api/twin").json()["segments"]
-            time.sleep(1.0)
-            after = client.get("/api/twin").json()["segments"]
-            for s in "ab":  # nothing flips any more
-                assert max(abs(p - q) for p, q in zip(before[s]["pos"], after[s]["pos"])) < 0.01
-        finally:
-            process.kill()
-            release_for(client, answer)
+# -- motion only while someone is there (the deadman's contracts: tests/contracts.py) ---------------------
 
 
 def test_a_second_client_cannot_drive_or_clear_while_the_lease_is_held(live, runner):
@@ -113,7 +64,7 @@ def test_a_command_that_is_not_json_is_415_and_runs_nothing(client, content_type
     body = json.dumps({"cmd": "drive", "left": 1, "right": 1, "lease": client.lease})
     response = client.post("/api/command", content=body, headers=headers)
     assert response.status_code == 415 and "application/json" in response.json()["error"]
-    time.sleep(0.1)
+    time.sleep(0.1)  # nothing to wait for: a drive wrongly taken is given the time to show, and must not
     after = client.get("/api/status").json()
     assert after["current"] is None and abs(after["wheels"]["left"]) < 0.2, after
     assert client.post("/api/command", content=body, headers={"Content-Type": "application/json; charset=UTF-8"}
@@ -211,7 +162,7 @@ def test_repeated_wrong_tokens_get_429_even_with_the_right_token_until_the_locko
         assert int(locked.headers["Retry-After"]) >= 1
         assert httpx.get(server.url + "/api/status").status_code == 429
         assert httpx.get(server.url + "/").status_code == 200  # the panel itself needs no token
-        time.sleep(1.1)
+        time.sleep(1.1)  # the lockout's second passes: its length is the test (a poll would pass a longer one)
         assert httpx.get(server.url + "/api/status", headers=AUTH).status_code == 502  # past the gate: no robot
 
 
@@ -225,9 +176,8 @@ def test_a_half_sent_request_is_cut_after_the_read_timeout_and_connections_are_c
             sock.sendall(b"POST /api/command HTTP/1.1\r\nHost: 127.0.0.1\r\nAuthorization: Bearer %s\r\n"
                          b"Content-Type: application/json\r\nContent-Length: 50\r\n\r\n{\"cmd\"" % TOKEN.encode())
             slow.append(sock)
-        time.sleep(0.1)
-        full = httpx.get(server.url + "/", timeout=2)
-        assert full.status_code == 503 and "too many connections" in full.json()["error"]
+        full = wait_for(lambda: (answer := httpx.get(server.url + "/", timeout=2)).status_code == 503 and answer, 2)
+        assert full and "too many connections" in full.json()["error"]
         started = time.monotonic()
         for sock in slow:
             sock.settimeout(3)

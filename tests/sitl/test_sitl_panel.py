@@ -23,13 +23,13 @@ STARTED = re.compile(r"(http://127\.0\.0\.1:\d+/)\s+token (\S+)")
 
 def _started(log, process, seconds=60):
     """(URL, token) once `flipwalker sitl` says where its firmware serves; fails if it exits first."""
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline and process.poll() is None:
+    def said():  # its line, or True once it has exited without one
         log.seek(0)
-        found = STARTED.search(log.read())
-        if found:
-            return found.group(1), found.group(2)
-        time.sleep(0.2)
+        return STARTED.search(log.read()) or process.poll() is not None
+
+    found = wait_for(said, seconds, 0.2)
+    if isinstance(found, re.Match):
+        return found.group(1), found.group(2)
     log.seek(0)
     pytest.fail("flipwalker sitl did not start: " + log.read()[-2000:])
 
@@ -139,7 +139,7 @@ def test_the_firmwares_panel_flips_the_twin_forward_and_latches_the_estop(board,
     latched = client.get("/api/status").json()
     assert latched["estop"] is True and latched["current"] is None and latched["queue"] == 0, latched
     assert latched["wheels"] == {"left": 0.0, "right": 0.0}
-    time.sleep(0.5)
+    time.sleep(0.5)  # nothing to wait for: the legs are given the time to sag, and must not
     assert client.get("/api/status").json()["legs"] == pytest.approx(latched["legs"], abs=0.5)  # servos hold
     page.click("button[data-cmd=flip_forward]")  # refused while latched: nothing moves
     page.wait_for_selector("#log li:first-child:text('emergency stop')", timeout=5000)
