@@ -47,7 +47,7 @@ def test_design_imports_without_mujoco():
     assert out.returncode == 0, out.stderr
 
 
-FLOORS = {"paper": 1, "versions": 1, "design": 1, "protocol": 1, "gate": 1, "gait": 2, "sim": 3, "experiments": 4,
+FLOORS = {"paper": 1, "versions": 1, "units": 1, "design": 1, "protocol": 1, "gate": 1, "gait": 2, "sim": 3, "experiments": 4,
           "server": 4, "recording": 4, "envs": 4, "firmware_build": 4, "sitl": 4, "sweeps": 5, "calibration": 5, "report": 5, "cli": 6,
           "__main__": 6}
 """docs/architecture.md's floors, by the first name under flipwalker."""

@@ -8,6 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
+from flipwalker import units
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
@@ -52,7 +53,7 @@ def coop(
         for run_seed in range(seed, seed + seeds):
             try:
                 runs.append(trial(
-                    design, obstacle, None if height is None else height / 1000.0, run_seed, follow,
+                    design, obstacle, None if height is None else units.from_mm(height), run_seed, follow,
                     track(f"two robots at the {obstacle}, seed {run_seed}")))
             except SimulationError as e:
                 fail(str(e))

@@ -13,10 +13,11 @@ from rich.table import Table
 
 from flipwalker.cli.console import tables
 from flipwalker.cli.kit import echo_json
-from flipwalker.cli.designs import MM, design_error, edge_units, with_design
+from flipwalker.cli.designs import design_error, edge_units, with_design
 from flipwalker.cli.errors import Command, Group, fail
 from flipwalker.cli.lengths import plausible
 from flipwalker.design.params import DesignError
+from flipwalker.units import MM
 
 app = typer.Typer(cls=Group, invoke_without_command=True, no_args_is_help=False,
                   help="The paper's design model (Section III): climbing height, flip torque, time, CoT.")

@@ -19,15 +19,14 @@ import typer
 
 from flipwalker.cli.errors import fail, preset, warn
 from flipwalker.cli.lengths import SMALLEST, plausible
-
-MM, DEG, G_ = 1e-3, math.pi / 180.0, 1e-3
+from flipwalker.units import DEG, G, G_PER_KG, MM, MM_PER_M
 
 # option -> (Design field, factor from the edge unit to SI, edge unit, what it is)
 FIELDS = {
     "segment": ("segment_length", MM, "mm", "one segment's length, end to end (1 BL)"),
     "width": ("width", MM, "mm", "robot width"),
     "stacked_height": ("height", MM, "mm", "robot height, two segments stacked (Table 1)"),
-    "mass": ("mass", G_, "g", "total mass of both segments"),
+    "mass": ("mass", G, "g", "total mass of both segments"),
     "inner_radius": ("r", MM, "mm", "r, inner radius of the end"),
     "outer_radius": ("R", MM, "mm", "R, outer radius of the end"),
     "leg": ("leg_length", MM, "mm", "L, leg length from the servo axis to the tip"),
@@ -47,8 +46,8 @@ RETIRED = {"battery_voltage": "no model reads it: the twin's cell is the paper's
                               "discharge curve), whatever a design says"}
 
 
-_SI_TO_EDGE = ((re.compile(r"(-?\d+(?:\.\d+)?(?:e-?\d+)?) m\b"), 1e3, "mm"),
-               (re.compile(r"(-?\d+(?:\.\d+)?(?:e-?\d+)?) kg\b"), 1e3, "g"))
+_SI_TO_EDGE = ((re.compile(r"(-?\d+(?:\.\d+)?(?:e-?\d+)?) m\b"), MM_PER_M, "mm"),
+               (re.compile(r"(-?\d+(?:\.\d+)?(?:e-?\d+)?) kg\b"), G_PER_KG, "g"))
 
 
 def edge_units(text: str) -> str:

@@ -8,6 +8,7 @@ gets one line with the value they probably meant instead.
 
 from __future__ import annotations
 
+from flipwalker import units
 from flipwalker.cli.errors import fail
 
 # option -> (smallest plausible value, edge unit): a tenth or less of the presets' values or of any obstacle
@@ -35,7 +36,7 @@ def plausible(option: str, value) -> None:
     if value is None or not 0 < value < smallest:
         return
     flag = f"--{option.replace('_', '-')} {value:g} {unit}: too small"
-    guess = 1e3 * value
+    guess = units.mm(value)  # the value read as metres, in mm (kilograms in g: the same 1e3)
     fail(f"{flag}; did you mean {guess:g} {unit}?" if guess >= smallest else f"{flag}: at least {smallest:g} {unit}")
 
 
@@ -44,7 +45,7 @@ def check_mm(option: str, value, high_m: float, zero_allowed: bool) -> None:
     one red line."""
     if value is None:
         return
-    if not (value >= 0 if zero_allowed else value > 0) or value > 1e3 * high_m:  # NaN fails too
+    if not (value >= 0 if zero_allowed else value > 0) or value > units.mm(high_m):  # NaN fails too
         fail(f"--{option.replace('_', '-')} {value:g} mm: allowed {'0 to' if zero_allowed else 'above 0 up to'} "
-             f"{1e3 * high_m:g} mm")
+             f"{units.mm(high_m):g} mm")
     plausible(option, value)

@@ -12,7 +12,7 @@ from typing import Annotated, Optional
 import typer
 from rich.markup import escape
 
-from flipwalker import protocol
+from flipwalker import protocol, units
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, err, fail
@@ -108,10 +108,10 @@ def climb(
     def tries(progress):
         """The climb from --drop at --seed, or over --seeds."""
         attempt, _ = experiments.harness.counted(
-            lambda s: experiments.run_climb(design, drop / 1000.0, s, terrain, frame_hook=hook), progress)
+            lambda s: experiments.run_climb(design, units.from_mm(drop), s, terrain, frame_hook=hook), progress)
         if seeds == 1:
             return attempt(seed).as_dict()
-        return {"model": design.name, "segment_length_m": design.segment_length, "drop_m": drop / 1000.0,
+        return {"model": design.name, "segment_length_m": design.segment_length, "drop_m": units.from_mm(drop),
                 **over_seeds(attempt, range(seed, seed + seeds), "climbed")}
 
     one = None if drop is None else tries
@@ -187,7 +187,7 @@ def step(
     _check_ground(terrain)
     check_mm("height", height, Step.MAX_HEIGHT, zero_allowed=False)
     at = _approach(approach, plain, height)
-    h = None if height is None else height / 1000.0
+    h = None if height is None else units.from_mm(height)
     if seeds is None:
         seeds = 1 if video is not None else experiments.harness.SEEDS
     hook, closers = _video(video, h is not None and (plain or at is not None or seeds == 1),
@@ -207,7 +207,7 @@ def step(
     data = _measure(design, as_json, "climbs higher and higher steps", one, search, closers)
     if data is not None:
         if one is None:
-            _found_or_exit(data, "no step from %g mm up was climbed" % (1e3 * data["scan"][0]["height_m"]))
+            _found_or_exit(data, "no step from %g mm up was climbed" % units.mm(data["scan"][0]["height_m"]))
         _say(_step_line(design.name, data, height, at), data, one)
 
 
@@ -226,7 +226,7 @@ def _approach(text, plain: bool, height) -> float | None:
     check_mm("approach", value, FARTHEST, zero_allowed=True)
     if height is None and not plain:
         fail("--approach: the maneuver's search draws random approaches; give --height for one approach")
-    return value / 1000.0
+    return units.from_mm(value)
 
 
 def _step_line(name: str, data: dict, height, at) -> str:
@@ -241,13 +241,13 @@ def _step_line(name: str, data: dict, height, at) -> str:
                 + (f"; below it, not climbed at {', '.join(mm(h) for h in window)} mm" if window else "") + "\n"
                 + _scan_line("steps", [(r["height_m"], f"{r['successes']} of {n}") for r in data["scan"]]))
     if "successes" in data:
-        where = ", ".join(f"{1e3 * a:.0f}" for a in data["approaches_m"])
+        where = ", ".join(f"{units.mm(a):.0f}" for a in data["approaches_m"])
         return (f"FlipWalker {name}, step {height:g} mm, climb_step from {where} mm ahead: "
                 f"{'climbed' if data['climbed'] else 'did not climb'} "
                 f"in {of(data['successes'], len(data['seeds']), 'tries')}")
     if "by_approach" in data:
-        tries = ", ".join(f"{1e3 * a:g} mm: {mm(h)}" for a, h in data["by_approach"].items())
-        approach_mm = "—" if data["approach_m"] is None else f"{1e3 * data['approach_m']:g}"
+        tries = ", ".join(f"{units.mm(a):g} mm: {mm(h)}" for a, h in data["by_approach"].items())
+        approach_mm = "—" if data["approach_m"] is None else f"{units.mm(data['approach_m']):g}"
         best = [(r["height_m"], "climbed" if r["climbed"] else "failed") for r in data["scan"]
                 if r["approach_m"] == data["approach_m"]]
         return (f"FlipWalker {name}: the plain cycle walks onto a {mm(data['height_m'])} mm step from "
@@ -255,7 +255,7 @@ def _step_line(name: str, data: dict, height, at) -> str:
                 f"highest by approach: {tries}; {len(data['runs'])} runs\n"
                 + _scan_line(f"steps from {approach_mm} mm ahead", best))
     how = "climb_step" if data["how"] == "climb_step" else "the plain cycle"
-    return (f"FlipWalker {name}, step {height:g} mm, {1e3 * at:g} mm ahead, {how}: "
+    return (f"FlipWalker {name}, step {height:g} mm, {units.mm(at):g} mm ahead, {how}: "
             f"{'climbed' if data['climbed'] else 'did not climb'} in {data['flips_ok']} flips ({data['outcome']})"
             + ("\n" + _timeline(data["phases"]) if data["phases"] else ""))
 
@@ -308,8 +308,8 @@ def gap(
     check_mm("width", width, Gap.MAX_WIDTH, zero_allowed=False)
     check_mm("placement", placement, 0.2, zero_allowed=True)
     check_mm("approach", approach, protocol.MAX_APPROACH_M, zero_allowed=True)
-    w, at = None if width is None else width / 1000.0, placement / 1000.0
-    told = 0.0 if approach is None else approach / 1000.0
+    w, at = None if width is None else units.from_mm(width), units.from_mm(placement)
+    told = 0.0 if approach is None else units.from_mm(approach)
     scans = width is None and mode == "flip"
     hook, closers = _video(video, seeds == 1 and not scans, "give --width MM (the paper's: 180) and leave out --seeds")
 
@@ -329,15 +329,15 @@ def gap(
         echo_json(data)
     else:
         first = data["tries"][0]
-        typer.echo(f"FlipWalker {design.name}, {1e3 * data['width_m']:g} mm gap from {1e3 * data['placement_m']:g} mm "
+        typer.echo(f"FlipWalker {design.name}, {units.mm(data['width_m']):g} mm gap from {units.mm(data['placement_m']):g} mm "
                    f"short{' (told)' if approach else ''}, {mode}: "
                    f"{'crossed' if data['crossed'] else 'did not cross'} in {of(data['successes'], seeds, 'tries')}; "
                    f"seed {seed}: {first['outcome']} in {first['sim_seconds']:.1f} s")
         typer.echo(_timeline(first["phases"]))
         if scans:
             widths, spots = data["widths"], data["placements"]
-            typer.echo("  crosses: " + (", ".join(f"{1e3 * x:g} mm" for x in widths["crossed"]) or "no width") +
+            typer.echo("  crosses: " + (", ".join(f"{units.mm(x):g} mm" for x in widths["crossed"]) or "no width") +
                        f" of {len(widths['runs'])} widths tried; at 180 mm from "
-                       + (", ".join(f"{1e3 * x:g}" for x in spots["crossed"]) or "no") + " mm short of the edge")
+                       + (", ".join(f"{units.mm(x):g}" for x in spots["crossed"]) or "no") + " mm short of the edge")
     if not data["crossed"]:
         raise typer.Exit(1)

@@ -14,6 +14,7 @@ from typing import Annotated, Optional
 
 import typer
 
+from flipwalker import units
 from flipwalker.cli.console import tables
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
@@ -66,7 +67,7 @@ def of(successes: int, tries: int, what: str = "") -> str:
 
 def mm(value) -> str:
     """Metres as millimetres to 0.1 (None: not measured, a dash)."""
-    return "—" if value is None else f"{1e3 * value:.1f}"
+    return "—" if value is None else f"{units.mm(value):.1f}"
 
 
 def _check_choice(flag: str, value: str, allowed) -> None:
@@ -199,12 +200,12 @@ def flat(
             progress = track(what if seeds == 1 else f"{what}, seed {run_seed}", 1.0 if mode == "flip" else 1000.0)
             with one_line_failures(closers):
                 if mode != "flip":
-                    result = experiments.run_drive(design, distance=(distance or 2500.0) / 1000.0, seed=run_seed,
+                    result = experiments.run_drive(design, distance=units.from_mm(distance or 2500.0), seed=run_seed,
                                                    terrain=terrain, frame_hook=hook, progress=progress,
                                                    recorder=recorder, stacked=mode == "drive_stacked")
                 else:
                     result = experiments.run_flip(design, cycles=cycles, seed=run_seed, terrain=terrain,
-                                                  distance=None if distance is None else distance / 1000.0,
+                                                  distance=None if distance is None else units.from_mm(distance),
                                                   frame_hook=hook, progress=progress, recorder=recorder)
             results.append(result.as_dict())
     if seeds > 1:
@@ -254,7 +255,7 @@ def _print_spread(design, terrain, mode, results, as_json):
              f"{mean:.3f} BL/s ({lo:.3f}-{hi:.3f} at 95 %)",
              "  advance per cycle %.4f-%.4f m (%.3f-%.3f segment lengths), %.3f-%.3f BL/s, joint error <= %.3f mm" % (
                  *summary["advance_per_cycle_m"], *(a / design.segment_length for a in summary["advance_per_cycle_m"]),
-                 *summary["speed_bl_per_s"], 1e3 * summary["max_joint_error_m"])]
+                 *summary["speed_bl_per_s"], units.mm(summary["max_joint_error_m"]))]
     lines += [f"  seed {k}: {v}" for k, v in summary["failures"].items()]
     typer.echo("\n".join(lines))
 

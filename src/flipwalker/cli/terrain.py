@@ -12,6 +12,7 @@ from typing import Annotated, Optional
 
 import typer
 
+from flipwalker import units
 from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
@@ -63,7 +64,7 @@ def _trials(design, where: str, mode: str, seed: int, seeds: int, video, as_json
                f"{results[0].line_m:.2f} m ahead within {results[0].limit_s:.0f} s")
     typer.echo(f"  mean {figure(s['mean_speed_bl_per_s'], '%.3f')} BL/s, {figure(s['mean_energy_j'], '%.0f')} J, "
                f"CoT {figure(s['mean_cost_of_transport'], '%.2f')}; time to the line "
-               f"{figure(s['mean_time_to_line_s'], '%.1f')} s; leg tips down to {1e3 * s['max_tip_depth_m']:.0f} mm, "
+               f"{figure(s['mean_time_to_line_s'], '%.1f')} s; leg tips down to {units.mm(s['max_tip_depth_m']):.0f} mm, "
                f"wheels touching {s['mean_wheel_contact']:.0%} of the time")
     for k, v in s["failures"].items():
         typer.echo(f"  seed {k}: {v}")
@@ -88,7 +89,7 @@ def terrain(design, surface: Annotated[str, typer.Option(help="the trial surface
     check_mm("snow_depth", snow_depth, Snow.MAX_DEPTH, zero_allowed=False)
     if snow_depth is not None and surface != "snow":
         fail(f"--snow-depth: the {surface} has no snow (use --surface snow)")
-    depth = None if snow_depth is None else snow_depth / 1000.0
+    depth = None if snow_depth is None else units.from_mm(snow_depth)
     where = surface if depth is None else f"snow, {snow_depth:g} mm deep"
     _trials(design, where, mode, seed, seeds, video, as_json,
             lambda s, hook, progress: run_terrain(design, surface, mode, s, plate, hook, progress, snow_depth=depth))

@@ -6,11 +6,11 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 from flipwalker.design import climbing, flipping, transport
 from flipwalker.design.params import PRESETS, Design
+from flipwalker.units import deg, mm
 
 EXPLANATION = {
     "above": "the trial beats the static model: eq. (3) ignores the kinetic energy of the flip, which "
@@ -21,11 +21,11 @@ EXPLANATION = {
 
 
 def _mm(x):
-    return None if x is None else round(x * 1e3, 3)
+    return None if x is None else round(mm(x), 3)
 
 
 def _deg(x):
-    return None if x is None else round(math.degrees(x), 3)
+    return None if x is None else round(deg(x), 3)
 
 
 def _round(x, n=4):
@@ -127,7 +127,7 @@ def surface_figure(path: Path | str, design: Design | None = None, d_range=climb
     import matplotlib.pyplot as plt
 
     dd, ll, hh = climbing.surface(d_range, leg_range, n)
-    dd, ll, hh = dd * 1e3, ll * 1e3, hh * 1e3
+    dd, ll, hh = mm(dd), mm(ll), mm(hh)
     fig = plt.figure(figsize=(13, 5.5))
     ax3 = fig.add_subplot(1, 2, 1, projection="3d", computed_zorder=False)
     ax3.plot_surface(dd, ll, hh, cmap="coolwarm", alpha=0.6, linewidth=0, zorder=1)
@@ -135,8 +135,8 @@ def surface_figure(path: Path | str, design: Design | None = None, d_range=climb
     filled = ax2.contourf(dd, ll, hh, levels=20, cmap="coolwarm")
     fig.colorbar(filled, ax=ax2, label="climbing height h (mm)")
     for preset, color in ((PRESETS["S"], "tab:blue"), (PRESETS["L"], "tab:red")):
-        d, leg = preset.servo_offset * 1e3, preset.leg_length * 1e3
-        model, trial = climbing.climbing_height(preset) * 1e3, preset.trial.h_trial * 1e3
+        d, leg = mm(preset.servo_offset), mm(preset.leg_length)
+        model, trial = mm(climbing.climbing_height(preset)), mm(preset.trial.h_trial)
         label = f"Model {preset.name}: eq. (3) {model:.1f} mm, h_trial {trial:.1f} mm"
         ax3.scatter([d], [leg], [trial], color=color, s=45, depthshade=False, zorder=10, label=label)
         ax3.scatter([d], [leg], [model], color="white", edgecolors=color, s=45, depthshade=False, zorder=10)
@@ -144,19 +144,19 @@ def surface_figure(path: Path | str, design: Design | None = None, d_range=climb
         ax2.contour(dd, ll, hh, levels=[trial], colors=color, linestyles="dashed", linewidths=1.5)
         ax2.plot([d], [leg], "o", color=color, markeredgecolor="white", markersize=8, label=label)
     if design is not None and design.trial is None:
-        d, leg = design.servo_offset * 1e3, design.leg_length * 1e3
-        model = climbing.climbing_height(design) * 1e3
+        d, leg = mm(design.servo_offset), mm(design.leg_length)
+        model = mm(climbing.climbing_height(design))
         label = f"{design.name}: eq. (3) {model:.1f} mm"
         ax3.scatter([d], [leg], [model], color="tab:green", marker="D", s=40, depthshade=False, zorder=10,
                     label=label)
         ax2.plot([d], [leg], "D", color="tab:green", markeredgecolor="white", markersize=7, label=label)
     for i, (d, leg, h) in enumerate(measured):
-        d, leg, label = d * 1e3, leg * 1e3, "measured (mm)" if i == 0 else None
+        d, leg, label = mm(d), mm(leg), "measured (mm)" if i == 0 else None
         ax2.plot([d], [leg], "kx" if h is None else "ks", markersize=9, markerfacecolor="none", label=label)
-        ax2.annotate("none" if h is None else f"{h * 1e3:.0f}", (d, leg), textcoords="offset points",
+        ax2.annotate("none" if h is None else f"{mm(h):.0f}", (d, leg), textcoords="offset points",
                      xytext=(4, 3), fontsize=7)
         if h is not None:
-            ax3.scatter([d], [leg], [h * 1e3], color="black", marker="s", s=14, depthshade=False, zorder=11)
+            ax3.scatter([d], [leg], [mm(h)], color="black", marker="s", s=14, depthshade=False, zorder=11)
     ax3.set_xlabel("servo offset d (mm)")
     ax3.set_ylabel("leg length L (mm)")
     ax3.set_zlabel("h (mm)")

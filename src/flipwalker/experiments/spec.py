@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-MM = 1e-3
+from flipwalker.units import MM as MM  # an Option's factor from mm (experiments.registry's)
 NAME = "abcdefghijklmnopqrstuvwxyz_"  # an experiment's or option's name: lower case and underscores
 
 
