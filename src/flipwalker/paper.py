@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-_PER_SI = {"mm": 1000.0, "g": 1000.0, "kg": 1.0, "m": 1.0, "W": 1.0, "BL/s": 1.0, "-": 1.0}  # units in one SI unit
+_PER_SI = {"mm": 1000.0, "g": 1000.0, "kg": 1.0, "m": 1.0, "W": 1.0, "BL/s": 1.0, "s": 1.0, "-": 1.0}  # units in one SI unit
 
 
 @dataclass(frozen=True)
@@ -47,6 +47,8 @@ OUTER_RADIUS = Printed(20.0, "mm", "Section III-A, R_a = R_b")
 SERVO_ROM = Printed(270.0, "deg", "Section III-A, the servo's range of motion (theta_max = RoM / 2)")
 WHEEL_DISTANCE = Printed(153.5, "mm", "Section IV-A, the distance between the robot's own wheels")
 GAP = Printed(180.0, "mm", "Section IV-A, Fig. 5")
+GAP_FLIPS_S = Printed(15.0, "s", "Section IV-A, Fig. 5: the bridge's flip starts at t = 4 s, the flip after the "
+                      "repositioning ends at t = 19 s")
 STAGE = Printed(80.0, "mm", "Section IV-B, Fig. 7")
 FRAME = Printed(138.70, "mm", "Section IV-B, Fig. 8")
 IDLE_POWER = Printed(2.58, "W", "Section IV-C")

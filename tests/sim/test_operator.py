@@ -9,7 +9,7 @@ from flipwalker import experiments
 from flipwalker.cli import app
 from flipwalker.design.params import MODEL_L
 from flipwalker.experiments.harness import Conditions, conditions, under
-from flipwalker.experiments.operator import PAUSE_S, SPREAD_S, Operator
+from flipwalker.experiments.operator import PAUSE_S, SPREAD_S, Operator, operated
 
 
 def test_an_operator_adds_its_waits_between_flips_and_nothing_else():
@@ -57,3 +57,10 @@ def test_run_cot_puts_the_papers_run_beside_the_robots_own():
     assert own["operator_seconds"] == 0.0 and operated["operator_seconds"] > 0.5 * operated["sim_seconds"]
     assert operated["twin_speed_bl_per_s"] < own["twin_speed_bl_per_s"] and operated["twin_cot"] > own["twin_cot"]
     assert operated["paper_cot"] == own["paper_cot"] == 16.98
+
+
+def test_an_operated_timeline_adds_a_wait_before_every_command_after_the_first():
+    phases = [["bridge", 0.0, 3.2, "done"], ["reposition", 3.2, 4.2, "done"], ["flip", 4.2, 5.22, "done"]]
+    timed = operated(phases, lambda name: 4 if name == "bridge" else 1, 2.0)
+    assert timed == [["bridge", 0.0, 9.2, "done"], ["reposition", 11.2, 12.2, "done"], ["flip", 14.2, 15.22, "done"]]
+    assert operated(phases, lambda name: 1, 0.0) == phases  # no operator: the twin's own times

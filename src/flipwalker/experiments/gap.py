@@ -21,6 +21,8 @@ from flipwalker.gait.settings import DEFAULTS
 PLACEMENT = DEFAULTS["gap_placement"]  # m between the robot's front and the near edge, where cross_gap bridges:
 # the middle of the placements that cross 180 mm (5 to 30 mm, `placements`)
 MANEUVER_TIMEOUT_S = 90.0  # body time the maneuver may take
+COMMANDS = {"flip to a bridge": 4}  # the commands an operator gives for a phase of cross_gap (a flip each);
+# every other phase is one (a drive, the reposition, one flip)
 
 
 @dataclass
@@ -39,6 +41,13 @@ class GapResult(Record):
     outcome: str
     sim_seconds: float
     phases: list = field(default_factory=list)
+
+    def operated(self, pause_s: float | None = None) -> list:
+        """The phases as the paper's teleoperated run would time them (experiments.operator.operated: an
+        operator's wait before each command; None: Fig. 5's PAUSE_S)."""
+        from flipwalker.experiments.operator import PAUSE_S, operated
+
+        return operated(self.phases, lambda name: COMMANDS.get(name, 1), PAUSE_S if pause_s is None else pause_s)
 
 
 def _across(run: Run, gap) -> bool:

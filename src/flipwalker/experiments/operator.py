@@ -34,3 +34,16 @@ class Operator:
         if self._rng is None:
             return self.pause_s
         return max(0.0, self.pause_s + float(self._rng.uniform(-SPREAD_S, SPREAD_S)))
+
+
+def operated(phases: list, commands, pause_s: float = PAUSE_S) -> list:
+    """A maneuver's phases [name, start s, end s, outcome] as the paper's operator would have timed them, one
+    button a command with `pause_s` before each after the first: `commands(name)` is how many commands the
+    phase takes (a flip each, a drive one). The twin's own times plus the waits before; the robot at rest
+    through a wait, so the motions themselves are the twin's (a phase's inner waits all count by its end)."""
+    out, waits = [], 0
+    for name, start, end, outcome in phases:
+        before = waits + (1 if out else 0)  # the wait before this phase's first command
+        waits = before + commands(name) - 1
+        out.append([name, round(start + pause_s * before, 2), round(end + pause_s * waits, 2), outcome])
+    return out

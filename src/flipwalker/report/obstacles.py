@@ -29,6 +29,21 @@ def gap_runs(design: Design, quick: bool, seed: int = 0, progress=None) -> dict:
             "placements": experiments.placements(design, seed=seed, progress=tick)}
 
 
+def _operated(section: str, first, row) -> dict:
+    """Fig. 5's timeline against the twin's seed-0 crossing as the paper's operator would have timed it."""
+    from flipwalker.experiments.operator import PAUSE_S
+
+    timed = first.operated()
+    after = next((p for p in timed if p[0] == "flip onto the far segment"), None)
+    shown = "; ".join(f"{start:g}-{end:g} s {name}" for name, start, end, _ in timed[:4])
+    return row(section, "from the bridge's first flip to the end of the flip after the repositioning, with the "
+               "paper's operator (twin, seed 0)", "s", paper.GAP_FLIPS_S.value, None if after is None else after[2],
+               "twin", f"the twin's crossing with an operator's {PAUSE_S:g} s (Fig. 5's) before each command, a "
+               f"flip each, the reposition one: {shown} (paper, from t = 4 s: bridge to 12 s, repositioning "
+               "12-15 s, flip 17-19 s); the twin's maneuver takes one flip more than the paper names to have both "
+               "segments on the far side (its fourth phase); the robot's own time is the row above")
+
+
 def section_iv_a(gaps: dict, row) -> list[dict]:
     """Section IV-A's gap: crossed by the maneuver or not, by driving or not, the widths and the placements
     it crosses. `row` is the report's row maker."""
@@ -51,6 +66,7 @@ def section_iv_a(gaps: dict, row) -> list[dict]:
                 f"about 19 s): {timeline}; placed {1e3 * PLACEMENT:g} mm short of the edge, as the paper's "
                 f"operator placed it by camera (no sensor of this robot sees an edge ahead: paper-errata.md "
                 f"E9); touching the gap's bottom ({1e3 * first.depth_m:g} mm deep) counts as not crossed"),
+            _operated(s, first, row),
             row(s, "gap width crossed by driving alone (twin; 0: not crossed)", "mm", paper.GAP.value,
                 1e3 * drive.width_m if drive.crossed else 0.0, "twin",
                 f"{'crossed' if drive.crossed else 'not crossed'}: {drive.outcome} (the paper: wider than the "
