@@ -51,6 +51,9 @@ def register(app: typer.Typer) -> None:
         calibration: str = typer.Option(None, "--calibration", metavar="FILE|NAME",
                                         help="build the twin's robot on this calibration profile (a JSON "
                                         "`flipwalker calibrate` wrote, or a shipped name; default: datasheet)"),
+        spread: bool = typer.Option(False, "--spread/--nominal", help="--spread: the twin's robot is one drawn from "
+                                    "the build's ranges (sim.trials; robot i of --robots from --seed + i x "
+                                    "1000003), as each `run` seed is; --nominal (the default): the mean robot"),
     ) -> None:
         """Serve the control panel and the robot's HTTP API over the simulated robot, in real time."""
         from flipwalker.cli.logs import open_serve_logs
@@ -60,9 +63,7 @@ def register(app: typer.Typer) -> None:
         design = preset(model)
         if robots > 1 and (robot or log is not None or foxglove or foxglove_port is not None):
             fail("--robots: a world of twins only, unrecorded (leave out --robot, --log and --foxglove)")
-        if robot and calibration is not None:
-            fail("--calibration builds the twin; a real robot (--robot) is its own")
-        profile, state = calibration_profile(calibration), _state_file(state)
+        twin, state = _twin_robot(robot, calibration, spread, seed, robots), _state_file(state)
         if foxglove and foxglove_port is None:
             from flipwalker.recording.live import DEFAULT_PORT
 
@@ -76,20 +77,14 @@ def register(app: typer.Typer) -> None:
             "body": "robot at " + robot if robot else "twin", "model": design.name, "terrain": terrain, "seed": seed},
             token, foxglove_origin)
         try:
-            backend = _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder, robots, profile)
+            backend = _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder, robots, *twin)
         except ImportError as error:
             _close(recorder)
             fail("the twin needs the [sim] extra (%s); try: python3 scripts/run.py" % error)
         except (ValueError, RuntimeError, OSError) as error:
             _close(recorder)
             fail(str(error))
-        notes = []
-        if path is not None:
-            notes.append("recording to %s (readable once the server stops)" % path)
-        if foxglove_port is not None:
-            live = next(s for s in recorder.sinks if hasattr(s, "url"))
-            notes.append("Foxglove WebSocket: %s (subprotocol foxglove.sdk.v1 or foxglove.websocket.v1)" % live.url)
-        app, notes = _app(backend, token, [h.lower() for h in allow_host], robots, notes)
+        app, notes = _app(backend, token, [h.lower() for h in allow_host], robots, _notes(path, foxglove_port, recorder))
         _serve(app, sock, token, robot, notes)
 
 
@@ -133,9 +128,35 @@ def default_state():
     return Path(root) / "flipwalker" / "state.json"
 
 
-def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder=None, robots=1, profile=None):
-    """A RobotBackend for --robot, else a TwinBackend over a started TwinRunner (its robot on `profile`); both
-    log to `recorder`. With `robots` > 1: a list of TwinBackends, one per robot of one World."""
+def _twin_robot(robot, calibration, spread, seed, robots):
+    """(the calibration profile, each robot's drawn trial or None) of the twin --calibration and --spread ask
+    for; one line, exit 2, where they are asked of a real robot."""
+    if robot and (calibration is not None or spread):
+        fail("--calibration and --spread build the twin; a real robot (--robot) is its own")
+    if not spread:
+        return calibration_profile(calibration), None
+    from flipwalker.sim.physics import robot_seed
+    from flipwalker.sim.trials import draw
+
+    return calibration_profile(calibration), [draw(robot_seed(seed, i)) for i in range(robots)]
+
+
+def _notes(path, foxglove_port, recorder):
+    """What serve prints under its URL about the recording and the Foxglove port."""
+    notes = []
+    if path is not None:
+        notes.append("recording to %s (readable once the server stops)" % path)
+    if foxglove_port is not None:
+        live = next(s for s in recorder.sinks if hasattr(s, "url"))
+        notes.append("Foxglove WebSocket: %s (subprotocol foxglove.sdk.v1 or foxglove.websocket.v1)" % live.url)
+    return notes
+
+
+def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recorder=None, robots=1, profile=None,
+             trials=None):
+    """A RobotBackend for --robot, else a TwinBackend over a started TwinRunner (its robot on `profile`, drawn
+    as `trials` say: one per robot, None for the mean robot); both log to `recorder`. With `robots` > 1: a list
+    of TwinBackends, one per robot of one World."""
     from flipwalker.server.backends import RobotBackend, TwinBackend
 
     if robot:
@@ -145,10 +166,10 @@ def _backend(robot, robot_token, design, terrain, seed, speed, fps, state, recor
 
     if robots > 1:
         runners = TwinRunner.build_world(design, robots, terrain=terrain, seed=seed, speed=speed, fps=fps, state=state,
-                                         profile=profile)
+                                         profile=profile, trials=trials)
         return [TwinBackend(r.start()) for r in runners]
     runner = TwinRunner.build(design, terrain=terrain, seed=seed, speed=speed, fps=fps, state=state,
-                              recorder=recorder, profile=profile)
+                              recorder=recorder, profile=profile, trial=None if trials is None else trials[0])
     return TwinBackend(runner.start())
 
 

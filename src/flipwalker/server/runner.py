@@ -110,18 +110,18 @@ class TwinRunner:
 
     @classmethod
     def build(cls, design, terrain="floor", seed=0, state=None, controller_options=None, recorder=None, profile=None,
-              **options):
+              trial=None, **options):
         """A runner over a fresh Twin of `design` on `terrain`, with the shared Sequencer and Controller.
 
         state: path of the file that keeps the e-stop and the command ids across restarts (None: memory
         only). The lease and the deadman run on the wall clock: the one who must show signs of life does.
         controller_options: more Controller arguments (a test's short deadman, say). recorder: a Recorder
         that logs the run (module docstring). profile: the calibration the twin's robot is built on
-        (sim.profile; None: the datasheet's)."""
+        (sim.profile; None: the datasheet's); trial: the robot drawn around it (sim.trials.draw; None: the mean)."""
         check_speed(options.get("speed", 1.0))
         from flipwalker.sim.twin import Twin
 
-        twin = Twin(design=design, terrain=terrain, seed=seed, profile=profile)
+        twin = Twin(design=design, terrain=terrain, seed=seed, trial=trial, profile=profile)
         body = twin if recorder is None else recorder.tap(twin)
         controller = _controller(design, body, state, controller_options)
         if recorder is not None:
@@ -130,7 +130,7 @@ class TwinRunner:
 
     @classmethod
     def build_world(cls, design, robots=2, terrain="floor", seed=0, state=None, controller_options=None,
-                    profile=None, **options):
+                    profile=None, trials=None, **options):
         """One runner per robot of a new World of `robots` robots side by side SIDE_BY_SIDE m apart (robot i's
         controller keeps its e-stop and ids in `state` with "-r<i+1>" before the suffix, robot 1 in `state`)."""
         check_speed(options.get("speed", 1.0))
@@ -138,7 +138,8 @@ class TwinRunner:
 
         from flipwalker.sim.physics import World
 
-        world = World(design, terrain, seed, [(0.0, SIDE_BY_SIDE * i, 0.0) for i in range(robots)], profile=profile)
+        world = World(design, terrain, seed, [(0.0, SIDE_BY_SIDE * i, 0.0) for i in range(robots)], trials=trials,
+                      profile=profile)
         runners = []
         for i, robot in enumerate(world.robots):
             where = None if not state or i == 0 else Path(state).with_stem(Path(state).stem + "-r%d" % (i + 1))
