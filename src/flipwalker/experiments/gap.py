@@ -57,6 +57,23 @@ def _across(run: Run, gap) -> bool:
     return all(c[0] - half > gap.edge + gap.width - 0.01 and c[2] > 0.0 for c in centres)
 
 
+def watch_bottom(run: Run, frame_hook=None) -> list:
+    """Watch every tick of `run` for the gap's bottom (the floor under the platforms) touching the robot;
+    returns the list the first touch's body time goes into (empty: never touched). frame_hook still sees
+    every tick."""
+    twin, touched = run.twin, []
+    bottom = twin.model.geom("floor").id
+
+    def watch(twin):
+        if not touched and any(bottom in (c.geom1, c.geom2) for c in twin.data.contact[:twin.data.ncon]):
+            touched.append(twin.now())
+        if frame_hook is not None:
+            frame_hook(twin)
+
+    run.hook = watch
+    return touched
+
+
 def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0, mode: str = "flip",
             placement: float = PLACEMENT, depth: float | None = None, frame_hook=None,
             approach: float = 0.0) -> GapResult:
@@ -70,16 +87,7 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
     gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2 + (approach or placement),
               depth=Gap.depth if depth is None else depth)
     run = Run(design, terrain=gap, seed=seed, frame_hook=frame_hook)
-    twin, t0, touched = run.twin, run.twin.now(), []
-    bottom = twin.model.geom("floor").id
-
-    def watch(twin):
-        if not touched and any(bottom in (c.geom1, c.geom2) for c in twin.data.contact[:twin.data.ncon]):
-            touched.append(twin.now())
-        if frame_hook is not None:
-            frame_hook(twin)
-
-    run.hook = watch
+    twin, t0, touched = run.twin, run.twin.now(), watch_bottom(run, frame_hook)
     if mode == "drive":
         outcome = run.command({"cmd": "drive", "left": 1.0, "right": 1.0, "duration": 2.0}, 3.0)
         phases = [["drive across", 0.0, round(twin.now() - t0, 2), outcome]]

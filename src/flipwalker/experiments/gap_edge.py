@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments import edge_camera
-from flipwalker.experiments.gap import MANEUVER_TIMEOUT_S
+from flipwalker.experiments.gap import MANEUVER_TIMEOUT_S, watch_bottom
 from flipwalker.experiments.harness import Record, Run
 from flipwalker.gait.maneuvers import SPIN_UP_S
 from flipwalker.sim.terrain import Gap
@@ -197,16 +197,7 @@ def run_gap_edge(design: Design = MODEL_L, start_m: float = 0.6, way: str = "odo
     gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2 + start_m, run_up=RUN_UP)
     run = Run(design, terrain=gap, seed=seed, frame_hook=frame_hook, spread=spread)
     ap, twin = Approach(run), run.twin
-    t0, e0, touched = twin.now(), twin.power.energy, []
-    bottom = twin.model.geom("floor").id
-
-    def watch(twin):
-        if not touched and any(bottom in (c.geom1, c.geom2) for c in twin.data.contact[:twin.data.ncon]):
-            touched.append(twin.now())
-        if frame_hook is not None:
-            frame_hook(twin)
-
-    run.hook = watch
+    t0, e0, touched = twin.now(), twin.power.energy, watch_bottom(run, frame_hook)
     run.settle()
     outcome = by_odometry(ap, start_m) if way == "odometry" else by_camera(ap)
     handover, approach_s = ap.front_short(gap.edge), twin.now() - t0
