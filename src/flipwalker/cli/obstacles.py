@@ -17,9 +17,8 @@ from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, err, fail
 from flipwalker.cli.lengths import check_mm
-from flipwalker.cli.run import (AS_JSON, MODES, SEED, VIDEO, _check_choice, _frame_hooks, mm, of, run_app,
-                                spinning)
-from flipwalker.experiments.harness import over_seeds
+from flipwalker.cli.run import AS_JSON, MODES, SEED, VIDEO, _check_choice, _frame_hooks, mm, run_app, spinning
+from flipwalker.experiments.harness import of, over_seeds
 from flipwalker.sim.terrain import SURFACES
 
 GROUND = Annotated[str, typer.Option("--terrain", help="the ground's surface: " + ", ".join(SURFACES))]

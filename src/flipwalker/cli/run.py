@@ -57,14 +57,6 @@ def robots(ctx: typer.Context, spread: Annotated[bool, typer.Option(
     ctx.with_resource(under(Conditions(spread, operator, profile)))  # for this command only
 
 
-def of(successes: int, tries: int, what: str = "") -> str:
-    """'k of n what (low-high % at 95 %)': a seeded claim's rate with its Wilson interval."""
-    from flipwalker.experiments.harness import rate_interval
-
-    low, high = rate_interval(successes, tries)
-    return f"{successes} of {tries}{' ' + what if what else ''} ({100 * low:.0f}-{100 * high:.0f} % at 95 %)"
-
-
 def mm(value) -> str:
     """Metres as millimetres to 0.1 (None: not measured, a dash)."""
     return "—" if value is None else f"{units.mm(value):.1f}"

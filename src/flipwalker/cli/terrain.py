@@ -17,8 +17,9 @@ from flipwalker.cli.kit import echo_json
 from flipwalker.cli.designs import with_design
 from flipwalker.cli.errors import Command, fail
 from flipwalker.cli.lengths import check_mm
-from flipwalker.cli.run import (AS_JSON, SEED, _check_choice, _frame_hooks, _table, of, one_line_failures,
-                                run_app, seeded_bars)
+from flipwalker.cli.run import (AS_JSON, SEED, _check_choice, _frame_hooks, _table, one_line_failures, run_app,
+                                seeded_bars)
+from flipwalker.experiments.harness import of
 from flipwalker.experiments.terrain import SURFACES, WAYS  # MuJoCo loads only when a run builds its twin
 MODE = Annotated[str, typer.Option(help="flip (the flip-walk cycle), drive (the wheels at full duty) or travel "
                                            "(the maneuver: wheels where they carry it, flips elsewhere)")]

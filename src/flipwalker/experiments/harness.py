@@ -45,6 +45,12 @@ def rate_interval(successes: int, tries: int) -> tuple:
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
+def of(successes: int, tries: int, what: str = "") -> str:
+    """'k of n what (low-high % at 95 %)': a seeded claim's rate with its Wilson interval (rate_interval)."""
+    low, high = rate_interval(successes, tries)
+    return f"{successes} of {tries}{' ' + what if what else ''} ({100 * low:.0f}-{100 * high:.0f} % at 95 %)"
+
+
 def mean_interval(values) -> tuple:
     """(mean, low, high): the mean of `values` and its 95 % interval (Student's t; a point for one value)."""
     values = list(values)

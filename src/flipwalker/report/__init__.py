@@ -17,6 +17,7 @@ from flipwalker import paper, protocol
 from flipwalker.design import transport
 from flipwalker.design.params import PRESETS, Design
 from flipwalker.design.report import EXPLANATION, climbing_section, flip_section
+from flipwalker.experiments.harness import of
 from flipwalker.experiments.step import APPROACHES
 from flipwalker.report.cooperation import coop_runs, section_iv_b
 from flipwalker.report.markdown import markdown, stale, windows  # noqa: F401 (the report's public face)
@@ -309,8 +310,9 @@ def terrains(runs: dict, cycles: int, segment_length: float) -> list[dict]:
         verdict = "traversed" if traversed(tries, cycles, segment_length) else "not traversed"
         rows.append(_row(s, f"{t}: forward advance (median)", "m", TERRAIN_TRIALS[t], advance, "twin",
                          f"{verdict} (pass: {PASS_RUNS:.0%} of the runs walk every flip and the median advance is "
-                         f"{PASS_ADVANCE:.0%} of 2 segment lengths a cycle); {len(done)} of {len(tries)} seeded "
-                         f"runs walked all {4 * cycles} flips{failure}; ground friction and softness are typical "
+                         f"{PASS_ADVANCE:.0%} of 2 segment lengths a cycle); "
+                         f"{of(len(done), len(tries), 'seeded runs')} walked all {4 * cycles} flips{failure}; ground "
+                         f"friction and softness are typical "
                          f"values, not measured"))
     return rows
 

@@ -7,6 +7,7 @@ makes one or two tries and coarser searches, so its figures are rougher.
 
 from flipwalker import paper, protocol
 from flipwalker.design.params import Design
+from flipwalker.experiments.harness import of
 from flipwalker.report.markdown import windows
 
 GAP_SEEDS = {False: 5, True: 1}  # tries at the paper's 180 mm: full report, --quick
@@ -62,7 +63,7 @@ def section_iv_a(gaps: dict, row) -> list[dict]:
     spots_tried = ", ".join(f"{1e3 * r['placement_m']:g}" for r in gaps["placements"]["runs"])
     return [row(s, "gap width crossed by the cross_gap maneuver (twin, 4 of 5 seeds; 0: not crossed)", "mm",
                 paper.GAP.value, 1e3 * first.width_m if holds(wins, len(tries)) else 0.0, "twin",
-                f"{wins} of {len(tries)} seeded tries crossed{why}; seed 0 in {first.sim_seconds:.1f} s (paper: "
+                f"{of(wins, len(tries), 'seeded tries crossed')}{why}; seed 0 in {first.sim_seconds:.1f} s (paper: "
                 f"about 19 s): {timeline}; placed {1e3 * PLACEMENT:g} mm short of the edge, as the paper's "
                 f"operator placed it by camera (no sensor of this robot sees an edge ahead: paper-errata.md "
                 f"E9); touching the gap's bottom ({1e3 * first.depth_m:g} mm deep) counts as not crossed"),
@@ -102,8 +103,8 @@ def step_row(section: str, paper_h: float, found: dict, model_h_mm: float, row) 
     why = "" if failed is None else next((protocol.failure_reason(r["outcome"]) for r in failed["runs"]
                                           if not r["climbed"]), "")
     fails = "" if failed is None else (f", fails at {1e3 * found['failed_height_m']:.1f} mm "
-                                       f"({found['failed_successes']} of {n}: {why})")
+                                       f"({of(found['failed_successes'], n)}: {why})")
     fails += windows(found["lower_failures"])
     return row(section, quantity, "mm", paper_h, 1e3 * found["height_m"], "twin",
-               f"twin: {found['successes']} of {n} seeded tries from {approaches} mm short of the face find it "
+               f"twin: {of(found['successes'], n, 'seeded tries')} from {approaches} mm short of the face find it "
                f"(the wheels stall), back off and climb{fails}; eq. (3) gives {model_h_mm:.1f} mm ({runs} runs)")

@@ -8,6 +8,7 @@ Each mode's rows: how many seeded runs passed (rear end 2 m ahead, or off the co
 from __future__ import annotations
 
 from flipwalker import paper
+from flipwalker.experiments.harness import of
 from flipwalker.report import _labelled, _row
 from flipwalker.sim.model import WHEEL_DROP
 from flipwalker.sim.terrain import COURSE, LAYOUTS, PATCHY, SNOW_DEPTH, STONES, surface
@@ -72,7 +73,8 @@ def _mode_rows(section: str, mode: str, claim, results: list, surface: str) -> l
     when = "—" if s["mean_time_to_line_s"] is None else f"{s['mean_time_to_line_s']:.1f} s"
     sensed = (f"leg tips down to {1e3 * s['max_tip_depth_m']:.0f} mm below the surface" if mode == "flip" else
               f"wheels touching the ground {s['mean_wheel_contact']:.0%} of the time")
-    passes = (f"rear end {first.line_m:.2f} m ahead within {first.limit_s:.0f} s; mean time to the line {when}; "
+    passes = (f"{of(s['successes'], s['runs'], 'passed')}; rear end {first.line_m:.2f} m ahead within "
+              f"{first.limit_s:.0f} s; mean time to the line {when}; "
               f"{failures}; {sensed}; ground: {WHY[surface]}")
     over = f"mean over the {s['runs']} runs (a failed one up to where it stopped)"
     return [_row(section, f"{mode}: runs that passed, of {s['runs']}", "runs", claim, float(s["successes"]), "twin",
