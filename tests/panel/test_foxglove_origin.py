@@ -52,7 +52,7 @@ def test_a_foreign_page_reads_nothing_and_a_local_one_with_the_token_does(browse
     try:
         assert page.evaluate(PROBE, [front, "foxglove.sdk.v1"]) == {"opened": False, "bytes": 0}
         assert page.evaluate(PROBE, [live.url, "foxglove.sdk.v1"]) == {"opened": False, "bytes": 0}
-        behind = f"wss://127.0.0.1:{live._server.port}/"
+        behind = f"wss://127.0.0.1:{live.behind_port}/"
         assert page.evaluate(PROBE, [behind, "foxglove.sdk.v1"]) == {"opened": False, "bytes": 0}
     finally:
         page.close()

@@ -67,7 +67,7 @@ def test_no_subprotocol_or_another_is_400_in_one_sentence(live):
 
 
 def test_the_sdk_server_behind_takes_no_plain_websocket_and_no_untrusted_tls(live):
-    behind = live._server.port
+    behind = live.behind_port
     assert behind != live.port
     with pytest.raises((InvalidHandshake, OSError, EOFError)):
         connect(f"ws://127.0.0.1:{behind}/", subprotocols=[SUBPROTOCOLS[0]], open_timeout=5).close()

@@ -60,6 +60,12 @@ class LiveServer:
         return self._front.port
 
     @property
+    def behind_port(self) -> int:
+        """The loopback port of foxglove-sdk's own server behind the front (TLS, no token check): what a
+        client that skips the front would reach; the front's tests check it refuses browsers."""
+        return self._server.port
+
+    @property
     def url(self) -> str:
         return f"ws://{self.host}:{self.port}/?token={self.token}"
 
