@@ -18,6 +18,7 @@ import math
 from dataclasses import asdict, dataclass, field
 
 from flipwalker.calibration.goals import CalibrationError, TargetGoals
+from flipwalker.experiments.harness import holds
 from flipwalker.experiments.targets import TARGETS
 from flipwalker.sim.profile import DATASHEET, FACTORS
 
@@ -194,5 +195,5 @@ def check(factors: dict, goal: TargetGoals, seeds, workers=2, scheduler=None) ->
         if t.name not in goal.to:
             out[t.name].update(goal=t.paper, residual=t.residual(mean), met=t.met(mean))
         if t.outcome and mean is not None:  # met as the issue counts a claim: 4 of 5 the paper's way
-            out[t.name]["met"] = sum(v == out[t.name]["goal"] for v in values) >= math.ceil(0.8 * len(values) - 1e-9)
+            out[t.name]["met"] = holds(sum(v == out[t.name]["goal"] for v in values), len(values))
     return out

@@ -80,8 +80,3 @@ def nearest_ground(rows: int, fovy: float, pitch: float, height: float) -> float
     """Horizontal metres from the camera to the nearest ground the frame's bottom row sees."""
     return ground_distance(rows - 1.0, rows, fovy, pitch, height)
 
-
-def edge_distance(frame: np.ndarray, fovy: float, pitch: float, height: float) -> float | None:
-    """Horizontal metres from the camera to the nearest edge on the level ground ahead, or None."""
-    row = edge_row(frame, fovy, pitch)
-    return None if row is None else ground_distance(row, frame.shape[0], fovy, pitch, height)

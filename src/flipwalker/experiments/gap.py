@@ -50,7 +50,7 @@ class GapResult(Record):
         return operated(self.phases, lambda name: COMMANDS.get(name, 1), PAUSE_S if pause_s is None else pause_s)
 
 
-def _across(run: Run, gap) -> bool:
+def across(run: Run, gap) -> bool:
     """Both segments lie on the far platform: their near ends beyond the gap, on its top."""
     half = run.design.segment_length / 2
     centres = [run.twin.segment_pose(s)[0] for s in "ab"]
@@ -95,7 +95,7 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
     else:
         outcome = run.command({"cmd": "cross_gap", "approach": approach}, MANEUVER_TIMEOUT_S)
         phases = run.sequencer.timeline.phases
-    crossed = _across(run, gap) and not touched
+    crossed = across(run, gap) and not touched
     if touched:
         outcome = "failed: touched the bottom of the gap at %.1f s" % (touched[0] - t0)
     elif not crossed:

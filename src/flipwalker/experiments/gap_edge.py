@@ -29,9 +29,9 @@ from dataclasses import dataclass
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments import edge_camera
-from flipwalker.experiments.gap import MANEUVER_TIMEOUT_S, watch_bottom
+from flipwalker.experiments.gap import MANEUVER_TIMEOUT_S, across, watch_bottom
 from flipwalker.experiments.harness import Record, Run
-from flipwalker.gait.maneuvers import SPIN_UP_S
+from flipwalker.gait.maneuvers import drive_seconds
 from flipwalker.sim.terrain import Gap
 
 WAYS = ("odometry", "camera")
@@ -95,7 +95,8 @@ class Approach:
         spin-up), then rest."""
         if abs(metres) < 0.002:
             return protocol.DONE
-        seconds, duty = SPIN_UP_S + abs(metres) / self.seq.settings["drive_speed"], math.copysign(1.0, metres)
+        duty = math.copysign(1.0, metres)
+        seconds = drive_seconds(self.seq.settings, duty, abs(metres))
         outcome = self.run.command({"cmd": "drive", "left": duty, "right": duty, "duration": seconds}, seconds + 2.0)
         self.run.settle()
         return outcome
@@ -179,13 +180,6 @@ def by_camera(ap: Approach) -> str:
     return "failed: the edge not within %.3f m after %d looks" % (LOOK_DONE_M, LOOKS)
 
 
-def _across(ap: Approach, gap: Gap) -> bool:
-    """Both segments lie on the far platform (as experiments.gap judges it)."""
-    half = ap.run.design.segment_length / 2
-    centres = [ap.twin.segment_pose(s)[0] for s in "ab"]
-    return all(c[0] - half > gap.edge + gap.width - 0.01 and c[2] > 0.0 for c in centres)
-
-
 def run_gap_edge(design: Design = MODEL_L, start_m: float = 0.6, way: str = "odometry", seed: int = 0,
                  width: float | None = None, frame_hook=None, spread: bool | None = None) -> GapEdgeResult:
     """From `start_m` m short of the near edge of the gap (`width` m, Gap's 180 mm by default) into
@@ -203,7 +197,7 @@ def run_gap_edge(design: Design = MODEL_L, start_m: float = 0.6, way: str = "odo
     handover, approach_s = ap.front_short(gap.edge), twin.now() - t0
     if outcome == protocol.DONE and not touched:
         outcome = run.command({"cmd": "cross_gap", "approach": 0.0}, MANEUVER_TIMEOUT_S)
-    crossed = _across(ap, gap) and not touched
+    crossed = across(run, gap) and not touched
     if touched:
         outcome = "failed: touched the bottom of the gap at %.1f s" % (touched[0] - t0)
     elif not crossed and outcome == protocol.DONE:

@@ -26,9 +26,14 @@ SEEDS = 5  # seeded tries behind a claim (a gap crossed, a step climbed from any
 CLAIM_SHARE = 0.8  # ...and the share of them that must succeed: 4 of 5
 
 
+def needed(tries: int) -> int:
+    """How many of `tries` seeded tries must succeed to carry a claim: CLAIM_SHARE of them (4 of 5)."""
+    return math.ceil(CLAIM_SHARE * tries - 1e-9)
+
+
 def holds(successes: int, tries: int) -> bool:
-    """Whether `successes` of `tries` seeded tries carry a claim: at least CLAIM_SHARE of them."""
-    return tries > 0 and successes >= math.ceil(CLAIM_SHARE * tries - 1e-9)
+    """Whether `successes` of `tries` seeded tries carry a claim: at least needed(tries) of them."""
+    return tries > 0 and successes >= needed(tries)
 
 
 Z95 = 1.959963984540054  # the standard normal's two-sided 95 % quantile

@@ -69,9 +69,15 @@ class Timeline:
         self.phases.append([name, round(start, 2), round(self.seq.body.now() - self.t0, 2), outcome])
 
 
+def drive_seconds(settings, duty, distance):
+    """The seconds a drive at `duty` takes to cover `distance` m (>= 0) from rest by dead reckoning (the
+    settings' drive_speed, after SPIN_UP_S)."""
+    return SPIN_UP_S + distance / (abs(duty) * settings["drive_speed"])
+
+
 def drive_distance(seq, duty, distance):
-    """Drive `distance` m straight by dead reckoning from rest (the settings' drive_speed, after SPIN_UP_S)."""
-    return seq.drive(duty, duty, SPIN_UP_S + distance / (abs(duty) * seq.settings["drive_speed"]))
+    """Drive `distance` m straight by dead reckoning from rest."""
+    return seq.drive(duty, duty, drive_seconds(seq.settings, duty, distance))
 
 
 def climb_step(seq, command):

@@ -13,17 +13,16 @@ docs/calibration.md.
 
 from __future__ import annotations
 
-import math
 import re
 from html import escape
 
+from flipwalker.experiments.harness import holds, needed
 from flipwalker.experiments.targets import TARGET, TARGETS, loss
 from flipwalker.report.markdown import _fmt
 
 TITLE = "Calibration: paper | datasheet twin | calibrated twin"
 WHY_TITLE = "What the fit cannot match, and why"
 TWINS = ("datasheet", "calibrated")
-SHARE = 0.8  # an outcome over drawn robots is met on 4 of 5 (experiments.harness.CLAIM_SHARE)
 NUMERIC = {3, 5, 6, 7, 8}  # the table's columns aligned right
 STOPS, MECHANISMS = "Why the fit stops where it does", "Mechanisms"
 KIND = {"climb_l_m": "climb", "climb_s_m": "climb", "drive_l_bl_s": "drive", "drive_s_bl_s": "drive",
@@ -136,12 +135,12 @@ def row(t, means: dict, robots: dict) -> dict:
 
 def drawn_robots(t, values: list) -> dict:
     """Target t over drawn robots (SI values, None unmeasured): a number's mean, range and residual, met as its
-    mean is; an outcome's count, met where SHARE of the robots agree with the paper (4 of 5)."""
+    mean is; an outcome's count, met where 4 of 5 robots agree with the paper (experiments.harness.holds)."""
     got = [v for v in values if v is not None]
     if t.outcome:
         agree = sum(v == t.paper for v in got)
         return {"tries": len(values), "yes": sum(bool(v) for v in got), "agree": agree,
-                "met": bool(values) and agree >= math.ceil(SHARE * len(values) - 1e-9)}
+                "met": holds(agree, len(values))}
     mean = sum(got) / len(got) if got else None
     return {"tries": len(values), "measured": len(got), "values": [v * t.factor for v in got],
             "mean": _edge(t, mean), "low": _edge(t, min(got, default=None)), "high": _edge(t, max(got, default=None)),
@@ -185,7 +184,7 @@ def cells(s: dict) -> list[list[str]]:
     out = []
     for r in s["rows"]:
         outcome = r["unit"] == "yes/no"
-        tolerance = "equal" + (f" ({math.ceil(SHARE * s['drawn'] - 1e-9)} of {s['drawn']} drawn)" if s["drawn"]
+        tolerance = "equal" + (f" ({needed(s['drawn'])} of {s['drawn']} drawn)" if s["drawn"]
                                else "") if outcome else f"{100 * r['tolerance']:g} %"
         line = [r["label"], r["role"].replace("-", " "), r["unit"], _value(r["paper"]), tolerance,
                 _value(r["datasheet"]), _residual(r["datasheet_residual"], outcome), _value(r["calibrated"]),

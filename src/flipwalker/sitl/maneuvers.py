@@ -46,7 +46,7 @@ def world(name, design, terrain):
 
 async def cross_gap(session, link):
     """cross_gap from PLACEMENT short of the paper's gap: experiments.gap.run_gap's GapResult."""
-    from flipwalker.experiments.gap import MANEUVER_TIMEOUT_S, PLACEMENT, GapResult, _across
+    from flipwalker.experiments.gap import MANEUVER_TIMEOUT_S, PLACEMENT, GapResult, across
 
     twin, gap, touched = session.twin, session.twin.terrain, []
     bottom = twin.model.geom("floor").id
@@ -58,7 +58,7 @@ async def cross_gap(session, link):
     session.clock.listeners.append(watch)
     t0 = twin.now()
     outcome, _ = await _command(session, link, {"cmd": "cross_gap", "approach": 0.0}, MANEUVER_TIMEOUT_S)
-    crossed = _across(session, gap) and not touched  # a Session has the Run's design and twin
+    crossed = across(session, gap) and not touched  # a Session has the Run's design and twin
     if touched:
         outcome = "failed: touched the bottom of the gap at %.1f s" % (touched[0] - t0)
     elif not crossed and outcome == protocol.DONE:
