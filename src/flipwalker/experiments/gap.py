@@ -57,12 +57,10 @@ def across(run: Run, gap) -> bool:
     return all(c[0] - half > gap.edge + gap.width - 0.01 and c[2] > 0.0 for c in centres)
 
 
-def watch_bottom(run: Run, frame_hook=None) -> list:
-    """Watch every tick of `run` for the gap's bottom (the floor under the platforms) touching the robot;
-    returns the list the first touch's body time goes into (empty: never touched). frame_hook still sees
-    every tick."""
-    twin, touched = run.twin, []
-    bottom = twin.model.geom("floor").id
+def bottom_watch(twin, frame_hook=None) -> tuple:
+    """(touched, watch): watch(twin), called every tick, puts into the list `touched` the body time the gap's
+    bottom (the floor under the platforms) first touches the robot; frame_hook still sees every tick."""
+    touched, bottom = [], twin.model.geom("floor").id
 
     def watch(twin):
         if not touched and any(bottom in (c.geom1, c.geom2) for c in twin.data.contact[:twin.data.ncon]):
@@ -70,8 +68,17 @@ def watch_bottom(run: Run, frame_hook=None) -> list:
         if frame_hook is not None:
             frame_hook(twin)
 
-    run.hook = watch
-    return touched
+    return touched, watch
+
+
+def judged(outcome: str, crossed: bool, touched: list, t0: float) -> str:
+    """A try's outcome as a gap judges it: touching the bottom fails it (at its body time since t0), and a
+    maneuver that ended done short of the far platform did not cross."""
+    if touched:
+        return "failed: touched the bottom of the gap at %.1f s" % (touched[0] - t0)
+    if not crossed and outcome == protocol.DONE:
+        return "failed: ended short of the far platform"
+    return outcome
 
 
 def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0, mode: str = "flip",
@@ -87,7 +94,8 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
     gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2 + (approach or placement),
               depth=Gap.depth if depth is None else depth)
     run = Run(design, terrain=gap, seed=seed, frame_hook=frame_hook)
-    twin, t0, touched = run.twin, run.twin.now(), watch_bottom(run, frame_hook)
+    twin, t0 = run.twin, run.twin.now()
+    touched, run.hook = bottom_watch(twin, frame_hook)
     if mode == "drive":
         outcome = run.command({"cmd": "drive", "left": 1.0, "right": 1.0, "duration": 2.0}, 3.0)
         phases = [["drive across", 0.0, round(twin.now() - t0, 2), outcome]]
@@ -96,11 +104,7 @@ def run_gap(design: Design = MODEL_L, width: float | None = None, seed: int = 0,
         outcome = run.command({"cmd": "cross_gap", "approach": approach}, MANEUVER_TIMEOUT_S)
         phases = run.sequencer.timeline.phases
     crossed = across(run, gap) and not touched
-    if touched:
-        outcome = "failed: touched the bottom of the gap at %.1f s" % (touched[0] - t0)
-    elif not crossed:
-        outcome = outcome if outcome != protocol.DONE else "failed: ended short of the far platform"
-    seq = run.sequencer
+    outcome, seq = judged(outcome, crossed, touched, t0), run.sequencer
     return GapResult(design.name, design.segment_length, gap.width, gap.depth, approach or placement, mode, crossed,
                      seq.flips_ok, seq.flips_failed, outcome, twin.now() - t0, phases)
 

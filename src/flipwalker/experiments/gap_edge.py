@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from flipwalker import protocol
 from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments import edge_camera
-from flipwalker.experiments.gap import MANEUVER_TIMEOUT_S, across, watch_bottom
+from flipwalker.experiments.gap import MANEUVER_TIMEOUT_S, across, bottom_watch, judged
 from flipwalker.experiments.harness import Record, Run
 from flipwalker.gait.maneuvers import drive_seconds
 from flipwalker.sim.terrain import Gap
@@ -191,17 +191,15 @@ def run_gap_edge(design: Design = MODEL_L, start_m: float = 0.6, way: str = "odo
     gap = Gap(Gap.width if width is None else width, edge=design.segment_length / 2 + start_m, run_up=RUN_UP)
     run = Run(design, terrain=gap, seed=seed, frame_hook=frame_hook, spread=spread)
     ap, twin = Approach(run), run.twin
-    t0, e0, touched = twin.now(), twin.power.energy, watch_bottom(run, frame_hook)
+    t0, e0 = twin.now(), twin.power.energy
+    touched, run.hook = bottom_watch(twin, frame_hook)
     run.settle()
     outcome = by_odometry(ap, start_m) if way == "odometry" else by_camera(ap)
     handover, approach_s = ap.front_short(gap.edge), twin.now() - t0
     if outcome == protocol.DONE and not touched:
         outcome = run.command({"cmd": "cross_gap", "approach": 0.0}, MANEUVER_TIMEOUT_S)
     crossed = across(run, gap) and not touched
-    if touched:
-        outcome = "failed: touched the bottom of the gap at %.1f s" % (touched[0] - t0)
-    elif not crossed and outcome == protocol.DONE:
-        outcome = "failed: ended short of the far platform"
+    outcome = judged(outcome, crossed, touched, t0)
     target, seq = run.sequencer.settings["gap_placement"], run.sequencer
     return GapEdgeResult(
         model=design.name, way=way, seed=seed, start_m=start_m, handover_m=handover,

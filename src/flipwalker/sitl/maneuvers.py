@@ -46,24 +46,15 @@ def world(name, design, terrain):
 
 async def cross_gap(session, link):
     """cross_gap from PLACEMENT short of the paper's gap: experiments.gap.run_gap's GapResult."""
-    from flipwalker.experiments.gap import MANEUVER_TIMEOUT_S, PLACEMENT, GapResult, across
+    from flipwalker.experiments.gap import MANEUVER_TIMEOUT_S, PLACEMENT, GapResult, across, bottom_watch, judged
 
-    twin, gap, touched = session.twin, session.twin.terrain, []
-    bottom = twin.model.geom("floor").id
-
-    def watch():
-        if not touched and any(bottom in (c.geom1, c.geom2) for c in twin.data.contact[:twin.data.ncon]):
-            touched.append(twin.now())
-
-    session.clock.listeners.append(watch)
+    twin, gap = session.twin, session.twin.terrain
+    touched, watch = bottom_watch(twin)
+    session.clock.listeners.append(lambda: watch(twin))
     t0 = twin.now()
     outcome, _ = await _command(session, link, {"cmd": "cross_gap", "approach": 0.0}, MANEUVER_TIMEOUT_S)
     crossed = across(session, gap) and not touched  # a Session has the Run's design and twin
-    if touched:
-        outcome = "failed: touched the bottom of the gap at %.1f s" % (touched[0] - t0)
-    elif not crossed and outcome == protocol.DONE:
-        outcome = "failed: ended short of the far platform"
-    seq = session.controller().sequencer
+    outcome, seq = judged(outcome, crossed, touched, t0), session.controller().sequencer
     return GapResult(session.design.name, session.design.segment_length, gap.width, gap.depth, PLACEMENT, "flip",
                      crossed, seq.flips_ok, seq.flips_failed, outcome, twin.now() - t0,
                      seq.timeline.phases).as_dict()
