@@ -19,7 +19,7 @@ def test_every_default_has_a_range_and_lies_inside_it():
     assert set(MAY_BE_OFF) <= set(DEFAULTS)
     for key, value in DEFAULTS.items():
         low, high = RANGES[key]
-        assert low <= value <= high, (key, value, RANGES[key])
+        assert (value is None and key in MAY_BE_OFF) or low <= value <= high, (key, value, RANGES[key])
     assert sequencer.DEFAULTS is DEFAULTS  # the Sequencer runs with these, not a copy of its own
 
 
@@ -44,13 +44,13 @@ def test_model_s_differs_from_l_by_its_segment_not_its_servo():
         assert small[key] == large[key]
 
 
-def test_the_firmware_refuses_a_gait_setting_out_of_range_and_lets_landed_quiet_be_off():
+def test_the_firmware_refuses_a_gait_setting_out_of_range_and_lets_landed_quiet_and_the_sweep_be_off():
     config = firmware_config()
     base = {"token": "robot-token-42", "wifi": {"password": "pass-word-1", "ap_password": "pass-word-2"}}
-    assert config["validate"](config["merged"]({**base, "gait": {"landed_quiet": None}}))["gait"] == {
-        "landed_quiet": None}
+    for gait in ({"landed_quiet": None}, {"leg_rate": None}, {"leg_rate": 2.5}):
+        assert config["validate"](config["merged"]({**base, "gait": gait}))["gait"] == gait
     for gait, where in (({"landed_quiet": 9.0}, "gait.landed_quiet"), ({"retries": 1.0}, "gait.retries"),
-                        ({"leg_limit": None}, "gait.leg_limit")):
+                        ({"leg_limit": None}, "gait.leg_limit"), ({"leg_rate": 0.05}, "gait.leg_rate")):
         with pytest.raises(ValueError, match=where):
             config["validate"](config["merged"]({**base, "gait": gait}))
 

@@ -86,12 +86,14 @@ class Crew:
         from flipwalker.sim.physics import World
 
         from flipwalker.sim.physics import robot_seed
+        from flipwalker.sim.profile import gait_settings
         from flipwalker.sim.trials import draw
 
         now = conditions()
         trials = [draw(robot_seed(seed, i)) for i in range(len(starts))] if now.spread else None
         self.world = World(design, terrain, seed, starts, trials=trials, profile=now.profile)
-        self.sequencers = [Sequencer(r, settings_for(design)) for r in self.world.robots]
+        settings = {**settings_for(design), **gait_settings(now.profile)}
+        self.sequencers = [Sequencer(r, settings) for r in self.world.robots]
         hooks = [] if hook is None else [lambda outcomes: hook(self.world)]
         self.loop = GaitLoop(self.world, self.sequencers, hooks=hooks)
 
@@ -146,7 +148,10 @@ class Planner:
         return condition
 
     def to_face(self, robot):
-        """Drive forward until pressed against the face; the rear end is then two segments behind it."""
+        """Drive forward until pressed against the face; the rear end is then two segments behind it. Wheels
+        that spin against the face (a drawn robot's tyres, its nose on the corner) keep the IMUs shaking, so
+        pressed() never holds: a drive of DRIVE_LIMIT_S that by dead reckoning covered twice the distance the
+        operator told has met the face all the same."""
         def run():
             end = self.crew.world.now() + DRIVE_LIMIT_S
             pressed = self.pressed(robot)
@@ -155,9 +160,12 @@ class Planner:
                 if self.crew.command(robot, drive, until=pressed) != protocol.DONE:
                     return "failed: the drive did not end"
                 if pressed():
-                    self.rear[robot] = -2 * self.design.segment_length
-                    return protocol.DONE
-            return "failed: not pressed against the face after %.1f s" % DRIVE_LIMIT_S
+                    break
+            told = -self.rear[robot] - 2 * self.design.segment_length
+            if not pressed() and DRIVE_LIMIT_S * self.crew.sequencers[robot].settings["drive_speed"] < 2 * told:
+                return "failed: not pressed against the face after %.1f s" % DRIVE_LIMIT_S
+            self.rear[robot] = -2 * self.design.segment_length
+            return protocol.DONE
         return self._phase(robot, "drive to the face", run)
 
     def form_ramp(self, robot):

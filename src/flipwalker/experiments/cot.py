@@ -14,14 +14,15 @@ def cost_of_transport(design: Design = MODEL_L, seed: int = 0, distance: float =
                       operator: float | None = None) -> dict:
     """The twin's predicted CoT over `distance`: flip-walking as the robot can ("flip"), flip-walking as the
     paper's run went, an operator waiting `operator` s between flips ("operated"; None: the thread's wait,
-    else Fig. 5's experiments.operator.PAUSE_S), and driving ("drive", one command: no operator), each
+    else the paper's, experiments.operator.paper_pause), and driving ("drive", one command: no operator), each
     beside the paper's measurement.
 
     The paper measured Model L only, so its figures (design.transport.PAPER_COT at Table 1's Model L
     speeds) stand beside whichever design runs. A prediction: the power model holds datasheet values and
     the paper's idle draw only, nothing fitted.
     """
-    pause = (conditions().operator_s or operators.PAUSE_S) if operator is None else operator
+    now = conditions()
+    pause = (now.operator_s or operators.paper_pause(now.profile)) if operator is None else operator
     trial = PRESETS["L"].trial
     paper = {"flip": (transport.PAPER_COT["flipping"], trial.flip_speed_bl_per_s),
              "drive": (transport.PAPER_COT["driving"], trial.drive_speed_bl_per_s)}

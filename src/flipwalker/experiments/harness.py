@@ -185,6 +185,7 @@ class Run:
         if unknown:
             raise ValueError("unknown gait setting %s; known: %s" % (", ".join(unknown), ", ".join(sorted(DEFAULTS))))
         self.design, self.seed = design, seed
+        from flipwalker.sim.profile import gait_settings
         from flipwalker.sim.trials import draw
 
         now = conditions()
@@ -195,7 +196,7 @@ class Run:
         self.operator = Operator(pause, seed if self.trial is not None else None) if pause > 0 else None
         self.operator_s, self._commands = 0.0, 0
         body = self.twin if recorder is None else recorder.tap(self.twin)
-        self.sequencer = Sequencer(body, {**settings_for(design), **(gait or {})})
+        self.sequencer = Sequencer(body, {**settings_for(design), **gait_settings(self.profile), **(gait or {})})
         self.hook, self.recorder = frame_hook, recorder  # an experiment may put its own hook in
         if recorder is not None:
             recorder.follow(self.sequencer)

@@ -19,6 +19,13 @@ STREAM = 20261224  # the spawn key of the operator's random stream (the robot's 
 MOST_S = 60.0  # a longer wait is no operator at a panel but a run left alone
 
 
+def paper_pause(profile: dict | None) -> float:
+    """The operator's wait in the paper's timed runs on the robot `profile` describes: its operator_pause_s
+    where it names one (sim.profile.MECHANISMS; a reading of the paper fitted with the rest), else PAUSE_S."""
+    named = None if not profile else profile.get("operator_pause_s")
+    return PAUSE_S if named is None else float(named)
+
+
 class Operator:
     """The waits of one operator before each command after the first, s: `pause_s` each, or drawn per
     command uniform in pause_s +- SPREAD_S (never below 0) when `seed` is given."""

@@ -125,17 +125,17 @@ def _coop(kind, seed):
 
 def measure(seed: int = 0, role: str = "all") -> dict:
     """Every target of `role` ("fit", "held-out" or "all") measured in the twin as conditions() describe it
-    (the profile, a drawn robot with spread; the operator is the paper's unless conditions set one): {name:
-    value or None}."""
+    (the profile, a drawn robot with spread; the operator is the paper's, experiments.operator.paper_pause,
+    unless conditions set one): {name: value or None}."""
     from flipwalker.experiments.gap import run_gap
-    from flipwalker.experiments.operator import PAUSE_S
+    from flipwalker.experiments.operator import paper_pause
 
     if role not in ROLES:
         raise ValueError(f"role {role!r}: allowed {', '.join(ROLES)}")
     wanted = {t.name for t in TARGETS if role in ("all", t.role)}
     now = conditions()
     out = {}
-    with under(Conditions(now.spread, now.operator_s or PAUSE_S, now.profile)):
+    with under(Conditions(now.spread, now.operator_s or paper_pause(now.profile), now.profile)):
         if "climb_l_m" in wanted:
             out["climb_l_m"] = _climb(MODEL_L, seed)
         if "climb_s_m" in wanted:

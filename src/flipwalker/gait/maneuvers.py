@@ -35,6 +35,11 @@ NUDGES = 8  # probes after the first before the search for ground gives up
 # L not 180 mm; with neither margin, L 180 mm only from 20-30 mm short and not 100 mm. paper-errata.md E9.)
 BACK_ONTO_M = 0.03
 ON_FROM_EDGE_M = 0.08
+ONTO_TRIES = 3  # tries at flipping onto the far segment, backing ONTO_BACK_M further onto the near side after
+ONTO_BACK_M = 0.06  # one that fell back: legs swept slowly (gait.sweep) push without a full-speed push's momentum
+# and need their tips further from the near edge (a failed push slides the robot 20-30 mm back toward it; with
+# BACK_ONTO_M at 50 mm instead, 5 of 5 drawn robots crossed against 2 of 5, but at full speed more than 30 mm
+# loses other widths: the comment above). An operator would reposition so (Fig. 5, t = 12-15 s).
 
 
 class Timeline:
@@ -127,7 +132,7 @@ def probe(seq):
     est, body, g = seq.estimator, seq.body, seq.settings
     pusher = other(est.lead)
     start = est.pitch[pusher]
-    body.set_leg(pusher, PROBE_ANGLE)
+    seq.legs.set(pusher, PROBE_ANGLE)
     tilted, until = 0, body.now() + g["retract_timeout"]  # (a leg that never gets there: held that long)
     while tilted < PROBE_READS and body.now() < until:
         yield None
@@ -161,7 +166,7 @@ def cross_gap(seq, command):
     parts = drive_up + (("flip to a bridge", lambda: seq.flips(True, 4)),
              ("reposition: back until the bridge's legs find the near side",
               lambda: find_ground(seq, -1.0, BACK_ONTO_M)),
-             ("flip onto the far segment", lambda: seq.flips(True, 1)),
+             ("flip onto the far segment", lambda: _onto_far(seq)),
              ("flip ahead onto the far side", lambda: seq.flips(True, 1)))
     walk = [("find ground, then flip on", lambda: _grounded_flip(seq))] * command["flips_after"]
     for name, part in parts + tuple(walk):
@@ -170,6 +175,20 @@ def cross_gap(seq, command):
             yield _ended(outcome)
             return
     yield protocol.DONE
+
+
+def _onto_far(seq):
+    """The flip from the bridge onto the far segment; where it falls back and the robot lies flat and still
+    again, back ONTO_BACK_M further onto the near side and try again, ONTO_TRIES in all."""
+    est = seq.estimator
+    for attempt in range(ONTO_TRIES):
+        outcome = yield from seq.flips(True, 1)
+        back_flat = est.pose == "flat" and est.still["a"] and est.still["b"]
+        if outcome == protocol.DONE or not back_flat or attempt == ONTO_TRIES - 1:
+            return outcome
+        backed = yield from drive_distance(seq, -1.0, ONTO_BACK_M)
+        if backed != protocol.DONE:
+            return backed
 
 
 def _grounded_flip(seq):

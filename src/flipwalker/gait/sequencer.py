@@ -26,6 +26,7 @@ from flipwalker.gait import goto, maneuvers
 from flipwalker.gait.estimator import Estimator, other
 from flipwalker.gait.odometry import Odometry
 from flipwalker.gait.settings import DEFAULTS
+from flipwalker.gait.sweep import Sweep
 
 CYCLE_STEP = {("flat", "a"): 1, ("stacked", "b"): 2, ("flat", "b"): 3, ("stacked", "a"): 4}
 MANEUVERS = dict(maneuvers.MANEUVERS, goto=goto.goto)  # every maneuver the sequencer runs, by command name
@@ -40,6 +41,7 @@ class Sequencer:
         if settings:
             self.settings.update(settings)
         self.estimator = Estimator(body)
+        self.legs = Sweep(body, self.settings["leg_rate"])  # every leg command goes through it
         self.odometry = Odometry(self.estimator, self.settings)
         self._task = None
         self._phase = "idle"
@@ -114,11 +116,13 @@ class Sequencer:
         self.estimator.update()
         self.odometry.update()
         if self._task is None:
+            self.legs.step()
             return None
         try:
             outcome = next(self._task)
         except StopIteration:
             outcome = protocol.DONE
+        self.legs.step()
         if outcome is not None:
             self._task = None
             self._phase = "idle"
@@ -142,7 +146,7 @@ class Sequencer:
         limit = self.settings["leg_limit"]
         for s in ("a", "b"):
             angle = self.body.leg_angle(s)
-            self.body.set_leg(s, max(-limit, min(limit, angle)))
+            self.legs.hold(s, max(-limit, min(limit, angle)))
         self._task = None
         self._phase = "idle"
 
@@ -174,7 +178,7 @@ class Sequencer:
         self.odometry.wheels(left, right)
 
     def _leg(self, segment, angle):
-        self.body.set_leg(segment, angle)
+        self.legs.set(segment, angle)
         self._phase = "leg %s to %.0f deg" % (segment, math.degrees(angle))
         return self._leg_wait(segment, angle)
 
@@ -231,7 +235,7 @@ class Sequencer:
         """Fold `segment`'s legs to rest and wait until they are there (or retract_timeout has passed)."""
         g = self.settings
         rest = g["rest_angle"]
-        self.body.set_leg(segment, rest)
+        self.legs.set(segment, rest)
         end = self.body.now() + g["retract_timeout"]
         while abs(self.body.leg_angle(segment) - rest) > g["leg_tolerance"] and self.body.now() < end:
             yield None
@@ -262,7 +266,7 @@ class Sequencer:
             self._phase = label if attempt == 0 else label + " (retry %d)" % attempt
             if pusher == other(flipper) and start_pose == "stacked":  # the top's legs fold first, not to catch
                 yield from self._fold(flipper)
-            self.body.set_leg(pusher, target)
+            self.legs.set(pusher, target)
             result = yield from self._watch(start_pose, goal, flipper, pusher, target, forward)
             if result == "ok" or self._at_goal(goal, flipper, forward):  # (or over as it should, only late)
                 self.flips_ok += 1
@@ -272,7 +276,7 @@ class Sequencer:
                 return protocol.DONE
             self.flips_failed += 1
             if est.pose == goal:  # it went over, the wrong way: nothing to retry
-                self.body.set_leg(pusher, g["rest_angle"])
+                self.legs.set(pusher, g["rest_angle"])
                 return "failed: " + result
             self._phase = label + ": %s, folding legs" % result
             yield from self._fold(pusher)
@@ -342,7 +346,7 @@ class Sequencer:
                 # limit or stalled) under a segment that has stopped turning cannot push it further:
                 # fold them, so the pusher sits down and gravity decides (landed or fell back)
                 folded = True
-                self.body.set_leg(pusher, g["rest_angle"])
+                self.legs.set(pusher, g["rest_angle"])
             at_goal = _since(self._at_goal(goal, flipper, forward), at_goal, now)
             back = _since(est.pose == start_pose and (left_start or folded or at_limit), back, now)
             resting = _since(folded and turning and est.still["a"] and est.still["b"], resting, now)

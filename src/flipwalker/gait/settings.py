@@ -33,6 +33,8 @@ DEFAULTS = {
     # less about 1.3 % (`run flat --seeds 10`: Model L 0.493, S 0.435); settings_for sets 2 x its segment
     "gap_placement": 0.02,  # m short of a gap's edge from where cross_gap bridges it (Model L crosses 180 mm
     # from 5-30 mm short: experiments.gap.placements)
+    "leg_rate": None,  # rad/s the legs' commands sweep at (gait.sweep); None: straight to the servo, which
+    # turns at its own speed (DS3225 about 7 rad/s)
     "step_start": 0.10,  # m between the front and a step's face from where the cycle climbs highest
     # (`flipwalker run step`: 80 to 120 mm are best for both models)
 }
@@ -43,8 +45,10 @@ RANGES = {  # what a setting may be (rad, s, m; retries a count: a whole number 
     "landed_quiet": (0.0, 5.0), "retract_timeout": (0.1, 10.0), "retries": (0, 5), "stall_rate": (0.0, 10.0),
     "fold_at": (0.0, 1.0), "coast_at": (0.0, 1.0), "drive_speed": (0.01, 2.0), "step_start": (0.0, 0.5),
     "cycle_advance": (0.01, 2.0), "gap_placement": (0.0, 0.2),
+    "leg_rate": (0.2, 20.0),
 }
-MAY_BE_OFF = ("landed_quiet",)  # settings that None turns off (landed_quiet: always wait settle_time)
+MAY_BE_OFF = ("landed_quiet", "leg_rate")  # settings that None turns off (landed_quiet: always wait settle_time;
+# leg_rate: no sweep)
 
 PUSH_MARGIN = math.radians(2.0)  # rad the push and pry angles stay inside the servo's limit
 

@@ -29,21 +29,23 @@ KIND = {"climb_l_m": "climb", "climb_s_m": "climb", "drive_l_bl_s": "drive", "dr
         "cot_drive": "drive", "cot_flip": "cot_flip", "flip_l_bl_s": "operated", "gap_crossed": "gap",
         "stage_alone": "alone", "stage_two": "two", "frame_two": "two"}
 WHY = {  # what docs/calibration.md says of each kind of target (written of the shipped `paper` fit)
-    "climb": (STOPS, "the fit drives `servo_speed` to the floor of its range and the twin still climbs above the "
-              "paper: the climb points to a mechanism the twin lacks (the ribbon joint's give, the hobby servo's "
-              "loop under load, the leg tip), not to a factor"),
+    "climb": (STOPS, "the legs' sweep (`leg_rate`, the paper's firmware as read from Fig. 5's 1-2 s flips) brings "
+              "Model L's mean robot within 7 %, its drawn robots (faster servos among them) to +20 %; Model S stays "
+              "60-70 % above: a rolling sphere does not reproduce the paper's explanation (its small leg tip)"),
     "drive": (STOPS, "slower wheel motors bring the speeds near the paper's but spend longer at the same current, "
               "so the drive's cost of transport rises: the factors cannot meet both speed and energy (the dragged "
-              "shell's load is the mechanism); on drawn robots the speeds fall further (unequal motors curve the path)"),
-    "cot_flip": (STOPS, "out of reach of every factor: with the operator the idle energy already matches the "
-                 "paper's, and the servos' share needs current the twin's servos do not draw"),
-    "operated": (MECHANISMS, "the operated speed follows the operator's wait between flips, read from Fig. 5 in "
-                 "whole seconds (the paper's 0.2 BL/s lies between the twin's with 1.5 s and with 2 s); no factor "
-                 "of a profile sets that wait"),
-    "gap": (STOPS, "the slow servo the climb pulls the fit towards loses the 180 mm gap: the held-out check "
-            "shows the climb is not a number to tune"),
-    "alone": (STOPS, "no factor in its range makes a single Model L fail the 80 mm stage"),
-    "two": (None, "no reason recorded in docs/calibration.md or the profile"),
+              "shell's load is the mechanism); on drawn robots the speeds spread with unequal motors"),
+    "cot_flip": (STOPS, "with the legs swept and the operator's fitted wait the robot walks at the paper's speed, "
+                 "so the idle energy matches; its servos draw 90-100 J over 2.5 m against the paper's about 195 J "
+                 "(a hobby servo's current while it holds against a load is not modelled)"),
+    "operated": (MECHANISMS, "the operated speed follows the legs' sweep and the operator's wait between flips "
+                 "(`operator_pause_s`, fitted in 0-2.5 s against Fig. 5's 2 s)"),
+    "gap": (STOPS, "a slowly swept push from the bridge needs its tips further from the near edge; cross_gap backs "
+            "further and tries again, and a robot whose try falls over onto its edge is lost"),
+    "alone": (STOPS, "a drawn robot with faster servos still climbs the 80 mm stage alone"),
+    "two": (STOPS, "with the legs swept the climber rises slowly from the assistant, on the frame from its stacked "
+            "top, 67 mm in the twin against Table 1's 100 mm (the stacked height is not modelled: "
+            "docs/paper-errata.md E8), so it has 72 mm to climb there where the paper's had 39 mm"),
 }
 
 

@@ -54,17 +54,19 @@ def check_speed(speed):
         raise ValueError("speed must be in (0, 100], got %r" % (speed,))
 
 
-def _controller(design, body, state, options):
-    """The shared Sequencer and Controller over `body`, keeping what outlives a restart in `state` (None:
-    memory only); the lease and the deadman run on the wall clock: the one who must show signs of life does."""
+def _controller(design, body, state, options, profile=None):
+    """The shared Sequencer (with the gait settings `profile` names: sim.profile.gait_settings) and Controller
+    over `body`, keeping what outlives a restart in `state` (None: memory only); the lease and the deadman run
+    on the wall clock: the one who must show signs of life does."""
     from flipwalker.gait.controller import Controller
     from flipwalker.gait.sequencer import Sequencer
     from flipwalker.gait.settings import settings_for
     from flipwalker.gait.store import FileStore
+    from flipwalker.sim.profile import gait_settings
 
     store = FileStore(str(state)) if state else None
-    return Controller(body, Sequencer(body, settings_for(design)), store=store, clock=time.monotonic,
-                      **(options or {}))
+    return Controller(body, Sequencer(body, {**settings_for(design), **gait_settings(profile)}), store=store,
+                      clock=time.monotonic, **(options or {}))
 
 
 class TwinRunner:
@@ -123,7 +125,7 @@ class TwinRunner:
 
         twin = Twin(design=design, terrain=terrain, seed=seed, trial=trial, profile=profile)
         body = twin if recorder is None else recorder.tap(twin)
-        controller = _controller(design, body, state, controller_options)
+        controller = _controller(design, body, state, controller_options, profile)
         if recorder is not None:
             recorder.follow(controller.sequencer)
         return cls(twin, controller, recorder=recorder, **options)
@@ -143,7 +145,8 @@ class TwinRunner:
         runners = []
         for i, robot in enumerate(world.robots):
             where = None if not state or i == 0 else Path(state).with_stem(Path(state).stem + "-r%d" % (i + 1))
-            runners.append(cls(robot, _controller(design, robot, where or state, controller_options), **options))
+            runners.append(cls(robot, _controller(design, robot, where or state, controller_options, profile),
+                               **options))
         from flipwalker.sim.loop import GaitLoop
 
         runners[0].loop = GaitLoop(world, [runner.controller for runner in runners])  # the leader ticks all

@@ -48,12 +48,24 @@ MECHANISMS = (  # mechanisms the datasheet twin lacks: a parameter in SI, absent
     Factor("ribbon_stiffness", 3e3, 3e5, "N/m, one cable of the ribbon joint (sim.ribbon): E A / l, a woven ribbon "
            "to a flat copper cable like the paper's cable 1"),
     Factor("ribbon_damping", 0.5, 100.0, "N s/m, one cable: the polymers' loss factor 0.02-0.2 over that range"),
+    Factor("leg_rate", 1.0, 7.0, "rad/s the prototype's firmware swept its servo commands at (gait.sweep; the "
+           "controller's, not the physics'): Fig. 5's flips take 1-2 s, the DS3225's own 7 rad/s a third of that"),
+    Factor("operator_pause_s", 0.0, 2.5, "s, the operator's wait between commands in the paper's timed runs "
+           "(experiments.operator.paper_pause): Fig. 5 reads 2 s (1.5-2.5 at whole seconds) between a drive and "
+           "a flip; 0 where a walk's flips came without a wait (docs/mechanisms.md, the legs' sweep)"),
 )
+GAIT = ("leg_rate",)  # the mechanisms that are the controller's: gait settings the prototype ran with
 
 
 def mechanism(profile: dict | None, name: str):
     """The value of mechanism parameter `name` in `profile`, None where it is absent (the mechanism off)."""
     return None if not profile else profile.get(name)
+
+
+def gait_settings(profile: dict | None) -> dict:
+    """The gait settings `profile` says the robot ran with (GAIT; {} where it names none): every Sequencer
+    over a profile's twin takes them over settings_for(design), as the prototype's firmware ran."""
+    return {name: profile[name] for name in GAIT if profile and profile.get(name) is not None}
 
 
 def check(profile: dict) -> None:

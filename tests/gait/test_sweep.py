@@ -1,0 +1,70 @@
+"""The legs' sweep (gait.sweep, setting leg_rate) over the kinematic body: commands move at the set rate,
+a halt holds legs where they are, and the cycle still flips."""
+
+import math
+
+import pytest
+
+from flipwalker import protocol
+from flipwalker.gait.sequencer import Sequencer
+from kinematic import KinematicBody
+from test_sequencer import DT, flat_body, run
+
+RATE = math.radians(90)
+
+
+def leg_commands(body, segment):
+    return [angle for kind, s, angle in (e for e in body.log if e[0] == "leg") if s == segment]
+
+
+def test_a_swept_leg_command_moves_at_the_rate_and_ends_on_its_target():
+    body = flat_body()
+    seq = Sequencer(body, {"leg_rate": RATE})
+    seq.start(protocol.parse_command({"cmd": "leg", "segment": "b", "angle": 90}))
+    outcome, took = run(seq, body)
+    assert outcome == protocol.DONE
+    assert took == pytest.approx(1.0, abs=0.1)  # 90 deg at 90 deg/s (the servo itself turns at 400)
+    sent = leg_commands(body, "b")
+    assert sent[-1] == pytest.approx(math.radians(90))
+    steps = [b - a for a, b in zip([0.0] + sent, sent)]
+    assert len(sent) > 40 and max(steps) <= RATE * DT + 1e-9 and min(steps) >= 0
+
+
+def test_without_a_rate_the_command_goes_straight_to_the_servo():
+    body = flat_body()
+    seq = Sequencer(body)
+    seq.start(protocol.parse_command({"cmd": "leg", "segment": "b", "angle": 90}))
+    outcome, took = run(seq, body)
+    assert outcome == protocol.DONE and took < 0.35
+    assert leg_commands(body, "b") == [pytest.approx(math.radians(90))]
+
+
+def test_a_halt_mid_sweep_holds_the_legs_where_they_are():
+    body = flat_body()
+    seq = Sequencer(body, {"leg_rate": RATE})
+    seq.start(protocol.parse_command({"cmd": "leg", "segment": "a", "angle": -120}))
+    for _ in range(25):
+        seq.tick()
+        body.advance(DT)
+    seq.halt()
+    held = body.target["a"]
+    assert -math.radians(60) < held < -math.radians(30)
+    for _ in range(50):
+        assert seq.tick() is None
+        body.advance(DT)
+    assert body.target["a"] == held and body.angle["a"] == pytest.approx(held)
+
+
+def test_the_cycle_flips_with_swept_legs_and_takes_longer():
+    took = {}
+    for rate in (None, RATE):
+        body = KinematicBody()
+        seq = Sequencer(body, {"leg_rate": rate})
+        took[rate] = 0.0
+        for _ in range(4):  # a cycle: four steps
+            seq.start(protocol.parse_command({"cmd": "step", "direction": "forward"}))
+            outcome, t = run(seq, body)
+            assert outcome == protocol.DONE
+            took[rate] += t
+        assert seq.flips_ok == 4 and seq.flips_failed == 0 and body.flips.flips == 4
+    assert took[RATE] > took[None] + 2.0
