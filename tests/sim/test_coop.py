@@ -38,3 +38,16 @@ def test_bad_obstacle_or_height_gives_one_line():
         result = runner.invoke(app, args)
         assert result.exit_code == 2, (args, result.output)
         assert "Traceback" not in result.output and len(result.output.strip().splitlines()) == 1, result.output
+
+
+def test_an_operator_waits_between_the_crews_commands_and_the_time_says_so():
+    result = runner.invoke(app, ["run", "--nominal", "--operator", "1", "coop", "--obstacle", "frame", "--json"])
+    assert result.exit_code == 0, result.output
+    timed = json.loads(result.output)
+    own = json.loads(runner.invoke(app, ["run", "--nominal", "coop", "--obstacle", "frame", "--json"]).output)
+    assert own["operator_seconds"] == 0.0 and timed["success"] and own["success"]
+    waits = timed["operator_seconds"]
+    assert waits >= 3.0 and waits == int(waits)  # a whole 1 s before each command after the first
+    assert timed["sim_seconds"] > own["sim_seconds"] + 0.8 * waits
+    said = runner.invoke(app, ["run", "--nominal", "--operator", "1", "coop", "--obstacle", "frame"]).output
+    assert f"(the operator's waits {waits:.1f} s of it)" in said

@@ -83,7 +83,8 @@ def _line(r: dict, what: str) -> str:
 def _say(r: dict) -> None:
     from flipwalker.report.cooperation import alone
 
-    typer.echo(_line(r, f"FlipWalker {r['model']} x 2, {r['obstacle']}") + f" in {r['sim_seconds']:.1f} s")
+    waits = f" (the operator's waits {r['operator_seconds']:.1f} s of it)" if r.get("operator_seconds") else ""
+    typer.echo(_line(r, f"FlipWalker {r['model']} x 2, {r['obstacle']}") + f" in {r['sim_seconds']:.1f} s{waits}")
     if r.get("sensed"):
         ahead, true = (", ".join(f"{mm(a)} mm" for a in r[k]) for k in ("sensed_ahead_m", "true_ahead_m"))
         typer.echo(f"  sensed: height {mm(r['sensed_height_m'])} mm (true {mm(r['height_m'])} mm), distances to "

@@ -74,6 +74,7 @@ class CoopResult(Record):
     outcome: str
     sim_seconds: float
     phases: list = field(default_factory=list)
+    operator_seconds: float = 0.0  # of sim_seconds, the operator's waits between commands (run --operator S)
 
 
 class Crew:
@@ -82,6 +83,7 @@ class Crew:
     def __init__(self, design, terrain, seed, starts, hook=None):
         from flipwalker.gait.sequencer import Sequencer
         from flipwalker.gait.settings import settings_for
+        from flipwalker.experiments.operator import Operator
         from flipwalker.sim.loop import GaitLoop
         from flipwalker.sim.physics import World
 
@@ -96,6 +98,9 @@ class Crew:
         self.sequencers = [Sequencer(r, settings) for r in self.world.robots]
         hooks = [] if hook is None else [lambda outcomes: hook(self.world)]
         self.loop = GaitLoop(self.world, self.sequencers, hooks=hooks)
+        # one operator commands both robots (experiments.operator: a wait before each command after the first)
+        self.operator = Operator(now.operator_s, seed if trials else None) if now.operator_s > 0 else None
+        self.operator_s, self._commands = 0.0, 0
 
     def tick(self):
         """One gait tick of every robot (sim.loop.GaitLoop); their outcomes."""
@@ -103,8 +108,11 @@ class Crew:
 
     def command(self, robot, obj, timeout=STEP_TIMEOUT_S, until=None):
         """Run one protocol command on `robot` to its outcome; `until()` true ends it early as done."""
-        sequencer = self.sequencers[robot]
-        sequencer.start(protocol.parse_command(obj))
+        sequencer, command = self.sequencers[robot], protocol.parse_command(obj)
+        if self.operator is not None and self._commands:
+            self.operator_s += self.operator.hold(self.world.now, self.tick)
+        self._commands += 1
+        sequencer.start(command)
         end = self.world.now() + timeout
         while self.world.now() < end:
             outcome = self.tick()[robot]
@@ -267,7 +275,7 @@ def run_coop(design: Design = MODEL_L, kind: str = "stage", height: float | None
     flips = sum(s.flips_ok + s.flips_failed for s in crew.sequencers)
     return CoopResult(design.name, kind, height, seed, planner.ramp, up, _on_top(assistant, height, FACE),
                       any(r.climbed for r in alone.values()), [[a, r.climbed, r.outcome] for a, r in alone.items()],
-                      heights, flips, outcome, crew.world.now() - planner.t0, planner.phases)
+                      heights, flips, outcome, crew.world.now() - planner.t0, planner.phases, crew.operator_s)
 
 
 def lowest_single_failure(design: Design, kind: str, start: float, seed: int = 0, scan: float = 0.005,

@@ -219,11 +219,7 @@ class Run:
         a command came before it."""
         command = protocol.parse_command(obj)
         if self.operator is not None and self._commands:
-            wait = self.operator.wait()
-            end = self.twin.now() + wait
-            while self.twin.now() < end - 1e-9:
-                self.tick()
-            self.operator_s += wait
+            self.operator_s += self.operator.hold(self.twin.now, self.tick)
         self._commands += 1
         if self.recorder is not None:
             self.recorder.command(command)

@@ -42,6 +42,15 @@ class Operator:
             return self.pause_s
         return max(0.0, self.pause_s + float(self._rng.uniform(-SPREAD_S, SPREAD_S)))
 
+    def hold(self, now, tick) -> float:
+        """Wait before the next command: tick() (the robots at rest, their physics running) until now() has
+        passed this operator's next wait; returns it, s."""
+        wait = self.wait()
+        end = now() + wait
+        while now() < end - 1e-9:
+            tick()
+        return wait
+
 
 def operated(phases: list, commands, pause_s: float = PAUSE_S) -> list:
     """A maneuver's phases [name, start s, end s, outcome] as the paper's operator would have timed them, one
