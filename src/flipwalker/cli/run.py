@@ -260,7 +260,8 @@ def cot(design, seed: SEED = 0,
         as_json: AS_JSON = False) -> None:
     """Predict the cost of transport over 2.5 m, flipping and driving, beside the paper's figures (which
     are Model L's): flipping as the robot can ("flip") and as the paper's teleoperated run went, an operator
-    waiting between flips ("operated": `run --operator S`, else Fig. 5's 2 s).
+    waiting between flips ("operated": `run --operator S`, else the --calibration profile's operator_pause_s,
+    else Fig. 5's 2 s).
 
     No --video: this is two runs, a flip-walk and a drive; `run flat --video` records either one
     (`--distance 2500`, or `--mode drive`)."""
