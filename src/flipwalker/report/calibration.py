@@ -30,8 +30,9 @@ KIND = {"climb_l_m": "climb", "climb_s_m": "climb", "drive_l_bl_s": "drive", "dr
         "stage_alone": "alone", "stage_two": "two", "frame_two": "two"}
 WHY = {  # what docs/calibration.md says of each kind of target (written of the shipped `paper` fit)
     "climb": (STOPS, "the legs' sweep (`leg_rate`, the paper's firmware as read from Fig. 5's 1-2 s flips) brings "
-              "Model L's mean robot within 7 %, its drawn robots (faster servos among them) to +20 %; Model S stays "
-              "60-70 % above: a rolling sphere does not reproduce the paper's explanation (its small leg tip)"),
+              "Model L's mean robot within 7 %, its drawn robots to +20 % (those drawn with less friction climb "
+              "highest); Model S stays 60-70 % above: a rolling sphere does not reproduce the paper's explanation "
+              "(its small leg tip)"),
     "drive": (STOPS, "slower wheel motors bring the speeds near the paper's but spend longer at the same current, "
               "so the drive's cost of transport rises: the factors cannot meet both speed and energy (the dragged "
               "shell's load is the mechanism); on drawn robots the speeds spread with unequal motors"),
@@ -42,7 +43,8 @@ WHY = {  # what docs/calibration.md says of each kind of target (written of the 
                  "(`operator_pause_s`, fitted in 0-2.5 s against Fig. 5's 2 s)"),
     "gap": (STOPS, "a slowly swept push from the bridge needs its tips further from the near edge; cross_gap backs "
             "further and tries again, and a robot whose try falls over onto its edge is lost"),
-    "alone": (STOPS, "a drawn robot with faster servos still climbs the 80 mm stage alone"),
+    "alone": (STOPS, "two drawn robots of ten still climb the 80 mm stage alone (the one with the fastest segment-b "
+              "servo and the one with the strongest servos)"),
     "two": (STOPS, "with the legs swept the climber rises slowly from the assistant, on the frame from its stacked "
             "top, 67 mm in the twin against Table 1's 100 mm (the stacked height is not modelled: "
             "docs/paper-errata.md E8), so it has 72 mm to climb there where the paper's had 39 mm"),
