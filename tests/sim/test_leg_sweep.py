@@ -8,6 +8,7 @@ import pytest
 from flipwalker.design.params import MODEL_L
 from flipwalker.experiments.harness import Conditions, Run, under
 from flipwalker.experiments.operator import PAUSE_S, paper_pause
+from flipwalker.gait.settings import settings_for
 from flipwalker.sim import profile
 
 SWEPT = {"leg_rate": math.radians(90)}
@@ -39,7 +40,8 @@ def test_every_sequencer_over_a_profiles_twin_takes_its_gait():
     served = TwinRunner.build(MODEL_L, profile={**profile.DATASHEET, **SWEPT})
     assert served.controller.sequencer.settings["leg_rate"] == SWEPT["leg_rate"]
     assert TwinRunner.build(MODEL_L).controller.sequencer.settings["leg_rate"] is None
-    assert profile.gait_settings(None) == {} and profile.gait_settings(dict(profile.DATASHEET)) == {}
+    plain = settings_for(MODEL_L)  # a profile naming no gait setting adds none
+    assert profile.sequencer_settings(MODEL_L, None) == plain == profile.sequencer_settings(MODEL_L, profile.DATASHEET)
 
 
 def test_the_operators_pause_is_the_profiles_where_it_names_one():

@@ -81,26 +81,24 @@ class Crew:
     """The World's robots, each with its own Sequencer, ticked together at the gait rate."""
 
     def __init__(self, design, terrain, seed, starts, hook=None):
-        from flipwalker.gait.sequencer import Sequencer
-        from flipwalker.gait.settings import settings_for
         from flipwalker.experiments.operator import Operator
+        from flipwalker.gait.sequencer import Sequencer
         from flipwalker.sim.loop import GaitLoop
         from flipwalker.sim.physics import World
 
         from flipwalker.sim.physics import robot_seed
-        from flipwalker.sim.profile import gait_settings
+        from flipwalker.sim.profile import sequencer_settings
         from flipwalker.sim.trials import draw
 
         now = conditions()
         trials = [draw(robot_seed(seed, i)) for i in range(len(starts))] if now.spread else None
         self.world = World(design, terrain, seed, starts, trials=trials, profile=now.profile)
-        settings = {**settings_for(design), **gait_settings(now.profile)}
+        settings = sequencer_settings(design, now.profile)
         self.sequencers = [Sequencer(r, settings) for r in self.world.robots]
         hooks = [] if hook is None else [lambda outcomes: hook(self.world)]
         self.loop = GaitLoop(self.world, self.sequencers, hooks=hooks)
         # one operator commands both robots (experiments.operator: a wait before each command after the first)
         self.operator = Operator(now.operator_s, seed if trials else None) if now.operator_s > 0 else None
-        self.operator_s, self._commands = 0.0, 0
 
     def tick(self):
         """One gait tick of every robot (sim.loop.GaitLoop); their outcomes."""
@@ -109,9 +107,8 @@ class Crew:
     def command(self, robot, obj, timeout=STEP_TIMEOUT_S, until=None):
         """Run one protocol command on `robot` to its outcome; `until()` true ends it early as done."""
         sequencer, command = self.sequencers[robot], protocol.parse_command(obj)
-        if self.operator is not None and self._commands:
-            self.operator_s += self.operator.hold(self.world.now, self.tick)
-        self._commands += 1
+        if self.operator is not None:
+            self.operator.before_command(self.world.now, self.tick)
         sequencer.start(command)
         end = self.world.now() + timeout
         while self.world.now() < end:
@@ -169,9 +166,10 @@ class Planner:
                     return "failed: the drive did not end"
                 if pressed():
                     break
-            told = -self.rear[robot] - 2 * self.design.segment_length
-            if not pressed() and DRIVE_LIMIT_S * self.crew.sequencers[robot].settings["drive_speed"] < 2 * told:
-                return "failed: not pressed against the face after %.1f s" % DRIVE_LIMIT_S
+            else:  # never pressed: at the face only if dead reckoning says so
+                told = -self.rear[robot] - 2 * self.design.segment_length
+                if DRIVE_LIMIT_S * self.crew.sequencers[robot].settings["drive_speed"] < 2 * told:
+                    return "failed: not pressed against the face after %.1f s" % DRIVE_LIMIT_S
             self.rear[robot] = -2 * self.design.segment_length
             return protocol.DONE
         return self._phase(robot, "drive to the face", run)
@@ -275,7 +273,8 @@ def run_coop(design: Design = MODEL_L, kind: str = "stage", height: float | None
     flips = sum(s.flips_ok + s.flips_failed for s in crew.sequencers)
     return CoopResult(design.name, kind, height, seed, planner.ramp, up, _on_top(assistant, height, FACE),
                       any(r.climbed for r in alone.values()), [[a, r.climbed, r.outcome] for a, r in alone.items()],
-                      heights, flips, outcome, crew.world.now() - planner.t0, planner.phases, crew.operator_s)
+                      heights, flips, outcome, crew.world.now() - planner.t0, planner.phases,
+                      crew.operator.waited if crew.operator is not None else 0.0)
 
 
 def lowest_single_failure(design: Design, kind: str, start: float, seed: int = 0, scan: float = 0.005,

@@ -179,13 +179,13 @@ class Run:
                  gait: dict | None = None, recorder=None, sensing: str = "robot", spread: bool | None = None,
                  operator: float | None = None):
         from flipwalker.gait.sequencer import Sequencer
-        from flipwalker.gait.settings import DEFAULTS, settings_for
+        from flipwalker.gait.settings import DEFAULTS
 
         unknown = sorted(set(gait or {}) - set(DEFAULTS))
         if unknown:
             raise ValueError("unknown gait setting %s; known: %s" % (", ".join(unknown), ", ".join(sorted(DEFAULTS))))
         self.design, self.seed = design, seed
-        from flipwalker.sim.profile import gait_settings
+        from flipwalker.sim.profile import sequencer_settings
         from flipwalker.sim.trials import draw
 
         now = conditions()
@@ -194,13 +194,17 @@ class Run:
         self.twin = _twin(design, terrain, seed, sensing, self.trial, self.profile)
         pause = now.operator_s if operator is None else operator
         self.operator = Operator(pause, seed if self.trial is not None else None) if pause > 0 else None
-        self.operator_s, self._commands = 0.0, 0
         body = self.twin if recorder is None else recorder.tap(self.twin)
-        self.sequencer = Sequencer(body, {**settings_for(design), **gait_settings(self.profile), **(gait or {})})
+        self.sequencer = Sequencer(body, {**sequencer_settings(design, self.profile), **(gait or {})})
         self.hook, self.recorder = frame_hook, recorder  # an experiment may put its own hook in
         if recorder is not None:
             recorder.follow(self.sequencer)
         self.loop = GaitLoop(self.twin, [self.sequencer], hooks=[self._after])
+
+    @property
+    def operator_s(self) -> float:
+        """The operator's waits so far, s (0 without one)."""
+        return self.operator.waited if self.operator is not None else 0.0
 
     def _after(self, outcomes):
         """After each tick's step: the frame hook sees the twin, the recorder logs the tick."""
@@ -218,9 +222,8 @@ class Run:
         """Hand one protocol command to the sequencer (the recorder notes it), after the operator's wait where
         a command came before it."""
         command = protocol.parse_command(obj)
-        if self.operator is not None and self._commands:
-            self.operator_s += self.operator.hold(self.twin.now, self.tick)
-        self._commands += 1
+        if self.operator is not None:
+            self.operator.before_command(self.twin.now, self.tick)
         if self.recorder is not None:
             self.recorder.command(command)
         self.sequencer.start(command)

@@ -22,19 +22,22 @@ MOST_S = 60.0  # a longer wait is no operator at a panel but a run left alone
 def paper_pause(profile: dict | None) -> float:
     """The operator's wait in the paper's timed runs on the robot `profile` describes: its operator_pause_s
     where it names one (sim.profile.MECHANISMS; a reading of the paper fitted with the rest), else PAUSE_S."""
-    named = None if not profile else profile.get("operator_pause_s")
+    from flipwalker.sim.profile import mechanism
+
+    named = mechanism(profile, "operator_pause_s")
     return PAUSE_S if named is None else float(named)
 
 
 class Operator:
     """The waits of one operator before each command after the first, s: `pause_s` each, or drawn per
-    command uniform in pause_s +- SPREAD_S (never below 0) when `seed` is given."""
+    command uniform in pause_s +- SPREAD_S (never below 0) when `seed` is given; `waited` sums them."""
 
     def __init__(self, pause_s: float = PAUSE_S, seed: int | None = None):
         if not (isinstance(pause_s, (int, float)) and 0.0 <= pause_s <= MOST_S):
             raise ValueError(f"operator pause {pause_s!r} s: allowed 0 to {MOST_S:g} s")
         self.pause_s = float(pause_s)
         self._rng = None if seed is None else np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(STREAM,)))
+        self.waited, self._commands = 0.0, 0
 
     def wait(self) -> float:
         """The time this operator takes before the next command, s."""
@@ -42,14 +45,17 @@ class Operator:
             return self.pause_s
         return max(0.0, self.pause_s + float(self._rng.uniform(-SPREAD_S, SPREAD_S)))
 
-    def hold(self, now, tick) -> float:
-        """Wait before the next command: tick() (the robots at rest, their physics running) until now() has
-        passed this operator's next wait; returns it, s."""
+    def before_command(self, now, tick) -> None:
+        """Wait before a command, unless it is the first: tick() (the robots at rest, their physics running)
+        until now() has passed this operator's next wait, and count it in `waited`."""
+        self._commands += 1
+        if self._commands == 1:
+            return
         wait = self.wait()
         end = now() + wait
         while now() < end - 1e-9:
             tick()
-        return wait
+        self.waited += wait
 
 
 def operated(phases: list, commands, pause_s: float = PAUSE_S) -> list:

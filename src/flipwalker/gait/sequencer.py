@@ -115,14 +115,17 @@ class Sequencer:
         """Advance the running motion; returns protocol.DONE or 'failed: ...' once when it ends."""
         self.estimator.update()
         self.odometry.update()
+        outcome = self._advance()
+        self.legs.step()  # after the motion, so a leg it commands this tick moves this tick
+        return outcome
+
+    def _advance(self):
         if self._task is None:
-            self.legs.step()
             return None
         try:
             outcome = next(self._task)
         except StopIteration:
             outcome = protocol.DONE
-        self.legs.step()
         if outcome is not None:
             self._task = None
             self._phase = "idle"

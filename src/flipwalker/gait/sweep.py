@@ -38,9 +38,9 @@ class Sweep:
         now = self.body.now()
         dt = 0.0 if self.last is None else now - self.last
         self.last = now
+        reach = self.rate * dt
         for segment in list(self.goal):
             goal, at = self.goal[segment], self.command[segment]
-            reach = self.rate * dt
             at = goal if abs(goal - at) <= reach else at + (reach if goal > at else -reach)
             self.command[segment] = at
             self.body.set_leg(segment, at)

@@ -55,17 +55,16 @@ def check_speed(speed):
 
 
 def _controller(design, body, state, options, profile=None):
-    """The shared Sequencer (with the gait settings `profile` names: sim.profile.gait_settings) and Controller
+    """The shared Sequencer (with the gait settings `profile` names: sim.profile.sequencer_settings) and Controller
     over `body`, keeping what outlives a restart in `state` (None: memory only); the lease and the deadman run
     on the wall clock: the one who must show signs of life does."""
     from flipwalker.gait.controller import Controller
     from flipwalker.gait.sequencer import Sequencer
-    from flipwalker.gait.settings import settings_for
     from flipwalker.gait.store import FileStore
-    from flipwalker.sim.profile import gait_settings
+    from flipwalker.sim.profile import sequencer_settings
 
     store = FileStore(str(state)) if state else None
-    return Controller(body, Sequencer(body, {**settings_for(design), **gait_settings(profile)}), store=store,
+    return Controller(body, Sequencer(body, sequencer_settings(design, profile)), store=store,
                       clock=time.monotonic, **(options or {}))
 
 

@@ -62,10 +62,13 @@ def mechanism(profile: dict | None, name: str):
     return None if not profile else profile.get(name)
 
 
-def gait_settings(profile: dict | None) -> dict:
-    """The gait settings `profile` says the robot ran with (GAIT; {} where it names none): every Sequencer
-    over a profile's twin takes them over settings_for(design), as the prototype's firmware ran."""
-    return {name: profile[name] for name in GAIT if profile and profile.get(name) is not None}
+def sequencer_settings(design, profile: dict | None) -> dict:
+    """What a Sequencer over `profile`'s twin of `design` runs with: gait.settings.settings_for(design), and over
+    them the gait settings the profile says the prototype's firmware ran (GAIT, where it names them)."""
+    from flipwalker.gait.settings import settings_for
+
+    named = {name: mechanism(profile, name) for name in GAIT}
+    return {**settings_for(design), **{name: v for name, v in named.items() if v is not None}}
 
 
 def check(profile: dict) -> None:
