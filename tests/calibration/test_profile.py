@@ -40,6 +40,24 @@ def test_each_factor_reaches_its_part_of_the_model():
     assert n.actuator_biasprm[wheel][2] == pytest.approx(0.5 * m.actuator_biasprm[wheel][2])  # same no-load speed
 
 
+def _tips_and_shafts(model):
+    """{geom name: sliding friction} of segment a's legs."""
+    return {model.geom(g).name: model.geom_friction[g, 0] for g in range(model.ngeom)
+            if model.geom(g).name in ("a_tip_l", "a_tip_r", "a_leg_l", "a_leg_r")}
+
+
+def test_the_tip_friction_exponent_takes_grip_from_a_smaller_tip_only():
+    n = 2.0 / 3.0
+    for design, factor in ((MODEL_S, 0.5 ** n), (MODEL_L, 1.0)):  # Model S's 3 mm tip, Model L's 6 mm one
+        plain = _tips_and_shafts(Twin(design, profile={"leg_friction": 0.8}).model)
+        tipped = _tips_and_shafts(Twin(design, profile={"leg_friction": 0.8, "tip_friction_exponent": n}).model)
+        assert len(plain) == 4
+        for name, mu in plain.items():
+            assert tipped[name] == pytest.approx(mu * (factor if "_tip_" in name else 1.0), rel=1e-12)
+    with pytest.raises(ValueError, match="allowed 0 to 0.666667"):
+        profile.check({"tip_friction_exponent": 1.0})
+
+
 @pytest.mark.parametrize("bad, message", [({"servo_speed": 2.0}, "allowed 0.8 to 1.05"),
                                           ({"warp": 1.0}, "unknown calibration factor warp"),
                                           ({"wheel_speed": True}, "allowed")])

@@ -13,6 +13,9 @@ from dataclasses import dataclass
 
 from flipwalker.sim.contacts import LEGS_A, LEGS_B, WHEELS
 
+TIP_REFERENCE = 0.006  # m, the tip radius whose friction leg_friction is: Model L's (tip_friction_exponent)
+SPHERE = 2  # mujoco.mjtGeom.mjGEOM_SPHERE, a leg tip's shape (this module stays free of MuJoCo)
+
 
 @dataclass(frozen=True)
 class Factor:
@@ -48,6 +51,9 @@ MECHANISMS = (  # mechanisms the datasheet twin lacks: a parameter in SI, absent
     Factor("ribbon_stiffness", 3e3, 3e5, "N/m, one cable of the ribbon joint (sim.ribbon): E A / l, a woven ribbon "
            "to a flat copper cable like the paper's cable 1"),
     Factor("ribbon_damping", 0.5, 100.0, "N s/m, one cable: the polymers' loss factor 0.02-0.2 over that range"),
+    Factor("tip_friction_exponent", 0.0, 2.0 / 3.0, "n in a leg tip's friction mu (r / 6 mm)^n (sim.profile.apply): a "
+           "polymer's friction is adhesion over the real contact area, a smooth tip's Hertz area (F r)^(2/3) gives 2/3, a "
+           "rough printed tip's many asperities (area ~ load) 0; at Model L's 6 mm tip, the one the fit's climb set, 1"),
     Factor("leg_rate", 1.0, 7.0, "rad/s the prototype's firmware swept its servo commands at (gait.sweep; the "
            "controller's, not the physics'): Fig. 5's flips take 1-2 s, the DS3225's own 7 rad/s a third of that"),
     Factor("operator_pause_s", 0.0, 2.5, "s, the operator's wait between commands in the paper's timed runs "
@@ -106,8 +112,11 @@ def apply(model, prefix: str, profile: dict) -> None:
     `prefix`, before anything reads it. The caller runs mj_setConst after (sim.trials.build)."""
     check(profile)
     f = {**DATASHEET, **{k: v for k, v in profile.items() if k in DATASHEET}}
+    tip = mechanism(profile, "tip_friction_exponent") or 0.0
     for g, part in colliding_parts(model, prefix):
         model.geom_friction[g, 0] *= f[part + "_friction"]
+        if part == "leg" and tip and model.geom_type[g] == SPHERE:  # a tip, not the leg's shaft
+            model.geom_friction[g, 0] *= (model.geom_size[g, 0] / TIP_REFERENCE) ** tip
     for s in "ab":
         scale_servo(model, prefix, s, f["servo_torque"], f["servo_speed"])
     for side in ("left", "right"):
