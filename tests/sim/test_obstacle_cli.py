@@ -133,3 +133,15 @@ def test_a_search_that_finds_nothing_says_so_in_one_line_and_exits_1():
     data = json.loads(as_json.output)
     assert data["climb_height_m"] is None and data["scan"][0]["drop_m"] == 0.0
     assert len(data["scan"]) == round(Ledge.MAX_DROP / 0.01) + 1 and not any(r["climbed"] for r in data["scan"])
+
+
+def test_the_step_searchs_every_height_is_a_rate_with_its_interval():
+    from flipwalker.cli.obstacles import _step_line
+
+    data = {"seeds": [0, 1, 2, 3, 4], "lower_failures": [], "height_m": 0.09, "successes": 4, "failed_height_m": 0.1,
+            "failed_successes": 1, "tries": [{"runs": [{}] * 5}] * 2,
+            "scan": [{"height_m": 0.09, "climbed": True, "successes": 4},
+                     {"height_m": 0.1, "climbed": False, "successes": 1}]}
+    found, scan = _step_line("L", data, None, None).splitlines()
+    assert "from 4 of 5 random approaches (38-96 % at 95 %)" in found and "10 runs" in found
+    assert scan == "  tried, steps (climbed from, at 95 %): 90.0 mm 4 of 5 (38-96 %), 100.0 mm 1 of 5 (4-62 %)"

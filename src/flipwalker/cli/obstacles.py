@@ -245,7 +245,8 @@ def _step_line(name: str, data: dict, height, at) -> str:
                 f"{mm(data['failed_height_m'])} mm, climbed from {of(data['failed_successes'], n)}; "
                 f"{sum(len(t['runs']) for t in data['tries'])} runs"
                 + (f"; below it, not climbed at {', '.join(mm(h) for h in window)} mm" if window else "") + "\n"
-                + _scan_line("steps", [(r["height_m"], f"{r['successes']} of {n}") for r in data["scan"]]))
+                + _scan_line("steps (climbed from, at 95 %)", [(r["height_m"], of(r["successes"], n, level=""))
+                                                                for r in data["scan"]]))
     if "successes" in data:
         where = ", ".join(f"{units.mm(a):.0f}" for a in data["approaches_m"])
         return (f"FlipWalker {name}, step {height:g} mm, climb_step from {where} mm ahead: "
@@ -267,7 +268,7 @@ def _step_line(name: str, data: dict, height, at) -> str:
 
 
 def _scan_line(what: str, tried: list) -> str:
-    """A search's every value, lowest first: '  tried, steps: 10 mm 0 of 5, 20 mm 5 of 5, ...'."""
+    """A search's every value, lowest first: '  tried, steps (...): 10 mm 0 of 5 (0-43 %), 20 mm 5 of 5 (57-100 %)'."""
     return f"  tried, {what}: " + ", ".join(f"{mm(x)} mm {outcome}" for x, outcome in tried)
 
 

@@ -50,10 +50,11 @@ def rate_interval(successes: int, tries: int) -> tuple:
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
-def of(successes: int, tries: int, what: str = "") -> str:
-    """'k of n what (low-high % at 95 %)': a seeded claim's rate with its Wilson interval (rate_interval)."""
+def of(successes: int, tries: int, what: str = "", level: str = " at 95 %") -> str:
+    """'k of n what (low-high % at 95 %)': a seeded claim's rate with its Wilson interval (rate_interval); a
+    line of many such rates names the level once and gives each `level=""`."""
     low, high = rate_interval(successes, tries)
-    return f"{successes} of {tries}{' ' + what if what else ''} ({100 * low:.0f}-{100 * high:.0f} % at 95 %)"
+    return f"{successes} of {tries}{' ' + what if what else ''} ({100 * low:.0f}-{100 * high:.0f} %{level})"
 
 
 def mean_interval(values) -> tuple:
