@@ -142,3 +142,15 @@ def test_the_checks_outcomes_print_as_rates_with_their_interval_and_the_figures_
         "3 of 4 (30-95 % at 95 %)"
     assert _over_robots(goal, "climb_l_m", {"values": [0.08, 0.09], "mean": 0.085}) == "85"  # mm, the mean
     assert _over_robots(goal, "gap_crossed", {}) == "—"  # not checked
+
+
+def test_the_ledge_reading_of_h_trial_is_held_out_and_comes_from_the_hinges_search():
+    from flipwalker.design.params import MODEL_S
+    from flipwalker.experiments import targets
+
+    for key in ("climb_l", "climb_s"):
+        hinge, ledge = TARGET[key + "_m"], TARGET[key + "_ledge_m"]
+        assert ledge.role == "held-out" and (ledge.paper, ledge.tolerance) == (hinge.paper, hinge.tolerance)
+    h, top = targets._climbs(MODEL_S, 0)
+    half = (MODEL_S.r + MODEL_S.R) / 2  # the hinge sits half a segment's thickness above the deck it rests on
+    assert top > 0.02 and h - top == pytest.approx(half, abs=0.001)

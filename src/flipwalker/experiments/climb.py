@@ -100,7 +100,7 @@ def measured_climbing_height(design: Design = MODEL_L, seed: int = 0, scan: floa
     """The highest h the twin's climbing flip reaches: harness.highest over ledges from 0 m down, `scan` m
     apart, bisected to `resolution` m. progress(done, None) after each run.
 
-    Returns {"climb_height_m": h of the highest climb, "failed_height_m": h of the lowest failure above it,
+    Returns {"climb_height_m": h of the highest climb, "ledge_m": its ledge's height, "failed_height_m": h of the lowest failure above it,
     "failure": its outcome, "lower_failures": the ledges' drops, m, that failed below the highest climb (a
     window), "scan": [{"drop_m", "climb_height_m", "climbed"}] of every ledge tried, lowest first, "runs":
     [ClimbResult.as_dict(), ...]} (heights None where nothing climbed or nothing failed up to the deepest
@@ -112,6 +112,7 @@ def measured_climbing_height(design: Design = MODEL_L, seed: int = 0, scan: floa
     best, worst = found.best, found.failed
     return {"model": design.name, "segment_length_m": design.segment_length,
             "climb_height_m": best[1].climb_height_m if best else None,
+            "ledge_m": best[1].drop_m if best else None,
             "failed_height_m": worst[1].climb_height_m if worst else None,
             "failure": worst[1].outcome if worst else None,
             "lower_failures": found.below(),

@@ -58,9 +58,15 @@ def _t1(key: str, figure: str):
     return paper.TABLE_1[key][figure].si
 
 
+LEDGE = ("Table 1, h_trial read as the stage's and the frame's \"climbing height\" are, the obstacle's top "
+         "(docs/calibration.md, the obstacles' \"climbing height\")")
 TARGETS = (
     Target("climb_l_m", "ledge climb, Model L", _t1("L", "h_trial"), "mm", 1e3, 0.15, "fit", "Table 1, h_trial"),
     Target("climb_s_m", "ledge climb, Model S", _t1("S", "h_trial"), "mm", 1e3, 0.15, "held-out", "Table 1, h_trial"),
+    Target("climb_l_ledge_m", "ledge climb as the ledge's height, Model L", _t1("L", "h_trial"), "mm", 1e3, 0.15,
+           "held-out", LEDGE),
+    Target("climb_s_ledge_m", "ledge climb as the ledge's height, Model S", _t1("S", "h_trial"), "mm", 1e3, 0.15,
+           "held-out", LEDGE),
     Target("drive_l_bl_s", "driving speed, Model L", _t1("L", "drive_speed"), "BL/s", 1.0, 0.10, "fit", "Table 1"),
     Target("drive_s_bl_s", "driving speed, Model S", _t1("S", "drive_speed"), "BL/s", 1.0, 0.10, "fit", "Table 1"),
     Target("flip_l_bl_s", "flip-walking speed with the operator, Model L", _t1("L", "flip_speed"), "BL/s", 1.0,
@@ -96,10 +102,17 @@ def loss(measured: dict, to: dict | None = None) -> float:
     return total
 
 
-def _climb(design, seed):
+def _climbs(design, seed) -> tuple:
+    """(h at the hinge, the ledge's height) of `design`'s highest climb, from one search (None, None where
+    nothing climbed)."""
     from flipwalker.experiments.climb import measured_climbing_height
 
-    return measured_climbing_height(design, seed, CLIMB_SCAN, CLIMB_RESOLUTION)["climb_height_m"]
+    found = measured_climbing_height(design, seed, CLIMB_SCAN, CLIMB_RESOLUTION)
+    return found["climb_height_m"], found["ledge_m"]
+
+
+def _climb(design, seed):
+    return _climbs(design, seed)[0]
 
 
 def leg_between(seed, known: dict) -> float | None:
@@ -164,10 +177,9 @@ def measure(seed: int = 0, role: str = "all") -> dict:
     now = conditions()
     out = {}
     with under(Conditions(now.spread, now.operator_s or paper_pause(now.profile), now.profile)):
-        if "climb_l_m" in wanted:
-            out["climb_l_m"] = _climb(MODEL_L, seed)
-        if "climb_s_m" in wanted:
-            out["climb_s_m"] = _climb(MODEL_S, seed)
+        for design, key in ((MODEL_L, "climb_l"), (MODEL_S, "climb_s")):
+            if wanted & {key + "_m", key + "_ledge_m"}:
+                out[key + "_m"], out[key + "_ledge_m"] = _climbs(design, seed)
         if "climb_between" in wanted:
             out["climb_between"] = leg_between(seed, out)
         if wanted & {"flip_l_bl_s", "cot_flip", "drive_l_bl_s", "cot_drive"}:

@@ -26,7 +26,9 @@ TWINS = ("datasheet", "calibrated")
 NUMERIC = {3, 5, 6, 7, 8}  # the table's columns aligned right
 STOPS, MECHANISMS = "What the fit matches, and what it cannot", "Mechanisms"
 PACE = "Readings of the CoT run's pace"
+LEDGE = "The obstacles' \"climbing height\": one word for h_trial, the stage and the frame"
 KIND = {"climb_l_m": "climb", "climb_s_m": "climb", "climb_between": "climb", "drive_l_bl_s": "drive",
+        "climb_l_ledge_m": "ledge", "climb_s_ledge_m": "ledge",
         "drive_s_bl_s": "drive", "cot_flip_fig5": "cot_pace",
         "cot_drive": "drive", "cot_flip": "cot_flip", "flip_l_bl_s": "operated", "gap_crossed": "gap",
         "stage_alone": "alone", "stage_two": "two", "frame_two": "two"}
@@ -49,6 +51,10 @@ WHY = {  # what docs/calibration.md says of each kind of target (written of the 
     "cot_pace": (PACE, "the paper gives no pace for its CoT run; at Fig. 5's 2 s between flips the idle energy "
                  "grows with the run's time while the servos' stays, so this CoT follows the operator's wait, "
                  "which the twin takes from Fig. 5 and does not fit"),
+    "ledge": (LEDGE, "the twin's h is the paper's, B at the hinge, 16 mm above the ledge's top; read as the "
+              "ledge's height, as the paper gives its stage's and frame's, both climbs lie 16 mm lower: Model L "
+              "within 15 %, Model S about 20 % above (and within 15 % with the tip's friction falling with its "
+              "radius at its physical top, `tip_friction_exponent` 2/3, a choice made after seeing S's climbs)"),
     "operated": (MECHANISMS, "the operated speed follows the legs' sweep and the operator's wait between flips "
                  "(`operator_pause_s`, fitted in 0-2.5 s against Fig. 5's 2 s)"),
     "gap": (STOPS, "a slowly swept push from the bridge needs its tips further from the near edge; cross_gap backs "
