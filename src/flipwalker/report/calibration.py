@@ -52,9 +52,10 @@ WHY = {  # what docs/calibration.md says of each kind of target (written of the 
                  "grows with the run's time while the servos' stays, so this CoT follows the operator's wait, "
                  "which the twin takes from Fig. 5 and does not fit"),
     "ledge": (LEDGE, "the twin's h is the paper's, B at the hinge, 16 mm above the ledge's top; read as the "
-              "ledge's height, as the paper gives its stage's and frame's, both climbs lie 16 mm lower: Model L "
-              "within 15 %, Model S about 20 % above (and within 15 % with the tip's friction falling with its "
-              "radius at its physical top, `tip_friction_exponent` 2/3, a choice made after seeing S's climbs)"),
+              "ledge's height, as the paper gives its stage's and frame's, both climbs lie 16 mm lower: over ten "
+              "drawn robots Model L -10.5 % and Model S +22 % (+2.4 % with the tip's friction falling with its "
+              "radius at its physical top, `tip_friction_exponent` 2/3, chosen after seeing S's climbs); the mean "
+              "robot climbs lower than the drawn ones"),
     "operated": (MECHANISMS, "the operated speed follows the legs' sweep and the operator's wait between flips "
                  "(`operator_pause_s`, fitted in 0-2.5 s against Fig. 5's 2 s)"),
     "gap": (STOPS, "a slowly swept push from the bridge needs its tips further from the near edge; cross_gap backs "
