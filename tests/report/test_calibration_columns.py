@@ -12,11 +12,12 @@ from flipwalker.report import calibration, markdown
 from flipwalker.report.html import page
 
 DATASHEET = {"climb_l_m": 0.126, "climb_s_m": 0.111, "climb_l_ledge_m": 0.110, "climb_s_ledge_m": 0.095,
-             "drive_l_bl_s": 1.155, "drive_s_bl_s": 1.379,
-             "flip_l_bl_s": 0.181, "cot_flip": 9.17, "cot_flip_fig5": 9.17, "cot_drive": 4.05, "gap_crossed": 1.0,
-             "stage_alone": 1.0, "stage_two": 1.0, "frame_two": 1.0, "climb_between": 1.0}
-CALIBRATED = {**DATASHEET, "climb_l_m": 0.1085, "climb_l_ledge_m": 0.0925, "drive_l_bl_s": 0.976, "cot_drive": 4.66, "gap_crossed": 0.0,
-              "cot_flip_fig5": 15.7, "drive_s_bl_s": None}  # a drive that did not end done: unmeasured
+             "drive_l_bl_s": 1.155, "drive_s_bl_s": 1.379, "flip_l_bl_s": 0.181, "cot_flip": 9.17, "cot_flip_fig5": 9.17,
+             "cot_drive": 4.05, "gap_crossed": 1.0, "stage_alone": 1.0, "stage_two": 1.0, "frame_two": 1.0,
+             "climb_between": 1.0}
+CALIBRATED = {**DATASHEET, "climb_l_m": 0.1085, "climb_l_ledge_m": 0.0925, "drive_l_bl_s": 0.976, "cot_drive": 4.66,
+              "gap_crossed": 0.0, "cot_flip_fig5": 15.7,
+              "drive_s_bl_s": None}  # a drive that did not end done: unmeasured
 
 
 def _section(robots=None, stated=None):
@@ -67,7 +68,8 @@ def test_the_markdown_table_shows_the_paper_both_twins_and_what_is_missed():
     why = text[text.index("### What the fit cannot match, and why"):]
     missed = [line for line in why.splitlines() if line.startswith("- **")]
     assert [m.split("**")[1] for m in missed] == [TARGET[n].label for n in (
-        "climb_l_m", "climb_s_m", "climb_l_ledge_m", "climb_s_ledge_m", "drive_s_bl_s", "cot_flip", "cot_drive", "gap_crossed", "stage_alone")]
+        "climb_l_m", "climb_s_m", "climb_l_ledge_m", "climb_s_ledge_m", "drive_s_bl_s", "cot_flip", "cot_drive",
+        "gap_crossed", "stage_alone")]
     assert "22 points nearer the paper than the datasheet twin" in why  # +62 % to +39 %
     assert "the profile lost it" in why and "docs/calibration.md" in why
     assert "Met by `paper`: driving speed, Model L;" in why

@@ -100,11 +100,11 @@ def measured_climbing_height(design: Design = MODEL_L, seed: int = 0, scan: floa
     """The highest h the twin's climbing flip reaches: harness.highest over ledges from 0 m down, `scan` m
     apart, bisected to `resolution` m. progress(done, None) after each run.
 
-    Returns {"climb_height_m": h of the highest climb, "ledge_m": its ledge's height, "failed_height_m": h of the lowest failure above it,
-    "failure": its outcome, "lower_failures": the ledges' drops, m, that failed below the highest climb (a
-    window), "scan": [{"drop_m", "climb_height_m", "climbed"}] of every ledge tried, lowest first, "runs":
-    [ClimbResult.as_dict(), ...]} (heights None where nothing climbed or nothing failed up to the deepest
-    ledge)."""
+    Returns {"climb_height_m": h of the highest climb, "ledge_m": its ledge's height, "failed_height_m": h of
+    the lowest failure above it, "failure": its outcome, "lower_failures": the ledges' drops, m, that failed
+    below the highest climb (a window), "scan": [{"drop_m", "climb_height_m", "climbed"}] of every ledge
+    tried, lowest first, "runs": [ClimbResult.as_dict(), ...]} (heights None where nothing climbed or nothing
+    failed up to the deepest ledge)."""
     from flipwalker.sim.terrain import Ledge
 
     attempt, runs = counted(lambda drop: run_climb(design, drop, seed, ground), progress)

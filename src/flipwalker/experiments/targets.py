@@ -58,8 +58,8 @@ def _t1(key: str, figure: str):
     return paper.TABLE_1[key][figure].si
 
 
-LEDGE = ("Table 1, h_trial read as the stage's and the frame's \"climbing height\" are, the obstacle's top "
-         "(docs/calibration.md, the obstacles' \"climbing height\")")
+LEDGE = ("Table 1, h_trial read as the ledge's height, as the paper gives its stage's and frame's \"climbing "
+         "height\" (docs/calibration.md)")
 TARGETS = (
     Target("climb_l_m", "ledge climb, Model L", _t1("L", "h_trial"), "mm", 1e3, 0.15, "fit", "Table 1, h_trial"),
     Target("climb_s_m", "ledge climb, Model S", _t1("S", "h_trial"), "mm", 1e3, 0.15, "held-out", "Table 1, h_trial"),

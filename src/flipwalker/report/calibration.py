@@ -38,8 +38,9 @@ WHY = {  # what docs/calibration.md says of each kind of target (written of the 
               "either coasts over or props short, by the frictions, so the robots spread 81-96 mm; Model S stays "
               "50-60 % above: no reading of h_trial meets both, and a rolling sphere does not reproduce the "
               "paper's explanation (its small leg tip); a tip's grip falling with its radius "
-              "(`tip_friction_exponent`, off: no fit target reads it) takes 8 mm from S's drawn robots; at a fixed sweep a shorter leg turns the segment faster "
-              "at the cut-off and coasts over from higher ledges, so a leg between climbs above L's"),
+              "(`tip_friction_exponent`, off: no fit target reads it) takes 8 mm from S's drawn robots; at a "
+              "fixed sweep a shorter leg turns the segment faster at the cut-off and coasts over from higher "
+              "ledges, so a leg between climbs above L's"),
     "drive": (STOPS, "slower wheel motors bring the speeds near the paper's but spend longer at the same current, "
               "so the drive's cost of transport rises: the factors cannot meet both speed and energy (the dragged "
               "shell's load is the mechanism); on drawn robots the speeds spread with unequal motors"),

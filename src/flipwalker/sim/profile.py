@@ -51,9 +51,9 @@ MECHANISMS = (  # mechanisms the datasheet twin lacks: a parameter in SI, absent
     Factor("ribbon_stiffness", 3e3, 3e5, "N/m, one cable of the ribbon joint (sim.ribbon): E A / l, a woven ribbon "
            "to a flat copper cable like the paper's cable 1"),
     Factor("ribbon_damping", 0.5, 100.0, "N s/m, one cable: the polymers' loss factor 0.02-0.2 over that range"),
-    Factor("tip_friction_exponent", 0.0, 2.0 / 3.0, "n in a leg tip's friction mu (r / 6 mm)^n (sim.profile.apply): a "
-           "polymer's friction is adhesion over the real contact area, a smooth tip's Hertz area (F r)^(2/3) gives 2/3, a "
-           "rough printed tip's many asperities (area ~ load) 0; at Model L's 6 mm tip, the one the fit's climb set, 1"),
+    Factor("tip_friction_exponent", 0.0, 2.0 / 3.0, "n in a leg tip's friction mu (r / 6 mm)^n (sim.profile.apply): "
+           "a polymer's friction is adhesion over the real contact area, a smooth tip's Hertz area (F r)^(2/3) gives "
+           "2/3, a rough printed tip's asperities (area ~ load) 0; x 1 at Model L's tip, whose friction the fit set"),
     Factor("leg_rate", 1.0, 7.0, "rad/s the prototype's firmware swept its servo commands at (gait.sweep; the "
            "controller's, not the physics'): Fig. 5's flips take 1-2 s, the DS3225's own 7 rad/s a third of that"),
     Factor("operator_pause_s", 0.0, 2.5, "s, the operator's wait between commands in the paper's timed runs "
