@@ -101,7 +101,7 @@ def pooled(rows: list) -> dict | None:
     return out
 
 
-def _study(path, seed: int, to: dict, free: list, objectives: list, robots: tuple = ()):
+def _study(path, seed: int, to: dict, free: list, objectives: list, robots: tuple = (), declared=None):
     """The Optuna study, from the journal at `path` if there is one (its goals must be these): one objective
     (the loss), or one per group of `objectives` (multi-objective TPE: its Pareto front)."""
     import optuna
@@ -117,7 +117,8 @@ def _study(path, seed: int, to: dict, free: list, objectives: list, robots: tupl
     sampler = TPESampler(seed=seed, multivariate=True, constant_liar=True, n_startup_trials=8)
     study = optuna.create_study(study_name="flipwalker-calibrate", storage=storage, sampler=sampler,
                                 directions=["minimize"] * max(1, len(objectives)), load_if_exists=True)
-    asked = {"to": to, "free": free, "objectives": objectives, **({"robots": list(robots)} if robots else {})}
+    asked = {"to": to, "free": free, "objectives": objectives, **({"robots": list(robots)} if robots else {}),
+             **({"fit": list(declared)} if declared else {})}
     if "asked" in study.user_attrs and study.user_attrs["asked"] != asked:
         raise CalibrationError(f"the study in {path} fitted other goals or factors: give another --study, or "
                                "delete it to start over")
@@ -148,7 +149,7 @@ def fit(goal, free=None, fixed: dict | None = None, trials: int = 60, workers: i
                                "recording is one robot's: fit it without")
     drawn = fitted_robots(seed, check_seeds, robots)
     objectives = list(goal.groups()) if multi else []
-    st = _study(study, seed, goal.to, free, objectives, drawn)
+    st = _study(study, seed, goal.to, free, objectives, drawn, goal.declared)
     if not st.trials:
         st.enqueue_trial({k: base[k] for k in free if k in base})  # the datasheet twin (or the fixed base)
         # first; a freed mechanism has no "off" in its range, so that first trial draws it

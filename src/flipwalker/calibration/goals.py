@@ -12,7 +12,7 @@ import math
 from pathlib import Path
 
 from flipwalker.experiments import replay
-from flipwalker.experiments.targets import TARGET, TARGETS, loss
+from flipwalker.experiments.targets import FIT, TARGET, TARGETS, loss
 
 
 class CalibrationError(ValueError):
@@ -29,15 +29,33 @@ def _points(experiment: str, design, profiles: list, extra: dict, seeds):
     return out
 
 
+def declared(names, to: dict) -> tuple:
+    """A fit's declared targets `names` (calibrate --fit), in TARGETS' order; CalibrationError where one is
+    unknown, an outcome (a rate over drawn robots is checked, not fitted), or has no goal in `to`."""
+    unknown = [n for n in names if n not in TARGET]
+    if unknown:
+        raise CalibrationError(f"--fit: unknown target {', '.join(unknown)}; known: "
+                               + ", ".join(t.name for t in TARGETS if not t.outcome))
+    outcomes = [n for n in names if TARGET[n].outcome]
+    if outcomes:
+        raise CalibrationError(f"--fit: {', '.join(outcomes)}: an outcome is checked over drawn robots, not fitted")
+    missing = [n for n in names if n not in to]
+    if missing:
+        raise CalibrationError(f"--fit: no goal for {', '.join(missing)} in --to")
+    return tuple(t.name for t in TARGETS if t.name in names)
+
+
 class _Goals:
     """What both kinds share: the groups of a multi-objective fit (GROUPS: each a set of figures that pull
     together) and their losses."""
 
     GROUPS: dict = {}
+    declared = None  # the fit's own targets where it declares them (TargetGoals), else None
 
     def groups(self) -> dict:
         """{objective: its figures among the goals}, the empty ones left out."""
-        found = {g: [n for n in names if n in self.to] for g, names in self.GROUPS.items()}
+        fitted = set(self.fitted())
+        found = {g: [n for n in names if n in fitted] for g, names in self.GROUPS.items()}
         return {g: names for g, names in found.items() if names}
 
     def losses(self, measured: dict) -> list:
@@ -47,33 +65,40 @@ class _Goals:
 
 class TargetGoals(_Goals):
     """The paper's targets (experiments.targets), or measured values of them: each profile is measured by
-    the paper_targets experiment; the held-out targets over drawn robots after the fit (fit.check)."""
+    the paper_targets experiment; the held-out targets over drawn robots after the fit (fit.check). `fit`: the
+    targets that steer it, declared before it (default: experiments.targets.FIT, those of role "fit")."""
 
     kind = "targets"
-    GROUPS = {"climb": ("climb_l_m",), "speed": ("drive_l_bl_s", "drive_s_bl_s", "flip_l_bl_s"),
-              "energy": ("cot_flip", "cot_drive")}  # what conflicts: a slow servo helps the climb, not the speeds
+    GROUPS = {"climb": ("climb_l_m", "climb_s_m", "climb_l_ledge_m", "climb_s_ledge_m"),
+              "speed": ("drive_l_bl_s", "drive_s_bl_s", "flip_l_bl_s"),
+              "energy": ("cot_flip", "cot_flip_fig5", "cot_drive")}  # what conflicts: a slow servo helps the
+    # climb, not the speeds
 
-    def __init__(self, to: dict, source: str):
+    def __init__(self, to: dict, source: str, fit: tuple | None = None):
         self.to, self.source = to, source
+        self.declared = declared(fit, to) if fit else None  # None: the targets' own roles
+        self.fit = self.declared or FIT
 
-    def points(self, profiles: list, seed: int, role: str = "fit", seeds=None, spread: bool = False):
+    def points(self, profiles: list, seed: int, role: str | None = None, seeds=None, spread: bool = False):
+        """The sweep points measuring `profiles`: the fit's targets (role None), or those `role` names."""
         from flipwalker.design.params import MODEL_L
 
+        role = role or ("+".join(self.declared) if self.declared else "fit")
         return _points("paper_targets", MODEL_L, profiles, {"role": role, "spread": int(spread)},
                        (seed,) if seeds is None else seeds)
 
     def score(self, row: dict) -> tuple:
         """(loss, {target: value} it counted, {} held out) of a measured paper_targets row."""
-        measured = {k: row[k] for k in TARGET if TARGET[k].role == "fit" and k in self.to}
-        return loss(measured, self.to), measured, {}
+        measured = {k: row[k] for k in self.fitted()}
+        return loss(measured, self.to, self.fit), measured, {}
 
     def _loss_of(self, measured: dict, names) -> float:
         """experiments.targets.loss over the targets `names` of a measured {target: value}."""
-        return loss(measured, {n: self.to[n] for n in names})
+        return loss(measured, {n: self.to[n] for n in names}, self.fit)
 
     def fitted(self) -> list:
         """The names the loss counts, in order."""
-        return [t.name for t in TARGETS if t.role == "fit" and t.name in self.to]
+        return [t.name for t in TARGETS if t.name in self.fit and t.name in self.to]
 
     def label(self, name: str) -> str:
         t = TARGET[name]
@@ -88,7 +113,7 @@ class TargetGoals(_Goals):
     def row(self, name: str, value) -> dict:
         t, goal = TARGET[name], self.to.get(name)
         return {"goal": goal, "measured": value, "residual": t.residual(value, goal), "tolerance": t.tolerance,
-                "role": t.role, "met": t.met(value, goal)}
+                "role": "fit" if name in self.fit else "held-out", "met": t.met(value, goal)}
 
 
 class RecordingGoals(_Goals):
@@ -156,13 +181,17 @@ class RecordingGoals(_Goals):
                 "met": r is not None and abs(r) <= tolerance}
 
 
-def goals(to: str):
+def goals(to: str, fit: tuple | None = None):
     """The goals `to` names: "paper" (the paper's measurements, experiments.targets); an MCAP recording
     (FILE.mcap: a robot's, `serve --robot URL --log`, or a twin's, `run --log`); or a JSON file of
     measurements: {"targets": {name: SI value}} (the robot's), or what `flipwalker run paper_targets --json`
-    prints (a twin's: the mean of its runs' measured targets)."""
+    prints (a twin's: the mean of its runs' measured targets). `fit`: the targets that steer the fit (TargetGoals;
+    default their own roles)."""
     if to == "paper":
-        return TargetGoals({t.name: t.paper for t in TARGETS}, "the paper's measurements (experiments.targets)")
+        return TargetGoals({t.name: t.paper for t in TARGETS}, "the paper's measurements (experiments.targets)", fit)
+    if fit and to.endswith(".mcap"):
+        raise CalibrationError("--fit: only with --to paper or a JSON of targets (a recording fits the first half of "
+                               "its flips and holds out the rest)")
     if to.endswith(".mcap"):
         if not Path(to).is_file():
             raise CalibrationError(f"--to {to}: no such file")
@@ -187,9 +216,9 @@ def goals(to: str):
            and not TARGET[k].outcome]
     if bad:
         raise CalibrationError(f"--to {to}: {', '.join(bad)} must be positive numbers")
-    if not any(TARGET[k].role == "fit" for k in found):
-        raise CalibrationError(f"--to {to}: names no fit target ({', '.join(t.name for t in TARGETS if t.role == 'fit')})")
-    return TargetGoals({k: float(v) for k, v in found.items()}, to)
+    if not fit and not any(TARGET[k].role == "fit" for k in found):
+        raise CalibrationError(f"--to {to}: names no fit target ({', '.join(FIT)}; or declare them: --fit)")
+    return TargetGoals({k: float(v) for k, v in found.items()}, to, fit)
 
 
 def _mean_of(runs) -> dict | None:

@@ -110,6 +110,17 @@ def plot(goal, result, path: Path) -> None:
     plt.close(fig)
 
 
+def _goals(to: str, fit: str | None):
+    """The goals --to names, steered by the targets --fit declares where it names them (calibration.goals)."""
+    from flipwalker import calibration
+    from flipwalker.calibration.fit import CalibrationError
+
+    steering = None if fit is None else tuple(f.strip() for f in fit.split(",") if f.strip())
+    if steering == ():
+        raise CalibrationError("--fit: name at least one target")
+    return calibration.goals(to, steering)
+
+
 def register(app: typer.Typer) -> None:
     app.command("calibrate", cls=Command)(calibrate)
 
@@ -132,6 +143,9 @@ def calibrate(
                                                        "sim.profile.FACTORS; a mechanism of sim.profile.MECHANISMS, "
                                                        "e.g. boost_switch_limit_a, only when named); the rest stay "
                                                        "1, a mechanism not named off")] = None,
+        fit: Annotated[Optional[str], typer.Option(
+            help="the targets that steer the fit, comma-separated, declared before it: every other is held out "
+                 "(default: the role each has in flipwalker.experiments.targets; not with a recording)")] = None,
         seed: Annotated[int, typer.Option(min=0, help="seed of the fit's runs and its sampler")] = 0,
         check_seeds: Annotated[int, typer.Option(min=0, max=100, help="drawn robots the best profile is checked "
                                                  "on afterwards, every target (held-out ones too)")] = 5,
@@ -155,7 +169,7 @@ def calibrate(
     if not out.parent.is_dir():
         fail(f"--out {out}: no folder {out.parent}")
     try:
-        goal = calibration.goals(to)
+        goal = _goals(to, fit)
         with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                       console=Console(stderr=True), disable=as_json, transient=True) as bar:
             task = bar.add_task("calibrating: profiles tried", total=trials + check_seeds)

@@ -149,14 +149,15 @@ def _targets(design, o, seed):
     """The paper's targets on the profile the options give; a factor or spread left None is the run's own
     (`run --calibration F --nominal paper_targets` measures F's mean robot)."""
     from flipwalker.experiments.harness import Conditions, conditions, under
-    from flipwalker.experiments.targets import TARGETS, loss, measure
+    from flipwalker.experiments.targets import FIT, ROLES, TARGETS, loss, measure
 
     now = conditions()
     spread = now.spread if o["spread"] is None else bool(o["spread"])
     with under(Conditions(spread, now.operator_s, _profile(o))):
         found = measure(seed, o["role"])
     unmeasured = [t.label for t in TARGETS if t.name in found and found[t.name] is None]
-    return TARGETS_RUN.result({**{t.name: found.get(t.name) for t in TARGETS}, "loss": loss(found)},
+    fit = FIT if o["role"] in ROLES else tuple(found)  # a declared set is what its fit steers by
+    return TARGETS_RUN.result({**{t.name: found.get(t.name) for t in TARGETS}, "loss": loss(found, fit=fit)},
                               "failed: " + "; ".join(unmeasured) if unmeasured else DONE)
 
 
@@ -258,10 +259,11 @@ COLUMN = register(Experiment("column", (
 
 
 def _target_experiment():
-    from flipwalker.experiments.targets import ROLES, TARGETS
+    from flipwalker.experiments.targets import TARGETS, role_error
 
     return Experiment("paper_targets", _factor_options() + (
-        Option("role", "role", str, "fit", help="which targets: the fit's, the held-out ones, or all", choices=ROLES),
+        Option("role", "role", str, "fit", help="which targets: the fit's, the held-out ones, all, or names joined "
+               "by '+' (a fit's declared set: calibrate --fit)", valid=role_error),
         Option("spread", "spread", int, None, help="1: the seed draws the robot around the profile (sim.trials), "
                "0: the mean robot (default: the run's --spread/--nominal)", low=0, high=1, closed=True)),
         tuple((t.name, "float64") for t in TARGETS) + (("loss", "float64"),),

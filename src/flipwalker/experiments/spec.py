@@ -37,10 +37,13 @@ class Option:
     low: float | None = None  # lower bound, SI: exclusive (or inclusive where closed)
     high: float | None = None  # inclusive upper bound, SI
     closed: bool = False
+    valid: object = None  # a str option's own check, where choices cannot list its values: value -> why not, or None
 
     def check(self, value) -> str | None:
         """Why `value` (SI) is not allowed, or None."""
         if self.kind is str:
+            if self.valid is not None:
+                return self.valid(value)
             if not self.choices:
                 return None if isinstance(value, str) and value else "a text (a file's path)"
             return None if value in self.choices else f"allowed: {', '.join(self.choices)}"

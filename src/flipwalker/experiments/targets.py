@@ -88,14 +88,37 @@ TARGETS = (
 )
 TARGET = {t.name: t for t in TARGETS}
 ROLES = ("fit", "held-out", "all")
+FIT = tuple(t.name for t in TARGETS if t.role == "fit")  # what a fit steers by, unless it declares its own
 
 
-def loss(measured: dict, to: dict | None = None) -> float:
-    """What a fit minimises: the sum over the fit targets `to` holds (default: the paper's) of the squared
-    residual in units of its tolerance; an unmeasured one counts 100 (a run that failed outright)."""
+def role_error(role) -> str | None:
+    """Why `role` names no targets (see wanted), or None."""
+    if role in ROLES:
+        return None
+    names = role.split("+") if isinstance(role, str) else []
+    unknown = [n for n in names if n not in TARGET]
+    if names and not unknown:
+        return None
+    return f"allowed: {', '.join(ROLES)}, or target names joined by '+'" + (
+        f" (unknown: {', '.join(map(repr, unknown))})" if names else "")
+
+
+def wanted(role: str) -> tuple:
+    """The targets `role` names: "fit", "held-out", "all", or target names joined by "+" (a fit's declared set:
+    calibrate --fit); ValueError says what is wrong."""
+    why = role_error(role)
+    if why:
+        raise ValueError(f"role {role!r}: {why}")
+    return tuple(t.name for t in TARGETS if role in ("all", t.role)) if role in ROLES else tuple(role.split("+"))
+
+
+def loss(measured: dict, to: dict | None = None, fit: tuple = FIT) -> float:
+    """What a fit minimises: the sum over its targets `fit` (default: those of role "fit") that `to` holds
+    (default: the paper's) of the squared residual in units of its tolerance; an unmeasured one counts 100 (a
+    run that failed outright)."""
     total = 0.0
     for t in TARGETS:
-        if t.role != "fit" or (to is not None and t.name not in to):
+        if t.name not in fit or (to is not None and t.name not in to):
             continue
         residual = t.residual(measured.get(t.name), None if to is None else to[t.name])
         total += 100.0 if residual is None else (residual / t.tolerance) ** 2
@@ -165,33 +188,31 @@ def _coop(kind, seed):
 
 
 def measure(seed: int = 0, role: str = "all") -> dict:
-    """Every target of `role` ("fit", "held-out" or "all") measured in the twin as conditions() describe it
-    (the profile, a drawn robot with spread; the operator is the paper's, experiments.operator.paper_pause,
-    unless conditions set one): {name: value or None}."""
+    """Every target `role` names (wanted: "fit", "held-out", "all" or names) measured in the twin as conditions()
+    describe it (the profile, a drawn robot with spread; the operator is the paper's,
+    experiments.operator.paper_pause, unless conditions set one): {name: value or None}."""
     from flipwalker.experiments.gap import run_gap
     from flipwalker.experiments.operator import paper_pause
 
-    if role not in ROLES:
-        raise ValueError(f"role {role!r}: allowed {', '.join(ROLES)}")
-    wanted = {t.name for t in TARGETS if role in ("all", t.role)}
+    asked = set(wanted(role))
     now = conditions()
     out = {}
     with under(Conditions(now.spread, now.operator_s or paper_pause(now.profile), now.profile)):
         for design, key in ((MODEL_L, "climb_l"), (MODEL_S, "climb_s")):
-            if wanted & {key + "_m", key + "_ledge_m"}:
+            if asked & {key + "_m", key + "_ledge_m"}:
                 out[key + "_m"], out[key + "_ledge_m"] = _climbs(design, seed)
-        if "climb_between" in wanted:
+        if "climb_between" in asked:
             out["climb_between"] = leg_between(seed, out)
-        if wanted & {"flip_l_bl_s", "cot_flip", "drive_l_bl_s", "cot_drive"}:
+        if asked & {"flip_l_bl_s", "cot_flip", "drive_l_bl_s", "cot_drive"}:
             out["flip_l_bl_s"], out["cot_flip"], out["drive_l_bl_s"], out["cot_drive"] = _timed(seed)
-        if "cot_flip_fig5" in wanted:
+        if "cot_flip_fig5" in asked:
             out["cot_flip_fig5"] = _at_fig5(seed, out)
-        if "drive_s_bl_s" in wanted:
+        if "drive_s_bl_s" in asked:
             out["drive_s_bl_s"] = _drive_s(seed)
-        if "gap_crossed" in wanted:
+        if "gap_crossed" in asked:
             out["gap_crossed"] = float(run_gap(MODEL_L, paper.GAP.si, seed).crossed)
-        if "stage_two" in wanted:
+        if asked & {"stage_two", "stage_alone"}:
             out["stage_two"], out["stage_alone"] = _coop("stage", seed)
-        if "frame_two" in wanted:
+        if "frame_two" in asked:
             out["frame_two"], _ = _coop("frame", seed)
-    return {name: out[name] for name in TARGET if name in wanted}
+    return {name: out[name] for name in TARGET if name in asked}

@@ -17,7 +17,7 @@ import re
 from html import escape
 
 from flipwalker.experiments.harness import holds, needed, of
-from flipwalker.experiments.targets import TARGET, TARGETS, loss
+from flipwalker.experiments.targets import FIT, TARGET, TARGETS, loss
 from flipwalker.report.markdown import fmt
 
 TITLE = "Calibration: paper | datasheet twin | calibrated twin"
@@ -109,32 +109,48 @@ def data(spec: str | None, seed: int, drawn: int, done: dict, took: dict) -> dic
     means = {twin: done[f"calibration {twin}"] for twin in TWINS}
     robots = {twin: [done[f"calibration {twin} drawn {s}"] for s in range(seed, seed + drawn)] for twin in TWINS}
     seconds = sum(s for key, s in took.items() if key.startswith("calibration "))
-    return {"calibration_columns": section(spec, means, robots, seed, reasons(spec), seconds)}
+    return {"calibration_columns": section(spec, means, robots, seed, reasons(spec), seconds, steered(spec))}
 
 
-def reasons(spec: str) -> dict:
-    """{target: why the fit cannot match it} as the profile's JSON states them ("reasons"); {} if it has none."""
+def _written(spec: str) -> dict:
+    """The JSON of the profile `spec` names, as `flipwalker calibrate` wrote it ({} where there is none)."""
     import json
     from pathlib import Path
 
     from flipwalker.sim.profile import shipped
 
     try:
-        found = json.loads((shipped().get(spec) or Path(spec)).read_text()).get("reasons")
-    except (OSError, ValueError, AttributeError):
+        found = json.loads((shipped().get(spec) or Path(spec)).read_text())
+    except (OSError, ValueError):
         return {}
+    return found if isinstance(found, dict) else {}
+
+
+def reasons(spec: str) -> dict:
+    """{target: why the fit cannot match it} as the profile's JSON states them ("reasons"); {} if it has none."""
+    found = _written(spec).get("reasons")
     return {k: v for k, v in found.items() if k in TARGET and isinstance(v, str)} if isinstance(found, dict) else {}
 
 
+def steered(spec: str) -> tuple:
+    """The targets the profile's fit steered by, as its JSON's rows record their roles (a fit may declare its
+    own: calibrate --fit); experiments.targets.FIT where it records none."""
+    rows = _written(spec).get("targets")
+    rows = rows if isinstance(rows, dict) else {}
+    return tuple(t.name for t in TARGETS if isinstance(rows.get(t.name), dict) and rows[t.name].get("role") == "fit") \
+        or FIT
+
+
 def section(profile: str, means: dict, robots: dict | None = None, seed: int = 0, stated: dict | None = None,
-            seconds: float | None = None) -> dict:
+            seconds: float | None = None, fit: tuple = FIT) -> dict:
     """The section's data: means {"datasheet": {target: SI}, "calibrated": {...}} on the mean robot of `seed`;
     robots {twin: [such a dict per drawn robot]} (None or empty lists: none drawn); stated: the profile's own
-    reasons; seconds: the twin runs' wall time."""
+    reasons; seconds: the twin runs' wall time; fit: the targets its fit steered by (steered)."""
     robots = robots or {twin: [] for twin in TWINS}
     return {"title": TITLE, "profile": profile, "seed": seed, "drawn": len(robots["calibrated"]),
-            "rows": [row(t, means, robots) for t in TARGETS],
-            "loss": {twin: loss(means[twin]) for twin in TWINS}, "reasons": dict(stated or {}), "seconds": seconds}
+            "rows": [row(t, means, robots, "fit" if t.name in fit else "held-out") for t in TARGETS],
+            "loss": {twin: loss(means[twin], fit=fit) for twin in TWINS}, "reasons": dict(stated or {}),
+            "seconds": seconds}
 
 
 def _edge(t, value):
@@ -144,9 +160,9 @@ def _edge(t, value):
     return bool(value) if t.outcome else value * t.factor
 
 
-def row(t, means: dict, robots: dict) -> dict:
-    """One target: the paper's value, each twin's value, residual and met (and its drawn robots', if any)."""
-    r = {"target": t.name, "label": t.label, "role": t.role, "unit": "yes/no" if t.outcome else t.unit or "-",
+def row(t, means: dict, robots: dict, role: str) -> dict:
+    """One target in `role`: the paper's value, each twin's value, residual and met (and its drawn robots')."""
+    r = {"target": t.name, "label": t.label, "role": role, "unit": "yes/no" if t.outcome else t.unit or "-",
          "tolerance": t.tolerance, "source": t.source, "paper": _edge(t, t.paper)}
     for twin in TWINS:
         value = means[twin].get(t.name)
