@@ -68,3 +68,19 @@ def test_the_cycle_flips_with_swept_legs_and_takes_longer():
             took[rate] += t
         assert seq.flips_ok == 4 and seq.flips_failed == 0 and body.flips.flips == 4
     assert took[RATE] > took[None] + 2.0
+
+
+def test_a_watched_drive_after_a_swept_flip_starts_once_the_legs_are_home():
+    """The wheels' watches read the cell current (gait.wheels): a servo sweeping home must not be in it. An
+    operator's drive command starts at once (Sequencer.start)."""
+    body = KinematicBody()
+    seq = Sequencer(body, {"leg_rate": RATE})
+    seq.start(protocol.parse_command({"cmd": "step", "direction": "forward"}))
+    assert run(seq, body)[0] == protocol.DONE
+    assert seq.legs.sweeping()  # the flip is done, its legs still on their way home
+    drive = seq.drive(1.0, 1.0, 0.5, sensed=lambda: False)  # a watched drive, as a maneuver's
+    while next(drive, protocol.DONE) is None:
+        seq.tick()
+        body.advance(DT)
+    turning = next(i for i, e in enumerate(body.log) if e[0] == "wheels" and e[1] != 0.0)
+    assert not any(e[0] == "leg" for e in body.log[turning:])  # no leg moved while the wheels turned

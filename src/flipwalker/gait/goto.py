@@ -156,7 +156,7 @@ def roll_to(seq, goal, way):
     (protocol.DONE) or Traction says the wheels do not carry it (its verdict); 'stopped', or 'failed: ...'
     where twice the time drive_speed takes has passed."""
     body, est = seq.body, seq.estimator
-    watch, why = Traction(body.now()), []
+    watch, why = Traction(), []
 
     def sensed():
         verdict = watch.update(body.now(), body.battery()[1], est.pitch["a"])

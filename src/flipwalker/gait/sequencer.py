@@ -159,8 +159,12 @@ class Sequencer:
 
     def drive(self, left, right, seconds, sensed=None):
         """Wheel duties `left`, `right` for `seconds` s, or until `sensed()` is true; a generator returning
-        protocol.DONE (the time ran out), "sensed" or "stopped" (wound down). The wheels stop either way."""
+        protocol.DONE (the time ran out), "sensed" or "stopped" (wound down). The wheels stop either way.
+        A watched drive lets a leg still sweeping home (gait.sweep) get there first: `sensed` may read the cell
+        current (gait.wheels), which must not hold a servo's."""
         body = self.body
+        while sensed is not None and self.legs.sweeping() and not self.stopping:
+            yield None
         self.wheels(left, right)
         end = body.now() + seconds
         outcome = protocol.DONE

@@ -25,6 +25,10 @@ class Sweep:
             self.command[segment] = self.body.leg_angle(segment)
         self.goal[segment] = angle
 
+    def sweeping(self):
+        """Whether a leg's command is still on its way to its goal."""
+        return bool(self.goal)
+
     def hold(self, segment, angle):
         """Command `angle` now, unswept, and end any sweep of `segment` (a halt holds legs where they are)."""
         self.goal.pop(segment, None)
