@@ -70,17 +70,23 @@ def test_the_cycle_flips_with_swept_legs_and_takes_longer():
     assert took[RATE] > took[None] + 2.0
 
 
-def test_a_watched_drive_after_a_swept_flip_starts_once_the_legs_are_home():
-    """The wheels' watches read the cell current (gait.wheels): a servo sweeping home must not be in it. An
-    operator's drive command starts at once (Sequencer.start)."""
+def test_a_maneuvers_drive_after_a_swept_flip_starts_once_the_legs_are_home_and_the_operators_at_once():
+    """The wheels' watches read the cell current (gait.wheels): a servo sweeping home must not be in it, nor
+    a leg swinging home scrape the ground. An operator's drive command turns the wheels as it arrives."""
     body = KinematicBody()
     seq = Sequencer(body, {"leg_rate": RATE})
     seq.start(protocol.parse_command({"cmd": "step", "direction": "forward"}))
     assert run(seq, body)[0] == protocol.DONE
     assert seq.legs.sweeping()  # the flip is done, its legs still on their way home
-    drive = seq.drive(1.0, 1.0, 0.5, sensed=lambda: False)  # a watched drive, as a maneuver's
+    drive = seq.drive(1.0, 1.0, 0.5, sensed=lambda: False)  # a maneuver's drive, watched
     while next(drive, protocol.DONE) is None:
         seq.tick()
         body.advance(DT)
     turning = next(i for i, e in enumerate(body.log) if e[0] == "wheels" and e[1] != 0.0)
     assert not any(e[0] == "leg" for e in body.log[turning:])  # no leg moved while the wheels turned
+    seq.start(protocol.parse_command({"cmd": "step", "direction": "forward"}))
+    assert run(seq, body)[0] == protocol.DONE and seq.legs.sweeping()
+    seq.start(protocol.parse_command({"cmd": "drive", "left": 0.5, "right": 0.5, "duration": 0.5}))
+    assert body.log[-1] == ("wheels", 0.5, 0.5)  # the operator's: at once, the legs still on their way
+    _, took = run(seq, body)
+    assert took == pytest.approx(0.5, abs=0.05)  # for its duration, not the sweep's rest as well

@@ -95,7 +95,7 @@ class Sequencer:
                            (-command["speed"], command["speed"]))
             self._phase = "driving %.2f %.2f" % (left, right)
             self.wheels(left, right)  # now: a drive replaces the one running at once, not a tick on
-            task = _task(self.drive(left, right, command["duration"]))
+            task = _task(self.drive(left, right, command["duration"], at_once=True))
         elif name in ("flip_forward", "flip_backward"):
             task = _task(self.flips(name == "flip_forward", command["steps"]))
         elif name == "step":
@@ -157,13 +157,14 @@ class Sequencer:
     # The steps inside a motion are generators too: they yield None per tick and `return` their result,
     # so `x = yield from step` waits for it and carries on in the same tick.
 
-    def drive(self, left, right, seconds, sensed=None):
+    def drive(self, left, right, seconds, sensed=None, at_once=False):
         """Wheel duties `left`, `right` for `seconds` s, or until `sensed()` is true; a generator returning
         protocol.DONE (the time ran out), "sensed" or "stopped" (wound down). The wheels stop either way.
-        A watched drive lets a leg still sweeping home (gait.sweep) get there first: `sensed` may read the cell
-        current (gait.wheels), which must not hold a servo's."""
+        A motion's drive lets a leg still sweeping (gait.sweep) get where it is going first: a leg swinging
+        home may scrape the ground, and `sensed` may read the cell current (gait.wheels), which must not hold
+        a servo's. `at_once`: the operator's drive command, whose wheels turn as it arrives."""
         body = self.body
-        while sensed is not None and self.legs.sweeping() and not self.stopping:
+        while not at_once and self.legs.sweeping() and not self.stopping:
             yield None
         self.wheels(left, right)
         end = body.now() + seconds

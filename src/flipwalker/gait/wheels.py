@@ -15,8 +15,8 @@ import math
 
 class _Watch:
     """The drive's starting peak (the highest reading in its first PEAK_S) and its recent mean. Its clock
-    starts at its first reading, which the drive gives once the wheels turn (Sequencer.drive lets a leg
-    still sweeping home finish first: a servo's current in the peak would read every drive as free)."""
+    starts at its first reading, which the drive gives once the wheels turn (a maneuver's Sequencer.drive lets
+    a leg still sweeping home finish first: a servo's current in the peak would read every drive as free)."""
 
     PEAK_S = 0.1  # s at the start whose highest reading is the peak
     SETTLE_S = 0.4  # s before a verdict (the start's own fall must pass)
