@@ -19,6 +19,7 @@ from flipwalker.design.params import PRESETS, Design
 from flipwalker.design.report import EXPLANATION, climbing_section, flip_section
 from flipwalker.experiments.harness import of
 from flipwalker.experiments.step import APPROACHES
+from flipwalker.report import causes
 from flipwalker.report.cooperation import coop_runs, section_iv_b
 from flipwalker.report.markdown import markdown, stale, windows  # noqa: F401 (the report's public face)
 
@@ -30,7 +31,7 @@ STEP_SEARCH = {False: (APPROACHES, 0.01, 0.001), True: (APPROACHES[1:3], 0.02, 0
 # step scan and resolution, m
 CAUSE = {
     "input": "input: the Design preset's value, checked against the printed table",
-    "drive": "TT motor datasheet curve through the assumed TB6612FNG driver, 60 mm wheels; nothing fitted",
+    "drive": "TT motor datasheet curve through the assumed TB6612FNG driver, 60 mm wheels",
     "stacked": "the paper's driving mode drags b behind a; here the `stack` command has flipped b onto a first "
                "(one flip, not in the run) and the same drive carries it: docs/stacked-driving.md",
 }
@@ -56,18 +57,18 @@ def _input(section, quantity, unit, paper, ours):
 def twin_runs(design: Design, distance: float, seed: int = 0, progress=None) -> dict:
     """Flip-walk and drive `design` over `distance` m of floor: {"flip": RunResult, "operated": RunResult,
     "drive": RunResult, "drive_stacked": RunResult}, "operated" the flip-walk with the paper's operator between
-    flips (Fig. 5's wait, experiments.operator.PAUSE_S), "flip" the robot's own, "drive_stacked" the drive
+    flips (the profile's fitted wait, else Fig. 5's: causes.pause), "flip" the robot's own, "drive_stacked" the drive
     with b carried on a (a mode the paper does not have: docs/stacked-driving.md).
 
     progress(label, done, total) after each flip (total None: until the distance) or drive tick (metres).
     """
     from flipwalker import experiments
-    from flipwalker.experiments.operator import PAUSE_S
 
+    wait = causes.pause()[0]
     return {"flip": experiments.run_flip(design, seed=seed, distance=distance, operator=0.0,
                                        progress=_labelled(progress, f"{design.name}: flip-walk {distance:g} m")),
-            "operated": experiments.run_flip(design, seed=seed, distance=distance, operator=PAUSE_S, progress=_labelled(
-                progress, f"{design.name}: flip-walk {distance:g} m, an operator {PAUSE_S:g} s between flips")),
+            "operated": experiments.run_flip(design, seed=seed, distance=distance, operator=wait, progress=_labelled(
+                progress, f"{design.name}: flip-walk {distance:g} m, an operator {wait:.2g} s between flips")),
             "drive": experiments.run_drive(design, distance=distance, seed=seed,
                                          progress=_labelled(progress, f"{design.name}: drive {distance:g} m")),
             "drive_stacked": experiments.run_drive(design, distance=distance, seed=seed, stacked=True, progress=_labelled(
@@ -125,7 +126,7 @@ def _step_row(section: str, paper_h: float, step: dict) -> dict:
                       for a, v in step["by_approach"].items())
     runs = f"{len(step['runs'])} seeded runs; highest step by start: {tries}"
     if step["height_m"] is None:
-        return _row(section, quantity, "mm", paper_h, None, "missing", f"the plain cycle walks onto no step ({runs})")
+        return _row(section, quantity, "mm", paper_h, None, "missing", f"missing: the plain cycle walks onto no step ({runs})")
     fails = "" if step["failed_height_m"] is None else \
         f", fails at {1e3 * step['failed_height_m']:.1f} mm ({protocol.failure_reason(step['failure'])})"
     fails += windows(step["lower_failures"])
@@ -158,43 +159,20 @@ def table_1(key: str, design: Design, runs: dict, model: dict, climbing: dict) -
              obstacles.step_row(s, p["h_trial"], climbing["anywhere"], climb["climbing_height_mm"], _row)]
     flip, drive = runs["flip"], runs["drive"]
     rows.append(_row(s, "maximum flipping speed (twin)", "BL/s", p["flip_speed"], flip.speed_bl_per_s, "twin",
-                     _run_status(flip, _flip_cause(design, flip))))
+                     causes.run_status(flip, causes.flip_cause(design, flip))))
     operated = runs["operated"]
     rows.append(_row(s, "flipping speed with the paper's operator (twin)", "BL/s", p["flip_speed"],
-                     operated.speed_bl_per_s, "twin", _run_status(operated, _operator_cause(operated))))
+                     operated.speed_bl_per_s, "twin", causes.run_status(operated, causes.operator_cause(operated))))
     bound = model["flip_walk_bound_bl_s"]
     rows.append(_row(s, "flip-walk speed bound (design model: 4 flips + return strokes)", "BL/s",
                      p["flip_speed"], bound, "model",
                      "flip ODE at the servo curve plus return strokes, 2 BL per cycle; no settling, no pauses"))
     rows.append(_row(s, "maximum motor-driving speed (twin)", "BL/s", p["drive_speed"], drive.speed_bl_per_s,
-                     "twin", _run_status(drive, CAUSE["drive"])))
+                     "twin", causes.run_status(drive, f"{CAUSE['drive']}; {causes.fitted()}")))
     stacked = runs["drive_stacked"]
     rows.append(_row(s, f"motor-driving speed stacked (twin; {NOT_THE_PAPERS})", "BL/s", None,
-                     stacked.speed_bl_per_s, "twin", _run_status(stacked, CAUSE["stacked"])))
+                     stacked.speed_bl_per_s, "twin", causes.run_status(stacked, CAUSE["stacked"])))
     return rows
-
-
-def _flip_cause(design: Design, run) -> str:
-    """What sets the twin's flip-walk speed: advance per cycle and time per flip (the paper gives neither)."""
-    if not run.flips_ok:
-        return "no flip completed"
-    per_flip = run.sim_seconds / (run.flips_ok + run.flips_failed)
-    return (f"twin: {run.advance_per_cycle_m / design.segment_length:.2f} BL per 4-flip cycle, {per_flip:.2f} s per flip; "
-            "the paper gives neither its advance per cycle nor its flip timing")
-
-
-def _operator_cause(run) -> str:
-    """How much of an operated run the operator took (experiments.operator)."""
-    from flipwalker.experiments.operator import PAUSE_S
-
-    return (f"the paper's runs were teleoperated: an operator waits {PAUSE_S:g} s between flips (Fig. 5's waits "
-            f"between commands), {run.operator_seconds:.0f} s of the run's {run.sim_seconds:.0f} s; the robot's "
-            "own speed is the row above")
-
-
-def _run_status(run, cause: str) -> str:
-    where = f"mean over {run.distance_m:.2f} m in {run.sim_seconds:.1f} s simulated, seed {run.seed}"
-    return f"{cause} ({where})" if run.outcome == protocol.DONE else f"run failed: {run.outcome} ({where})"
 
 
 def section_iii_b(key: str, f: dict) -> list[dict]:
@@ -229,9 +207,9 @@ def section_iv_c(design: Design, runs: dict) -> list[dict]:
         scale = run.distance_m / p.distance  # the paper's energies over the distance the twin covered
         cause = (f"twin {run.speed_bl_per_s:.2f} vs paper {p.speed / PRESETS['L'].segment_length:.2f} BL/s: "
                  f"idle {idle:.0f} J vs {p.idle_energy * scale:.0f} J, motors {run.energy_j - idle:.0f} J vs "
-                 f"{(p.energy - p.idle_energy) * scale:.0f} J; datasheet motor model, nothing fitted")
+                 f"{(p.energy - p.idle_energy) * scale:.0f} J; {causes.fitted()}")
         rows += [_row(s, f"CoT {mode} (twin)", "-", p.cot, run.cost_of_transport, "twin",
-                      _run_status(run, cause)),
+                      causes.run_status(run, cause)),
                  _row(s, f"energy {mode} over the run (paper: E = CoT m g d)", "J", p.energy * scale,
                       run.energy_j, "twin",
                       f"paper's figure from its CoT by eq. (17), over the twin's {run.distance_m:.2f} m"),
@@ -241,7 +219,7 @@ def section_iv_c(design: Design, runs: dict) -> list[dict]:
                       "paper's derived: energy over 2.5 m at Table 1's speed")]
     stacked, drive = runs["drive_stacked"], runs["drive"]
     rows.append(_row(s, f"CoT driving stacked (twin; {NOT_THE_PAPERS})", "-", None, stacked.cost_of_transport, "twin",
-                     _run_status(stacked, f"{CAUSE['stacked']}; {stacked.speed_bl_per_s:.2f} BL/s and "
+                     causes.run_status(stacked, f"{CAUSE['stacked']}; {stacked.speed_bl_per_s:.2f} BL/s and "
                                  f"{stacked.energy_j:.0f} J beside the flat drive's {drive.speed_bl_per_s:.2f} BL/s "
                                  f"and {drive.energy_j:.0f} J: no shell dragging")))
     return rows
