@@ -1,5 +1,7 @@
-"""Floor 4: a Gymnasium environment over the Twin, "FlipWalker-v0" (registered when this module is imported,
-with max_episode_steps = MAX_EPISODE_STEPS: `gymnasium.make` adds the TimeLimit, and `make_vec` works).
+"""Floor 4: a Gymnasium environment over the Twin, "FlipWalker-v1" and "FlipWalker-v0" (registered when this
+module is imported, with max_episode_steps = MAX_EPISODE_STEPS: `gymnasium.make` adds the TimeLimit, and
+`make_vec` works). v1 builds the robot on the shipped calibration (sim.profile.DEFAULT, the presets' default
+everywhere); v0 keeps the datasheet twin it was published with, so results on v0 stay reproducible.
 
 Action, four numbers in [-1, 1]: the leg targets of segments a and b (times the servo's limit, +-135 deg
 for the DS3225) and the left and right wheel duties. Held for one gait tick (gait.GAIT_DT, 20 ms).
@@ -56,6 +58,7 @@ from flipwalker.gait import GAIT_DT
 from flipwalker.gait.estimator import tilt
 from flipwalker.sim import SimulationError, Twin
 from flipwalker.sim.terrain import terrain_xml
+from flipwalker.sim.profile import DEFAULT
 from flipwalker.sim.physics import MAX_SPEED
 from flipwalker.sim.loop import GaitLoop
 from flipwalker.sim.views import ChaseCamera, PacedViewer, has_display
@@ -88,7 +91,7 @@ class FlipWalkerEnv(gym.Env):
     | `width`       | **int**         | `320`       | rgb_array frame width, px (up to 640)                                  |
     | `height`      | **int**         | `240`       | rgb_array frame height, px (up to 480)                                 |
     | `calibration` | **str or dict** | `None`      | the robot's calibration profile: a file, a shipped name or factors     |
-    |               |                 |             | (flipwalker.sim.profile; None: the datasheet twin)                     |
+    |               |                 |             | (flipwalker.sim.profile; None: the datasheet twin; v1 gives "paper")   |
     | `spread`      | **bool**        | `False`     | each reset draws a physical robot around that profile (sim.trials)    |
 
     ## Checking
@@ -96,8 +99,10 @@ class FlipWalkerEnv(gym.Env):
     desktop display: without one call `check_env(env.unwrapped, skip_render_check=True)`.
 
     ## Version History
+    * v1: v0's spaces, reward and episodes on the shipped calibration profile (`calibration="paper"`, the
+      profile the CLI and the server build the presets on): the fitted frictions, servo and wheel motors.
     * v0: the first version (flipwalker 0.1.0): 4 actions, 17 sensed observations, progress less energy as the
-      reward, 500 steps (10 s of body time) per episode.
+      reward, 500 steps (10 s of body time) per episode; the datasheet twin (`calibration=None`).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": round(1.0 / GAIT_DT)}
@@ -293,3 +298,5 @@ def _seeded(terrain) -> bool:
 
 
 gym.register(id="FlipWalker-v0", entry_point="flipwalker.envs:FlipWalkerEnv", max_episode_steps=MAX_EPISODE_STEPS)
+gym.register(id="FlipWalker-v1", entry_point="flipwalker.envs:FlipWalkerEnv", max_episode_steps=MAX_EPISODE_STEPS,
+             kwargs={"calibration": DEFAULT})

@@ -90,7 +90,8 @@ def test_a_fit_over_drawn_robots_scores_their_mean(tmp_path):
     assert result.exit_code == 0, result.output
     profile = json.loads(out.read_text())
     assert profile["fit_robots"] == [0, 1]
-    runs = runner.invoke(app, ["run", "paper_targets", "--role", "fit", "--seeds", "2", "--json"])
+    runs = runner.invoke(app, ["run", "--calibration", "datasheet", "paper_targets", "--role", "fit", "--seeds", "2",
+                              "--json"])  # the first trial is the datasheet twin
     assert runs.exit_code == 0, runs.output
     speeds = [r["drive_l_bl_s"] for r in json.loads(runs.output)["runs"]]
     assert speeds[0] != speeds[1]  # two physical trials

@@ -26,3 +26,15 @@ def test_each_reset_draws_a_robot_the_seed_repeats_and_the_mean_robot_is_not_one
     assert "trial" not in plain
     two.reset(seed=7)
     assert not all((a == b).all() for a, b in zip(_walk(mean), _walk(two)))  # a drawn robot is another robot
+
+
+def test_v1_builds_the_shipped_calibration_and_v0_keeps_the_datasheet_twin():
+    from flipwalker.sim.profile import DEFAULT, load
+
+    v1, v0 = gym.make("FlipWalker-v1"), gym.make("FlipWalker-v0")
+    assert v1.unwrapped.profile == load(DEFAULT) and v0.unwrapped.profile is None
+    v1.reset(seed=3)
+    v0.reset(seed=3)
+    assert not all((a == b).all() for a, b in zip(_walk(v1), _walk(v0)))  # the fitted robot walks otherwise
+    v1.close()
+    v0.close()

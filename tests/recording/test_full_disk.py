@@ -239,7 +239,8 @@ def test_a_csv_on_a_full_disk_keeps_its_whole_rows(tmp_path, walked, disk):
 def test_run_flat_on_a_full_disk_prints_its_results_and_one_line_and_the_csv_goes_on(tmp_path, disk):
     model = disk(HalfTheTopUp())  # sized by the run's own first chunk: the MCAP stops there, the CSV goes on
     log, table = tmp_path / "run.mcap", tmp_path / "run.csv"
-    result = cli.invoke(app, ["run", "flat", "--json", "--log", str(log), "--csv", str(table)])
+    result = cli.invoke(app, ["run", "--calibration", "datasheet", "flat", "--json", "--log", str(log), "--csv",
+                              str(table)])  # the datasheet twin: its run, the shortest, sized the disk
     assert result.exit_code == 0, result.output
     assert model.allocations >= 2, "the MCAP never topped its spare up: the disk was never sized"
     data = json.loads(result.stdout)  # the results, whole

@@ -117,6 +117,6 @@ def test_the_report_and_its_page_carry_the_section_only_when_given():
     assert jobs["calibration datasheet"][1] is None and jobs["calibration calibrated drawn 1"][2:4] == (1, True)
 
 
-def test_drawn_robots_need_a_calibration():
-    refused = CliRunner().invoke(app, ["report", "--quick", "--drawn", "2"])
+def test_drawn_robots_need_calibration_columns():
+    refused = CliRunner().invoke(app, ["report", "--quick", "--calibration", "datasheet", "--drawn", "2"])
     assert refused.exit_code == 2 and "--drawn" in refused.output

@@ -63,7 +63,7 @@ def markdown_rows(text):
     for line in text.splitlines():
         if line.startswith("## "):
             section = out.setdefault(line[3:], [])
-        elif line.startswith("| ") and not line.startswith("| quantity"):
+        elif line.startswith("| ") and not line.startswith(("| quantity", "| target")):  # not the headers
             section.append(line.split(" | ")[0][2:])
     return out
 
@@ -73,7 +73,8 @@ def test_every_table_of_the_markdown_is_on_the_page_row_for_row(made):
     text = (folder / "reproduction.md").read_text()
     assert text == report.markdown(data) + "\n"  # what --out writes
     tables = markdown_rows(text)
-    assert list(tables) == [s["title"] for s in data["sections"]] and len(tables) > 10
+    calibrated = [data["calibration_columns"]["title"]] if data.get("calibration_columns") else []
+    assert list(tables) == [s["title"] for s in data["sections"]] + calibrated and len(tables) > 10
     assert {t: page.tables.get(t) for t in tables} == tables  # the same rows, in the same order
     assert page.made >= len(tables) + 8  # a line on how each table and each figure was made
     assert "script" not in page.tags

@@ -11,7 +11,8 @@ from typer.testing import CliRunner
 from flipwalker import report
 from flipwalker.cli import app
 from flipwalker.design.params import MODEL_L
-from flipwalker.sim.profile import load
+from flipwalker.experiments.harness import Conditions, under
+from flipwalker.sim.profile import DATASHEET, DEFAULT, load
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "reproduction.md"
 COMPUTED = ("input", "model", "twin")
@@ -115,9 +116,10 @@ def test_markdown_has_the_command_and_one_table_per_section(quick):
     assert "`flipwalker report --out docs/reproduction.md --quick`" in text.splitlines()[2]
     import mujoco
     assert f"MuJoCo {mujoco.__version__}" in text.splitlines()[2] and quick["versions"]["mujoco"] == mujoco.__version__
-    assert text.count("\n## ") == len(quick["sections"])
-    assert sum(line.startswith("| ") and not line.startswith("| quantity") for line in text.splitlines()) == \
-        len(rows(quick))
+    columns = quick["calibration_columns"]  # the default report's: the shipped profile's section, after the rest
+    assert text.count("\n## ") == len(quick["sections"]) + 1 and columns["profile"] == DEFAULT
+    assert sum(line.startswith("| ") and not line.startswith(("| quantity", "| target")) for line in
+               text.splitlines()) == len(rows(quick)) + len(columns["rows"])
 
 
 def test_cli_writes_markdown_and_rejects_a_bad_path(tmp_path):
@@ -130,7 +132,12 @@ def test_cli_writes_markdown_and_rejects_a_bad_path(tmp_path):
 
 @pytest.fixture(scope="module")
 def full():
-    return report.markdown(report.reproduce())  # the paper's 2.5 m runs, five seeds a terrain, on every core
+    """`flipwalker report`'s Markdown: the paper's 2.5 m runs, five seeds a terrain, on every core, on the shipped
+    profile, with its calibration section over the CLI's drawn robots."""
+    from flipwalker.cli.report import DRAWN
+
+    with under(Conditions(profile=load(DEFAULT))):
+        return report.markdown(report.reproduce(calibration=DEFAULT, drawn=DRAWN))
 
 
 def test_the_committed_doc_is_what_the_report_prints_now(full):
@@ -149,7 +156,8 @@ def test_a_stale_number_in_the_doc_is_found(full):
 
 
 def test_same_seed_same_report(quick):
-    again = l_rows(MODEL_L)  # every twin run is seeded: bit for bit the same numbers as the report's
+    with under(Conditions(profile=load(DEFAULT))):  # the report's robot: the shipped profile's
+        again = l_rows(MODEL_L)  # every twin run is seeded: bit for bit the same numbers as the report's
     assert again and again == {key: row for key, row in rows(quick).items() if key in again}
 
 
@@ -158,14 +166,15 @@ def test_a_negative_seed_is_one_line_not_a_numpy_traceback():
     assert result.exit_code == 2 and "--seed" in result.output and len(result.output.strip().splitlines()) == 1
 
 
-def test_a_calibrated_report_says_so_and_runs_the_profiles_robot(quick):
-    result = CliRunner().invoke(app, ["report", "--quick", "--json", "--calibration", "paper"])
+def test_the_default_report_runs_the_shipped_profile_and_datasheet_runs_todays_twin(quick):
+    result = CliRunner().invoke(app, ["report", "--quick", "--json", "--calibration", "datasheet"])
     assert result.exit_code == 0, result.output
-    calibrated = json.loads(result.stdout)
-    assert calibrated["command"].endswith("--quick --calibration paper") and quick["calibration"] is None
-    assert calibrated["calibration"] == load("paper")
+    datasheet = json.loads(result.stdout)
+    assert datasheet["command"].endswith("--quick --calibration datasheet") and quick["calibration"] == load(DEFAULT)
+    assert datasheet["calibration"] == DATASHEET and "calibration_columns" not in datasheet
     speed = "maximum motor-driving speed (twin)"
-    before, after = (rows(r)[("Table 1, Model L", speed)]["ours"] for r in (quick, calibrated))
-    assert abs(after - 0.95) < abs(before - 0.95)  # the fitted motors drive nearer the paper's speed
+    before, after = (rows(r)[("Table 1, Model L", speed)] for r in (datasheet, quick))
+    assert abs(after["ours"] - 0.95) < abs(before["ours"] - 0.95)  # the fitted motors drive nearer the paper's
+    assert "nothing fitted" in before["status"] and "calibration profile" in after["status"]
     refused = CliRunner().invoke(app, ["report", "--calibration", "nowhere"])
     assert refused.exit_code == 2 and "no calibration 'nowhere'" in refused.output

@@ -9,6 +9,7 @@ from flipwalker.cli.serve import _twin_robot
 from flipwalker.design.params import MODEL_L
 from flipwalker.server.runner import TwinRunner
 from flipwalker.sim.physics import robot_seed
+from flipwalker.sim.profile import DATASHEET, DEFAULT, load
 from flipwalker.sim.trials import draw
 
 runner = CliRunner()
@@ -16,8 +17,9 @@ runner = CliRunner()
 
 def test_the_served_robot_is_the_drawn_one_of_its_seed_and_each_of_a_world_its_own():
     profile, trials = _twin_robot(None, None, True, 5, 2)
-    assert profile is None and trials == [draw(robot_seed(5, 0)), draw(robot_seed(5, 1))] and trials[0] != trials[1]
-    assert _twin_robot(None, None, False, 5, 1) == (None, None)
+    assert profile == load(DEFAULT)  # no --calibration: the presets' default, the shipped fit
+    assert trials == [draw(robot_seed(5, 0)), draw(robot_seed(5, 1))] and trials[0] != trials[1]
+    assert _twin_robot(None, "datasheet", False, 5, 1) == (DATASHEET, None)
     mean, drawn = TwinRunner.build(MODEL_L, seed=5), TwinRunner.build(MODEL_L, seed=5, trial=trials[0])
     servo = mean.twin.model.actuator("servo_a").id
     assert drawn.twin.model.actuator_forcerange[servo][1] == pytest.approx(

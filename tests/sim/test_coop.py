@@ -12,7 +12,9 @@ runner = CliRunner()
 
 
 def test_two_robots_climb_the_frame_that_one_robot_alone_does_not():
-    result = runner.invoke(app, ["run", "coop", "--obstacle", "frame", "--json"])
+    # the datasheet twin: the shipped profile's swept climber misses the frame (1 of 10 drawn robots: it rises
+    # from a stacked top 67 mm high, not Table 1's 100; docs/calibration.md), and the report says so
+    result = runner.invoke(app, ["run", "--calibration", "datasheet", "coop", "--obstacle", "frame", "--json"])
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)
     for key in ("success", "single_robot_success", "phases", "height_m", "ramp", "assistant_up", "lowest_failed"):

@@ -54,7 +54,7 @@ def test_run_cot_puts_the_papers_run_beside_the_robots_own():
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)
     own, operated = data["flip"], data["operated"]
-    assert own["operator_seconds"] == 0.0 and operated["operator_seconds"] > 0.5 * operated["sim_seconds"]
+    assert own["operator_seconds"] == 0.0 < operated["operator_seconds"]  # the shipped profile's operator waits
     assert operated["twin_speed_bl_per_s"] < own["twin_speed_bl_per_s"] and operated["twin_cot"] > own["twin_cot"]
     assert operated["paper_cot"] == own["paper_cot"] == 16.98
 

@@ -68,7 +68,8 @@ def test_a_folder_of_other_rows_is_refused(tmp_path):
 def test_an_all_invalid_grid_says_so_and_exits_non_zero(tmp_path):
     result = runner.invoke(app, [*WALK, "--param", "leg=20,25", "--out", str(tmp_path / "r.parquet")])
     assert result.exit_code == 2 and "every one of the 2 points is an invalid design" in result.output
-    assert len(sweeps.Store(tmp_path / "r.parquet", "walk").keys()) == 2  # the reasons are rows all the same
+    held = json.loads((tmp_path / "r.parquet" / sweeps.store.MANIFEST).read_text())["conditions"]  # the default's
+    assert len(sweeps.Store(tmp_path / "r.parquet", "walk", held).keys()) == 2  # the reasons are rows all the same
 
 
 def test_an_unreachable_scheduler_is_one_line(monkeypatch):

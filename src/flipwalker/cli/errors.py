@@ -31,14 +31,12 @@ def preset(model: str):
 
 
 def calibration_profile(spec: str | None):
-    """The factors of the profile --calibration names (sim.profile.load; None: none given, the datasheet
-    twin), or one line and exit 2."""
-    if spec is None:
-        return None
-    from flipwalker.sim.profile import load
+    """The factors of the profile --calibration names (sim.profile.load; None: none given, the shipped
+    default, sim.profile.DEFAULT), or one line and exit 2."""
+    from flipwalker.sim.profile import DEFAULT, load
 
     try:
-        return load(spec)
+        return load(DEFAULT if spec is None else spec)
     except ValueError as e:
         fail(f"--calibration: {e}")
 

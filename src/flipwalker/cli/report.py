@@ -49,7 +49,7 @@ def register(app: typer.Typer) -> None:
             "its PNGs, reproduction.md", metavar="DIR")] = None,
         calibration: Annotated[Optional[str], typer.Option(
             metavar="FILE|NAME", help="the twin's robot on this calibration profile (docs/calibration.md; "
-            "default: datasheet)")] = None,
+            "default: paper, the shipped fit; datasheet: today's twin, and no calibration columns)")] = None,
         workers: Annotated[Optional[int], typer.Option(min=1, max=256, help="processes the twin runs share "
                                                        "(default: one per core; the same numbers either way)")] = None,
         drawn: Annotated[Optional[int], typer.Option(min=0, max=50, metavar="N", help="with --calibration: the "
@@ -118,9 +118,11 @@ def register(app: typer.Typer) -> None:
 
 def _columns(calibration: str | None, drawn: int | None, quick: bool) -> tuple:
     """(the profile the calibration columns compare, None: no columns; how many drawn robots of each twin)."""
-    columns = None if calibration in (None, "datasheet") else calibration
+    from flipwalker.sim.profile import DEFAULT
+
+    columns = None if calibration == "datasheet" else calibration or DEFAULT
     if drawn is not None and columns is None:
-        fail("--drawn: only with --calibration NAME|FILE (other than datasheet)")
+        fail("--drawn: not with --calibration datasheet (no calibration columns to draw robots for)")
     return columns, (0 if quick else DRAWN) if drawn is None else drawn
 
 

@@ -39,7 +39,7 @@ def robots(ctx: typer.Context, spread: Annotated[bool, typer.Option(
         "--spread/--nominal", help="--spread (the default): each seed is a physical trial, drawing the robot's "
         "frictions, masses, centres of mass, servo and motor spreads and heading from their ranges "
         "(docs/calibration.md) as well as its sensor noise; --nominal: every seed runs the mean robot (the "
-        "datasheet's, or the --calibration profile's), a seed changing its sensor noise only")] = True,
+        "--calibration profile's), a seed changing its sensor noise only")] = True,
         operator: Annotated[float, typer.Option(
             min=0.0, max=60.0, metavar="SECONDS",
             help="an operator waits this long between one command's end and the next, as the paper's runs "
@@ -47,7 +47,8 @@ def robots(ctx: typer.Context, spread: Annotated[bool, typer.Option(
             "robot's own capability")] = 0.0,
         calibration: Annotated[Optional[str], typer.Option(
             metavar="FILE|NAME", help="run the robot a calibration profile describes: a JSON file `flipwalker "
-            "calibrate` wrote, or a shipped name (datasheet: every factor 1, the default)")] = None) -> None:
+            "calibrate` wrote, or a shipped name (default: paper, the shipped fit; datasheet: every factor 1, "
+            "today's twin)")] = None) -> None:
     """Measured, seeded runs of the twin (the paper's Section IV trials). Each seed draws its robot
     (`--nominal`: the mean robot); `flipwalker run --operator 2 NAME ...` puts the paper's operator between
     commands."""

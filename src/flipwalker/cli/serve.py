@@ -50,7 +50,7 @@ def register(app: typer.Typer) -> None:
                                                   "Foxglove's app (repeat for more), e.g. https://my.example.org"),
         calibration: str = typer.Option(None, "--calibration", metavar="FILE|NAME",
                                         help="build the twin's robot on this calibration profile (a JSON "
-                                        "`flipwalker calibrate` wrote, or a shipped name; default: datasheet)"),
+                                        "`flipwalker calibrate` wrote, or a shipped name; default: paper; datasheet: today's twin)"),
         spread: bool = typer.Option(False, "--spread/--nominal", help="--spread: the twin's robot is one drawn from "
                                     "the build's ranges (sim.trials; robot i of --robots from --seed + i x "
                                     "1000003), as each `run` seed is; --nominal (the default): the mean robot"),

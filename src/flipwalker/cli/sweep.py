@@ -177,7 +177,7 @@ def sweep_command(experiment: str):
         spread: Annotated[bool, typer.Option("--spread", help="each seed draws its robot from the ranges of "
                                              "docs/calibration.md (default: the mean robot on every seed)")] = False,
         calibration: Annotated[Optional[str], typer.Option(
-            metavar="FILE|NAME", help="the mean robot of this calibration profile (default: datasheet)")] = None,
+            metavar="FILE|NAME", help="the mean robot of this calibration profile (default: paper; datasheet: today's twin)")] = None,
         as_json: Annotated[bool, typer.Option("--json", help="print one JSON object: every row")] = False,
     ) -> None:
         import tempfile

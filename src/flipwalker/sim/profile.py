@@ -6,7 +6,9 @@ servos' speed and torque at the rail they get, the frictions of the shell, legs 
 the TT motors' speed and torque (FACTORS), and it may switch on a mechanism the datasheet twin lacks by
 naming its parameters in SI (MECHANISMS; sim.model reads the structural ones, sim.body the electrical
 ones). `flipwalker calibrate` fits one to measurements and writes it as JSON; `--calibration FILE|NAME`
-runs on it. DATASHEET is every factor 1 and no mechanism: today's twin, bit for bit.
+runs on it. DATASHEET is every factor 1 and no mechanism: today's twin, bit for bit. DEFAULT is the shipped
+fit the CLI, the server and the env build the presets on unless told otherwise: it predicts the prototype's
+figures where the datasheet twin predicts itself (docs/calibration.md).
 """
 
 from dataclasses import dataclass
@@ -14,6 +16,7 @@ from dataclasses import dataclass
 from flipwalker.sim.contacts import LEGS_A, LEGS_B, WHEELS
 
 TIP_REFERENCE = 0.006  # m, the tip radius whose friction leg_friction is: Model L's (tip_friction_exponent)
+DEFAULT = "paper"  # the profile a robot is built on when none is named; "datasheet" names today's twin
 SPHERE = 2  # mujoco.mjtGeom.mjGEOM_SPHERE, a leg tip's shape (this module stays free of MuJoCo)
 
 
