@@ -15,7 +15,7 @@ from test_controller import DT, bare, make, run, status, ticks_until
 
 def stall_at(trace, seconds):
     """The first body time at which Stall calls the current `trace(t)` (A) stalled, or None."""
-    watch = Stall()
+    watch = Stall(0.0)
     for k in range(int(round(seconds / DT))):
         t = k * DT
         if watch.update(t, trace(t)):
@@ -50,7 +50,7 @@ def test_wheels_that_never_got_going_are_stalled_once_the_start_has_passed():
 
 def face_at(trace, seconds):
     """(the first body time at which Face sees a face in the current `trace(t)` (A), or None, its `why`)."""
-    watch = Face()
+    watch = Face(0.0)
     for k in range(int(round(seconds / DT))):
         t = k * DT
         if watch.update(t, trace(t), 0.0):
@@ -135,7 +135,7 @@ def test_traction_reads_rolling_dragging_and_spinning_free_off_the_drives_own_pe
     from flipwalker.gait.wheels import Traction
 
     def verdict(level, pitch=0.0, seconds=1.5):
-        watch, last = Traction(), None
+        watch, last = Traction(0.0), None
         for k in range(int(round(seconds / DT))):
             t = k * DT
             last = watch.update(t, (level + (3.8 - level) * math.exp(-t / 0.15)) * wobble(t), pitch)

@@ -156,7 +156,8 @@ def roll_to(seq, goal, way):
     (protocol.DONE) or Traction says the wheels do not carry it (its verdict); 'stopped', or 'failed: ...'
     where twice the time drive_speed takes has passed."""
     body, est = seq.body, seq.estimator
-    watch, why = Traction(), []
+    yield from seq.legs_home()
+    watch, why = Traction(body.now()), []
 
     def sensed():
         verdict = watch.update(body.now(), body.battery()[1], est.pitch["a"])

@@ -95,7 +95,8 @@ def climb_step(seq, command):
     Model S 10-12 mm). So the first flip comes first, stacking the trailing segment onto a, and the robot
     backs off with that weight on its wheels."""
     run, body, est, g = seq.timeline.run, seq.body, seq.estimator, seq.settings
-    face = Face()
+    yield from seq.legs_home()
+    face = Face(body.now())
     seconds = command["max_distance"] / g["drive_speed"]
     met = lambda: face.update(body.now(), body.battery()[1], est.pitch["a"])  # noqa: E731
     found = yield from run("find the face", seq.drive(1.0, 1.0, seconds, met))
@@ -213,7 +214,8 @@ def roll(seq, limit, odometer):
     """Drive at full duty while Traction says the wheels carry the robot, until the odometer has gained
     `limit` m; a generator returning protocol.DONE, why the wheels stopped carrying it, or 'stopped'."""
     body, est = seq.body, seq.estimator
-    watch, speed = Traction(), seq.settings["drive_speed"]
+    yield from seq.legs_home()
+    watch, speed = Traction(body.now()), seq.settings["drive_speed"]
     seq.wheels(1.0, 1.0)
     start, gained, outcome = body.now(), None, protocol.DONE
     last = start

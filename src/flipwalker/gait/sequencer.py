@@ -164,8 +164,8 @@ class Sequencer:
         home may scrape the ground, and `sensed` may read the cell current (gait.wheels), which must not hold
         a servo's. `at_once`: the operator's drive command, whose wheels turn as it arrives."""
         body = self.body
-        while not at_once and self.legs.sweeping() and not self.stopping:
-            yield None
+        if not at_once:
+            yield from self.legs_home()
         self.wheels(left, right)
         end = body.now() + seconds
         outcome = protocol.DONE
@@ -179,6 +179,12 @@ class Sequencer:
             yield None
         self.wheels(0.0, 0.0)
         return outcome
+
+    def legs_home(self):
+        """Wait until no leg is sweeping (gait.sweep) or the motion winds down; a generator that returns at once
+        where none is (the datasheet robot's legs never sweep)."""
+        while self.legs.sweeping() and not self.stopping:
+            yield None
 
     def wheels(self, left, right):
         """Set the wheel duties (checked by the body), and tell the odometry."""

@@ -14,23 +14,22 @@ import math
 
 
 class _Watch:
-    """The drive's starting peak (the highest reading in its first PEAK_S) and its recent mean. Its clock
-    starts at its first reading, which the drive gives once the wheels turn (a maneuver's Sequencer.drive lets
-    a leg still sweeping home finish first: a servo's current in the peak would read every drive as free)."""
+    """The drive's starting peak (the highest reading in its first PEAK_S) and its recent mean. Made as the
+    wheels start, once the legs are home (Sequencer.legs_home: a sweeping servo's current in the peak would
+    read every drive as free)."""
 
     PEAK_S = 0.1  # s at the start whose highest reading is the peak
     SETTLE_S = 0.4  # s before a verdict (the start's own fall must pass)
     READINGS = 5  # readings in the running mean
 
-    def __init__(self):
-        self.t0 = None  # body time of the first reading
+    def __init__(self, now):
+        self.t0 = now
         self.peak = 0.0
         self.recent = []
         self.since = None  # since when the condition a watch looks for has held
 
     def _mean(self, now, amps):
         """Feed one reading; the running mean, or None while the peak is still being read."""
-        self.t0 = now if self.t0 is None else self.t0
         self.recent = (self.recent + [amps])[-self.READINGS:]
         if now - self.t0 < self.PEAK_S:
             self.peak = max(self.peak, amps)
@@ -52,8 +51,8 @@ class Stall(_Watch):
     HOLD_S = 0.1  # s it must last
     STARTED = 0.9  # a running level below this share of the peak: the robot got going
 
-    def __init__(self):
-        _Watch.__init__(self)
+    def __init__(self, now):
+        _Watch.__init__(self, now)
         self.low = None
 
     def update(self, now, amps):
@@ -102,8 +101,8 @@ class Face:
     that never rolled (started against the face, or on turf or snow) is left to Stall. `why` says what saw
     the face: "stalled", or Traction's verdict ("spinning free": a low face has unloaded the wheels)."""
 
-    def __init__(self):
-        self.stall, self.traction, self.rolled, self.why = Stall(), Traction(), False, None
+    def __init__(self, now):
+        self.stall, self.traction, self.rolled, self.why = Stall(now), Traction(now), False, None
 
     def update(self, now, amps, pitch):
         """Feed one cell current reading (A) and segment a's pitch (rad); True once a face holds the robot."""
