@@ -100,7 +100,8 @@ class FlipWalkerEnv(gym.Env):
 
     ## Version History
     * v1: v0's spaces, reward and episodes on the shipped calibration profile (`calibration="paper"`, the
-      profile the CLI and the server build the presets on): the fitted frictions, servo and wheel motors.
+      profile the CLI and the server build the presets on): the fitted frictions, servo and wheel motors (its
+      leg sweep and operator are the gait's: the policy commands the legs itself).
     * v0: the first version (flipwalker 0.1.0): 4 actions, 17 sensed observations, progress less energy as the
       reward, 500 steps (10 s of body time) per episode; the datasheet twin (`calibration=None`).
     """
