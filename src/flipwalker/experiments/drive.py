@@ -57,8 +57,9 @@ def run_drive(design: Design = MODEL_L, distance: float = 2.5, seed: int = 0, te
 
 def drive_level(design: Design = MODEL_L, distance: float = 1.0, seed: int = 0, terrain: str = "floor") -> tuple:
     """A straight drive's running current over its starting peak, read by gait.wheels.Level from the cell as
-    the robot's own watches read it, from the wheels' start: (share or None, outcome). On a level floor it is
-    the robot's drive_level setting, what the watches' shares scale with."""
+    the robot's own watches read it, from the wheels' start, and its speed: (share or None, m/s, outcome). On
+    a level floor they are the robot's drive_level and drive_speed settings, what the watches' shares scale
+    with and what its dead reckoning carries a drive by."""
     from flipwalker.gait.wheels import Level
 
     level = []
@@ -68,8 +69,8 @@ def drive_level(design: Design = MODEL_L, distance: float = 1.0, seed: int = 0, 
         level[:] = level or [Level(body.now())]
         level[0].update(body.now(), body.battery()[1])
 
-    outcome = run_drive(design, distance, seed, terrain, watch=read).outcome
-    return (level[0].share() if level else None), outcome
+    drive = run_drive(design, distance, seed, terrain, watch=read)
+    return (level[0].share() if level else None), drive.speed_bl_per_s * design.segment_length, drive.outcome
 
 
 def stack(run: Run) -> str:

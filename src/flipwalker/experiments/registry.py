@@ -14,7 +14,7 @@ import os
 from flipwalker.experiments.column import MAX_ROBOTS, SPACING
 from flipwalker.experiments.cot import MODES as COT_MODES
 from flipwalker.experiments.gap import PLACEMENT
-from flipwalker.experiments.spec import MM, Experiment, Measure, Option, Refused
+from flipwalker.experiments.spec import MM, Axis, Experiment, Measure, Option, Refused
 from flipwalker.protocol import DONE, GOTO_WAYS
 
 EXPERIMENTS: dict = {}
@@ -164,8 +164,8 @@ def _targets(design, o, seed):
 def _drive_level(design, o, seed):
     from flipwalker.experiments.drive import drive_level
 
-    share, outcome = drive_level(design, o["target_distance_m"], seed, o["terrain"])
-    return DRIVE_LEVEL.result({"drive_level": share}, outcome)
+    share, speed, outcome = drive_level(design, o["target_distance_m"], seed, o["terrain"])
+    return DRIVE_LEVEL.result({"drive_level": share, "drive_speed_m_s": speed}, outcome)
 
 
 def _goto(design, o, seed):
@@ -202,9 +202,11 @@ DRIVE_STACKED = register(Experiment(  # a mode of its own, not an option of driv
     "stack (b onto the wheeled segment a), then drive straight: not a mode of the paper (docs/stacked-driving.md)"))
 DRIVE_LEVEL = register(Experiment(
     "drive_level", (Option("distance", "target_distance_m", float, 1.0, "mm", MM, "the distance to drive", low=0.0,
-                           high=50.0), _TERRAIN), (("drive_level", "float64"),),
-    Measure("drive_level", "a drive's running current over its starting peak", ""), _drive_level,
-    "a level drive's current over its starting peak: the gait's drive_level setting (gait.wheels.Traction)"))
+                           high=50.0), _TERRAIN), (("drive_level", "float64"), ("drive_speed_m_s", "float64")),
+    Measure("drive_level", "a drive's running current over its starting peak", "",
+            also=(Axis("drive_speed_m_s", "its speed", "m/s"),)), _drive_level,
+    "a level drive's current over its starting peak and its speed: the gait's drive_level (gait.wheels.Traction) "
+    "and drive_speed (its dead reckoning) settings"))
 COT = register(Experiment("cot", (_DISTANCE,), tuple((f"{mode}_{c}", t) for mode in COT_MODES for c, t in _COT),
                           Measure("flip_cot", "cost of transport, flipping", ""), _cot,
                           "cost of transport flipping and driving"))

@@ -75,6 +75,7 @@ class Measure(Axis):
 
     prediction: str | None = None  # the column of the design model's prediction of it, if there is one
     predicted_by: str = "design model"  # what makes that prediction
+    also: tuple = ()  # Axis of each further output a person's line shows after it
 
 
 @dataclass(frozen=True)
@@ -103,10 +104,16 @@ class Result:
         return self.outputs.get(self.measure.column)
 
     def line(self) -> str:
-        """One line for a person: the measure in its edge unit, and the outcome."""
-        value, m = self.value(), self.measure
-        shown = "none" if value is None else f"{value * m.factor:.4g}" + (f" {m.unit}" if m.unit else "")
-        return f"{m.label}: {shown} ({self.outcome})"
+        """One line for a person: the measure in its edge unit (and the further outputs it names), and the
+        outcome."""
+        m = self.measure
+        shown = [_shown(self.value(), m)] + [f"{a.label} {_shown(self.outputs.get(a.column), a)}" for a in m.also]
+        return f"{m.label}: {', '.join(shown)} ({self.outcome})"
+
+
+def _shown(value, axis: Axis) -> str:
+    """`value` (SI) in `axis`'s edge unit, for a person."""
+    return "none" if value is None else f"{value * axis.factor:.4g}" + (f" {axis.unit}" if axis.unit else "")
 
 
 @dataclass(frozen=True)

@@ -72,8 +72,11 @@ MECHANISMS = (  # mechanisms the datasheet twin lacks: a parameter in SI, absent
     Factor("drive_level", 0.2, 0.95, "a level drive's current over its starting peak on the robot (`flipwalker run "
            "drive_level`; the controller's: gait.wheels.Traction's shares scale with it): the datasheet twin "
            "0.58-0.63, 0.72-0.75 with the TT tables' lowest stall current, 0.48-0.50 with their highest"),
+    Factor("drive_speed", 0.10, 0.40, "m/s a drive at full duty carries the robot on the level, b in tow (`flipwalker "
+           "run drive_level`; the controller's: its dead reckoning of every drive, gait.odometry and the maneuvers): "
+           "the datasheet twin 0.289 (L) / 0.303 (S), Table 1's 0.95 / 1.10 BL/s are 0.238 / 0.242"),
 )
-GAIT = ("leg_rate", "drive_level")  # the mechanisms that are the controller's: gait settings the robot runs with
+GAIT = ("leg_rate", "drive_level", "drive_speed")  # the mechanisms that are the controller's: gait settings the robot runs with
 
 
 def mechanism(profile: dict | None, name: str):
