@@ -19,6 +19,10 @@ from flipwalker.design.params import MODEL_L, Design
 from flipwalker.experiments.harness import STEP, STEP_TIMEOUT_S, Record, Run, counted, highest
 
 
+DECK_INSET = 0.25  # the deck's edge lies this share of the end radius beyond the deck segment's interface centre:
+# the leading segment's rounded rear end rests on the deck
+
+
 @dataclass
 class ClimbResult(Record):
     """One climbing flip from a ledge. Heights m, time s."""
@@ -50,7 +54,7 @@ def run_climb(design: Design = MODEL_L, drop: float = 0.05, seed: int = 0, groun
     from flipwalker.sim.terrain import Ledge
 
     g = geometry(design)
-    edge = -g.e - 0.25 * g.end_radius  # the leading segment's rounded rear end rests on the deck
+    edge = -g.e - DECK_INSET * g.end_radius
     run = Run(design, terrain=Ledge(drop, edge, ground), seed=seed, frame_hook=frame_hook)
     twin = run.twin
     t0 = twin.now()
@@ -137,7 +141,7 @@ def slow_push(design: Design, drop: float, seconds: float = 9.0):
 
     slow = design.with_(name=f"{design.name}, slow servo", servo_no_load_speed=SLOW_SERVO)
     g = geometry(slow)
-    twin = Twin(slow, terrain=Ledge(drop, -g.e - 0.25 * g.end_radius))
+    twin = Twin(slow, terrain=Ledge(drop, -g.e - DECK_INSET * g.end_radius))
     twin.advance(1.0)  # hang and settle
     twin.set_leg("b", settings_for(slow)["push_angle"])
     a, b, best, hinge, upright = twin.model.body("a").id, twin.model.body("b").id, -90.0, None, None
