@@ -29,13 +29,14 @@ def verdicts(level):
 
 def test_the_datasheet_robots_level_is_the_watches_own():
     with under(Conditions(profile=DATASHEET)):
-        share, outcome = drive_level(MODEL_L)
+        share, speed, outcome = drive_level(MODEL_L)
     assert outcome == "done" and share == pytest.approx(Traction.LEVEL, abs=0.03)
+    assert speed == pytest.approx(DEFAULTS["drive_speed"], rel=0.05)  # the speed its dead reckoning carries
 
 
 def test_a_robot_with_other_motors_needs_its_own_level_and_rolls_with_it():
     with under(Conditions(profile=LOW_CURRENT)):
-        share, _ = drive_level(MODEL_L)
+        share, _, _ = drive_level(MODEL_L)
         assert share > Traction.DRAG  # its level floor reads above "dragging" at the datasheet's level
         assert "dragging" in verdicts(Traction.LEVEL)
         assert verdicts(share) == {"rolling"}
@@ -47,3 +48,13 @@ def test_a_profile_that_names_its_level_runs_the_gait_with_it():
     assert sequencer_settings(MODEL_L, {**LOW_CURRENT, "drive_level": 0.74})["drive_level"] == 0.74
     assert "drive_level" not in sequencer_settings(MODEL_L, LOW_CURRENT)  # unnamed: the gait's default,
     assert DEFAULTS["drive_level"] == Traction.LEVEL  # the level FREE and DRAG were read at
+
+
+def test_the_shipped_profile_names_its_own_mean_robots_level():
+    from flipwalker.sim.profile import DEFAULT, load
+
+    shipped = load(DEFAULT)
+    with under(Conditions(profile=shipped)):
+        share, _, outcome = drive_level(MODEL_L)
+    assert outcome == "done" and share == pytest.approx(shipped["drive_level"], abs=0.005)
+    assert abs(share - Traction.LEVEL) > 0.02  # not the datasheet twin's level: it had to be measured
