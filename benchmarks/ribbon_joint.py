@@ -8,11 +8,10 @@ A joint is "datasheet" or "K,C": ribbon_stiffness N/m, ribbon_damping N s/m (ran
 """
 
 import argparse
-import importlib.util
 import json
-from pathlib import Path
 
 import numpy as np
+from twin import measure as twin_figures
 
 from flipwalker.design.params import MODEL_L
 from flipwalker.experiments.climb import measured_climbing_height
@@ -63,11 +62,8 @@ def walk(joint, seed=0):
 
 def speed(joint, repeats):
     """benchmarks/twin.py's figures for this joint."""
-    spec = importlib.util.spec_from_file_location("twin_benchmark", Path(__file__).with_name("twin.py"))
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
     with under(Conditions(profile=_profile(joint))):
-        r = bench.measure(2, 0, repeats)
+        r = twin_figures(2, 0, repeats)
     return {k: r[k] for k in ("real_time_factor", "twin_step_us", "bare_step_us", "box_step_us",
                               "real_time_factor_at_reference")}
 

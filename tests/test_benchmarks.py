@@ -32,6 +32,7 @@ RUNS = {
     # measured" in one line (tests/envs/test_train_ppo_example.py)
     "sweep.py": (["--points", "3", "--cycles", "1", "--repeats", "1", "--bare-runs", "1"], "scaling 2 / 1 workers, dask"),
     "ribbon_joint.py": (["1e5,10", "--repeats", "1", "--no-climb"], "joint 1e5,10: walk"),
+    "convergence.py": (["--steps", "5,2.5", "--role", "drive_l_bl_s"], "over the finest step's figure"),
 }
 
 
@@ -49,7 +50,7 @@ def test_the_benchmark_runs_and_prints_its_figures(script):
     assert "Traceback" not in done.stderr, done.stderr[-2000:]
 
 
-@pytest.mark.parametrize("script", ["design.py", "twin.py"])
+@pytest.mark.parametrize("script", ["design.py", "twin.py", "convergence.py"])
 def test_a_benchmark_s_json_says_what_it_ran_on(script):
     args, _ = RUNS[script]
     done = subprocess.run([sys.executable, str(BENCHMARKS / script), *args, "--json"], capture_output=True,

@@ -1,0 +1,102 @@
+"""Whether the twin's figures hold at a finer physics step: every paper target (experiments.targets.measure, the
+report's calibration columns) on a profile's mean robot, seed 0, at each physics step asked, beside the finest.
+
+The twin steps MuJoCo at sim.model.TIMESTEP (5 ms: four steps per 50 Hz gait tick, chosen for speed,
+docs/performance.md). A figure that moves when the step shrinks is the integrator's, not the robot's; a fit
+steered by it has fitted the integrator. Each step runs in its own process with sim.model.TIMESTEP set before
+any model is built (the legs' flexure keeps its own 1 ms, sim.model.FLEX_TIMESTEP). Prints, per step, each
+figure and its ratio to the finest step's, the CPU seconds it took, and this machine's reference (a box resting
+on a plane, benchmarks/twin.py). `--json` prints one object.
+"""
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+
+from twin import reference_step
+
+STEPS_MS = (5.0, 2.5, 1.0, 0.5)
+
+
+def one(step_s: float, calibration: str, role: str) -> dict:
+    """The targets at one physics step, in this process: {"step_s", "cpu_s", "targets": {name: value}}."""
+    import flipwalker.sim.model as model
+    from flipwalker.experiments.harness import Conditions, under
+    from flipwalker.experiments.targets import measure
+    from flipwalker.sim.profile import load
+
+    model.TIMESTEP = step_s
+    start = time.process_time()
+    with under(Conditions(False, 0.0, load(calibration))):
+        targets = measure(0, role)
+    return {"step_s": step_s, "cpu_s": time.process_time() - start, "targets": targets}
+
+
+def at(step_s: float, calibration: str, role: str) -> dict:
+    """one() in a fresh process, so no model built at another step is reused."""
+    out = subprocess.run([sys.executable, __file__, "--one", repr(step_s), "--calibration", calibration,
+                          "--role", role], capture_output=True, text=True, check=True)
+    return json.loads(out.stdout)
+
+
+def ratios(runs: list) -> None:
+    """Each run's figures over the finest step's (None where either is missing or the finest is 0)."""
+    finest = min(runs, key=lambda r: r["step_s"])["targets"]
+    for r in runs:
+        r["ratio_to_finest"] = {k: (v / finest[k] if v is not None and finest.get(k) else None)
+                                for k, v in r["targets"].items()}
+
+
+def _lines(report: dict) -> list:
+    runs = report["runs"]
+    names = list(runs[0]["targets"])
+    head = "%-16s" % "target" + "".join("%16s" % ("%g ms" % (1e3 * r["step_s"])) for r in runs)
+    rows = [head]
+    for n in names:
+        cells = []
+        for r in runs:
+            v, q = r["targets"][n], r["ratio_to_finest"][n]
+            cells.append("%16s" % ("-" if v is None else "%.4g (%s)" % (v, "-" if q is None else "%.2f" % q)))
+        rows.append("%-16s" % n + "".join(cells))
+    rows.append("%-16s" % "cpu s" + "".join("%16.1f" % r["cpu_s"] for r in runs))
+    rows.append(f"profile {report['calibration']}, mean robot, seed 0; (x.xx): over the finest step's figure; "
+                f"this machine: a box resting on a plane steps in {report['box_step_us']:.2f} us (CPU)")
+    return rows
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", default=",".join("%g" % s for s in STEPS_MS),
+                        help="physics steps to compare, ms, comma-separated (default: %(default)s)")
+    parser.add_argument("--calibration", default="paper", help="profile name or file (default: %(default)s)")
+    parser.add_argument("--role", default="all", help="targets: fit, held-out, all or names joined by '+'")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--one", type=float, help=argparse.SUPPRESS)  # internal: one step (s), in this process
+    args = parser.parse_args()
+    if args.one is not None:
+        print(json.dumps(one(args.one, args.calibration, args.role)))
+        sys.exit(0)
+    try:
+        steps = [1e-3 * float(s) for s in args.steps.split(",")]
+    except ValueError:
+        parser.error("--steps: numbers of ms joined by commas, e.g. 5,1")
+    if not steps or not all(1e-5 <= s <= 0.01 for s in steps):
+        parser.error("--steps: each between 0.01 and 10 ms")
+    from flipwalker.experiments.targets import role_error
+    from flipwalker.sim.profile import load
+
+    if role_error(args.role):
+        parser.error("--role: " + role_error(args.role))
+    try:
+        load(args.calibration)
+    except ValueError as e:
+        parser.error(f"--calibration: {e}")
+    from flipwalker.versions import versions
+
+    report = {"calibration": args.calibration, "role": args.role,
+              "runs": [at(s, args.calibration, args.role) for s in steps], "box_step_us": 1e6 * reference_step(),
+              "versions": versions()}
+    ratios(report["runs"])
+    print(json.dumps(report) if args.json else "\n".join(_lines(report)))
