@@ -182,7 +182,8 @@ class FlipWalkerEnv(gym.Env):
             self._build(design, terrain, terrain_seed, self.trial)
         elif (design, terrain, terrain_seed) != (self.design, self.twin.terrain, self.terrain_seed):
             self._build(design, terrain, terrain_seed)
-        self.twin.reset(seed=int(self.np_random.integers(2**31 - 1)))
+        self.twin.reset(seed=int(self.np_random.integers(2**31 - 1)), rewind=True)  # an episode is a new world:
+        # bit for bit the same for the same seed (the clock running on rounds each step's time differently)
         self._ended = False
         self._start, self._clock0 = self.twin.centroid(), self.twin.now()
         self._here = self._start  # where the last step (or the reset) left the robot: the next step's x0
