@@ -29,7 +29,7 @@ def one(step_s: float, calibration: str, role: str) -> dict:
 
     model.TIMESTEP = step_s
     start = time.process_time()
-    with under(Conditions(False, 0.0, load(calibration))):
+    with under(Conditions(False, 0.0, load(calibration, any_step=True))):
         targets = measure(0, role)
     return {"step_s": step_s, "cpu_s": time.process_time() - start, "targets": targets}
 
@@ -90,7 +90,7 @@ if __name__ == "__main__":
     if role_error(args.role):
         parser.error("--role: " + role_error(args.role))
     try:
-        load(args.calibration)
+        load(args.calibration, any_step=True)
     except ValueError as e:
         parser.error(f"--calibration: {e}")
     from flipwalker.versions import versions

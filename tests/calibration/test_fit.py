@@ -10,6 +10,7 @@ from flipwalker import calibration
 from flipwalker.calibration.fit import CalibrationError, fitted_robots, pooled
 from flipwalker.cli import app
 from flipwalker.experiments.targets import TARGET, TARGETS, loss
+from flipwalker.sim import model
 from flipwalker.sim.profile import load as calibration_profile
 
 runner = CliRunner()
@@ -169,6 +170,7 @@ def test_a_fit_on_a_base_profile_keeps_its_factors_and_fits_only_the_mechanism_n
     assert "first trial, on paper" in result.output
     profile, paper = json.loads(out.read_text()), calibration_profile("paper")
     assert profile["free"] == ["servo_pwm_ratio"] and profile["base"] == "paper"
+    assert profile["physics_step_s"] == model.TIMESTEP  # what it was fitted at: it runs only there
     assert {k: v for k, v in profile["factors"].items() if k != "servo_pwm_ratio"} == {
         k: v for k, v in paper.items() if k != "servo_pwm_ratio"}
     assert 0.1 <= profile["factors"]["servo_pwm_ratio"] <= 60.0

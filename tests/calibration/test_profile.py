@@ -2,13 +2,17 @@
 nothing; `run --calibration` takes a file or a shipped name and refuses anything else in one line."""
 
 import json
+import os
+import subprocess
+import sys
+from importlib.resources import files
 
 import pytest
 from typer.testing import CliRunner
 
 from flipwalker.cli import app
 from flipwalker.design.params import MODEL_L, MODEL_S
-from flipwalker.sim import Twin, profile
+from flipwalker.sim import Twin, model, profile
 from flipwalker.sim.contacts import LEGS_A, WHEELS
 
 runner = CliRunner()
@@ -20,6 +24,30 @@ def test_the_datasheet_profile_is_the_datasheet_twin_bit_for_bit():
         twin.set_leg("b", 1.0)
         twin.advance(0.5)
     assert plain.data.qpos.tolist() == datasheet.data.qpos.tolist() and plain.power.energy == datasheet.power.energy
+
+
+def test_a_profile_runs_only_at_the_physics_step_it_was_fitted_at():
+    """A fit holds at its step's integrator (benchmarks/convergence.py: the climbs 20 % apart between 5 and 1 ms):
+    the shipped `paper` says the twin's 5 ms, `paper-1ms` (refitted at the converged 1 ms) refuses the 5 ms twin
+    in one line and runs where FLIPWALKER_PHYSICS_STEP says 1 ms, in every process of the run."""
+    folder = files("flipwalker").joinpath("calibrations")
+    fitted_at = {name: json.loads(folder.joinpath(f"{name}.json").read_text())["physics_step_s"]
+                 for name in ("paper", "paper-1ms")}
+    assert fitted_at == {"paper": model.TIMESTEP, "paper-1ms": 0.001}
+    with pytest.raises(ValueError, match="fitted at a 1 ms physics step, the twin steps at 5 ms: run it with "
+                                         "FLIPWALKER_PHYSICS_STEP=0.001"):
+        profile.load("paper-1ms")
+    assert profile.load("paper-1ms", any_step=True)["leg_rate"] < profile.load("paper")["leg_rate"]
+    code = ("from flipwalker.design.params import MODEL_L; from flipwalker.sim import model, profile; "
+            "profile.load('paper-1ms'); print(model.compile_model(MODEL_L).opt.timestep)")
+    at_1ms = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            env={**os.environ, model.STEP_VARIABLE: "0.001"})
+    assert at_1ms.returncode == 0 and float(at_1ms.stdout) == 0.001, at_1ms.stderr[-2000:]
+    bad = subprocess.run([sys.executable, "-c", "import flipwalker.sim.model"], capture_output=True, text=True,
+                         env={**os.environ, model.STEP_VARIABLE: "0.003"})
+    assert bad.returncode == 1 and "divides the 20 ms gait tick" in bad.stderr and "Traceback" not in bad.stderr
+    done = runner.invoke(app, ["run", "--calibration", "paper-1ms", "flat"])
+    assert done.exit_code == 2 and "FLIPWALKER_PHYSICS_STEP=0.001" in done.output and "Traceback" not in done.output
 
 
 def test_each_factor_reaches_its_part_of_the_model():

@@ -13,13 +13,14 @@ STEP = {"cmd": "step", "direction": "forward"}
 
 def test_a_period_the_physics_step_does_not_divide_is_refused():
     twin = Twin(MODEL_S)
-    with pytest.raises(ValueError, match="not a whole number of the physics' 0.005 s steps"):
-        GaitLoop(twin, period=0.0125)
+    h = twin.timestep
+    with pytest.raises(ValueError, match="not a whole number of the physics' %g s steps" % h):
+        GaitLoop(twin, period=2.5 * h)
     with pytest.raises(ValueError, match="not a whole number"):
-        GaitLoop(twin, period=0.001)
-    loop = GaitLoop(twin, period=0.03)
+        GaitLoop(twin, period=0.2 * h)
+    loop = GaitLoop(twin, period=6 * h)
     t0 = twin.now()
-    assert loop.tick() == [] and loop.steps == 6 and twin.now() - t0 == pytest.approx(0.03)
+    assert loop.tick() == [] and loop.steps == 6 and twin.now() - t0 == pytest.approx(6 * h)
 
 
 def test_hooks_see_each_tick_after_its_step_with_the_outcomes():

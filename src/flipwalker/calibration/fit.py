@@ -56,11 +56,15 @@ class Fit:
     robots: list = field(default_factory=list)  # the drawn robots' seeds each profile was fitted over ([]: the mean robot)
 
     def profile(self, name: str, versions: dict) -> dict:
-        """The profile JSON `run --calibration FILE` reads ("factors") with everything the fit found."""
+        """The profile JSON `run --calibration FILE` reads ("factors") with everything the fit found, and the
+        physics step it was fitted at (it runs only at that step: sim.profile.load)."""
+        from flipwalker.sim import model
+
         return {"name": name, "fitted_to": self.source, "kind": self.kind, "factors": self.factors,
                 "free": self.free, "loss": self.loss, "datasheet_loss": self.datasheet_loss, "targets": self.rows,
                 "check": self.check, "spread": self.spread, "identified": self.identified, "pareto": self.pareto,
-                "trials": len(self.trials), "fit_robots": self.robots, "versions": versions}
+                "trials": len(self.trials), "fit_robots": self.robots, "versions": versions,
+                "physics_step_s": model.TIMESTEP}
 
     def as_dict(self) -> dict:
         return asdict(self)

@@ -171,7 +171,7 @@ def calibrate(
 
     free = None if factors is None else [f.strip() for f in factors.split(",") if f.strip()]
     try:
-        fixed = load_profile(base)
+        fixed = load_profile(base, any_step=True)  # a starting point: its factors are refitted or kept at this step
     except ValueError as e:
         fail(f"--base: {e}")
     if not out.parent.is_dir():

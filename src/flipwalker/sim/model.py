@@ -29,7 +29,31 @@ from flipwalker.sim.contacts import (CORE_A, CORE_B, ENDS_A, ENDS_B, FLOOR, LEGS
 from flipwalker.sim.power import tt_motor
 from flipwalker.sim.profile import mechanism
 
-TIMESTEP = 0.005  # s: 4 steps per 50 Hz gait tick (docs/performance.md: 2.5 ms ran the walk 1.6x slower)
+STEP_VARIABLE = "FLIPWALKER_PHYSICS_STEP"  # s; a step that divides the 20 ms gait tick, for every process of a run
+
+
+def _step_from_environment(default: float) -> float:
+    """The physics step FLIPWALKER_PHYSICS_STEP names (s), or `default`: spawned workers inherit the environment,
+    so a report's or a fit's every process steps alike. A bad one ends the process with one line."""
+    import os
+
+    text = os.environ.get(STEP_VARIABLE)
+    if text is None:
+        return default
+    try:
+        step = float(text)
+    except ValueError:
+        step = math.nan
+    ticks = 0.02 / step if step > 0 else 0.0
+    if not (0.0002 <= step <= 0.005 and abs(ticks - round(ticks)) < 1e-9):
+        raise SystemExit(f"{STEP_VARIABLE}={text!r}: a physics step in seconds, 0.2-5 ms, that divides the 20 ms "
+                         "gait tick (0.001, 0.002, 0.0025, 0.004, 0.005)")  # at import: one line, no traceback
+    return step
+
+
+TIMESTEP = _step_from_environment(0.005)  # s: 4 steps per 50 Hz gait tick, for speed (2.5 ms ran the walk 1.6x
+# slower); not converged for the climbs and the flipping CoT, which 1 ms is (benchmarks/convergence.py): a profile
+# says the step it was fitted at and runs only at it (sim.profile.load; `paper-1ms`: FLIPWALKER_PHYSICS_STEP=0.001)
 FLEX_TIMESTEP = 0.001  # s, where the legs bend (_flexure): the walk's flips converge by 1 ms (as at 0.5 ms: L k 1.5,
 # S k 1.5 and 2.57), while at 5 ms a bending leg's push against the other segment stalls (Model S, k 8-32) or
 # drops the flip (L, k 1.5, also at 2.5 ms); the discrete integrator damps what it steps over, by about h k

@@ -154,9 +154,10 @@ def shipped() -> dict:
     return {p.name[:-5]: p for p in folder.iterdir() if p.name.endswith(".json")} if folder.is_dir() else {}
 
 
-def load(spec: str) -> dict:
+def load(spec: str, any_step: bool = False) -> dict:
     """The factors of the profile `spec` names: "datasheet", a shipped name (shipped), or a JSON file that
-    `flipwalker calibrate` wrote ({"factors": {...}, ...}). ValueError says what is wrong with it."""
+    `flipwalker calibrate` wrote ({"factors": {...}, ...}). ValueError says what is wrong with it, or that the
+    profile was fitted at another physics step than the twin's (`any_step`: take it anyway, to measure it there)."""
     import json
     from pathlib import Path
 
@@ -175,4 +176,16 @@ def load(spec: str) -> dict:
     if not isinstance(factors, dict):
         raise ValueError(f"calibration {spec}: no \"factors\" object")
     check(factors)
+    if not any_step:
+        _same_step(spec, data.get("physics_step_s"))
     return {**DATASHEET, **factors}
+
+
+def _same_step(spec: str, fitted_at) -> None:
+    """A profile fitted at one physics step fits that step's integrator (benchmarks/convergence.py: the climbs
+    20 % apart between 5 and 1 ms): refuse to run it at another. A profile that names none is not checked."""
+    from flipwalker.sim import model
+
+    if fitted_at is not None and abs(float(fitted_at) - model.TIMESTEP) > 1e-12:
+        raise ValueError(f"calibration {spec}: fitted at a {1e3 * float(fitted_at):g} ms physics step, the twin steps at "
+                         f"{1e3 * model.TIMESTEP:g} ms: run it with {model.STEP_VARIABLE}={float(fitted_at):g}")
