@@ -3,14 +3,15 @@ report's calibration columns) on a profile's mean robot, seed 0, at each physics
 
 The twin steps MuJoCo at sim.model.TIMESTEP (5 ms: four steps per 50 Hz gait tick, chosen for speed,
 docs/performance.md). A figure that moves when the step shrinks is the integrator's, not the robot's; a fit
-steered by it has fitted the integrator. Each step runs in its own process with sim.model.TIMESTEP set before
-any model is built (the legs' flexure keeps its own 1 ms, sim.model.FLEX_TIMESTEP). Prints, per step, each
+steered by it has fitted the integrator. Each step runs in its own process under FLIPWALKER_PHYSICS_STEP, as any
+run at another step does (the legs' flexure keeps its own 1 ms, sim.model.FLEX_TIMESTEP). Prints, per step, each
 figure and its ratio to the finest step's, the CPU seconds it took, and this machine's reference (a box resting
 on a plane, benchmarks/twin.py). `--json` prints one object.
 """
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import time
@@ -20,24 +21,25 @@ from twin import reference_step
 STEPS_MS = (5.0, 2.5, 1.0, 0.5)
 
 
-def one(step_s: float, calibration: str, role: str) -> dict:
-    """The targets at one physics step, in this process: {"step_s", "cpu_s", "targets": {name: value}}."""
-    import flipwalker.sim.model as model
+def one(calibration: str, role: str) -> dict:
+    """The targets at this process's physics step: {"step_s", "cpu_s", "targets": {name: value}}."""
     from flipwalker.experiments.harness import Conditions, under
     from flipwalker.experiments.targets import measure
+    from flipwalker.sim.model import TIMESTEP
     from flipwalker.sim.profile import load
 
-    model.TIMESTEP = step_s
     start = time.process_time()
     with under(Conditions(False, 0.0, load(calibration, any_step=True))):
         targets = measure(0, role)
-    return {"step_s": step_s, "cpu_s": time.process_time() - start, "targets": targets}
+    return {"step_s": TIMESTEP, "cpu_s": time.process_time() - start, "targets": targets}
 
 
 def at(step_s: float, calibration: str, role: str) -> dict:
-    """one() in a fresh process, so no model built at another step is reused."""
-    out = subprocess.run([sys.executable, __file__, "--one", repr(step_s), "--calibration", calibration,
-                          "--role", role], capture_output=True, text=True, check=True)
+    """one() in a fresh process stepping at `step_s`, so no model built at another step is reused."""
+    from flipwalker.sim.model import STEP_VARIABLE
+
+    out = subprocess.run([sys.executable, __file__, "--one", "--calibration", calibration, "--role", role],
+                         capture_output=True, text=True, check=True, env={**os.environ, STEP_VARIABLE: repr(step_s)})
     return json.loads(out.stdout)
 
 
@@ -73,18 +75,23 @@ if __name__ == "__main__":
     parser.add_argument("--calibration", default="paper", help="profile name or file (default: %(default)s)")
     parser.add_argument("--role", default="all", help="targets: fit, held-out, all or names joined by '+'")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--one", type=float, help=argparse.SUPPRESS)  # internal: one step (s), in this process
+    parser.add_argument("--one", action="store_true", help=argparse.SUPPRESS)  # internal: this process's step
     args = parser.parse_args()
-    if args.one is not None:
-        print(json.dumps(one(args.one, args.calibration, args.role)))
+    if args.one:
+        print(json.dumps(one(args.calibration, args.role)))
         sys.exit(0)
     try:
         steps = [1e-3 * float(s) for s in args.steps.split(",")]
     except ValueError:
         parser.error("--steps: numbers of ms joined by commas, e.g. 5,1")
-    if not steps or not all(1e-5 <= s <= 0.01 for s in steps):
-        parser.error("--steps: each between 0.01 and 10 ms")
     from flipwalker.experiments.targets import role_error
+    from flipwalker.sim.model import step_error
+
+    if not steps:
+        parser.error("--steps: at least one step")
+    for s in steps:
+        if step_error(s):
+            parser.error(f"--steps: {1e3 * s:g} ms: {step_error(s)}")
     from flipwalker.sim.profile import load
 
     if role_error(args.role):

@@ -68,3 +68,10 @@ def test_the_firmware_benchmark_without_node_prints_the_sizes_and_says_why_not_t
     assert heap == ["heap at import: not measured: node and npm are needed to run MicroPython (WebAssembly); "
                     "install nodejs"], done.stdout
     assert any(line.startswith("total ") for line in done.stdout.splitlines())
+
+
+def test_the_convergence_benchmark_refuses_a_step_the_twin_refuses_in_one_line():
+    done = subprocess.run([sys.executable, str(BENCHMARKS / "convergence.py"), "--steps", "5,3"], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr[-2000:]
+    assert "--steps: 3 ms: " in done.stderr and "divides the 20 ms gait tick" in done.stderr

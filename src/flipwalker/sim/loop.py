@@ -11,17 +11,22 @@ would run the gait at another rate than the robot's.
 from flipwalker.gait import GAIT_DT
 
 
+def whole_steps(period: float, step: float):
+    """How many `step`s make `period` (both s), or None where they make no whole number of at least one."""
+    steps = period / step if step > 0 else 0.0
+    return int(round(steps)) if round(steps) >= 1 and abs(steps - round(steps)) <= 1e-9 * steps else None
+
+
 class GaitLoop:
     """`controllers` (anything with tick() -> outcome) over `physics` (a sim.physics.World or Twin), every
     `period` s of simulated time; `hooks`: callables hook(outcomes) after each step."""
 
     def __init__(self, physics, controllers=(), period=GAIT_DT, hooks=()):
-        steps = period / physics.timestep
-        if round(steps) < 1 or abs(steps - round(steps)) > 1e-9 * steps:
+        self.steps = whole_steps(period, physics.timestep)
+        if self.steps is None:
             raise ValueError("a loop period of %g s is not a whole number of the physics' %g s steps"
                              % (period, physics.timestep))
         self.physics, self.controllers, self.hooks = physics, list(controllers), list(hooks)
-        self.steps = int(round(steps))
         self.period = self.steps * physics.timestep
 
     def tick(self):

@@ -23,13 +23,24 @@ import math
 from dataclasses import dataclass
 
 from flipwalker.design.params import PLATE_MASS, Design
+from flipwalker.gait import GAIT_DT
 from flipwalker.sim import ribbon, visual
 from flipwalker.sim.contacts import (CORE_A, CORE_B, ENDS_A, ENDS_B, FLOOR, LEGS_A, LEGS_B, PLATE_A, PLATE_B, SHEET,
                                      SHELL_FRICTION, WHEELS, contact)
+from flipwalker.sim.loop import whole_steps
 from flipwalker.sim.power import tt_motor
 from flipwalker.sim.profile import mechanism
 
 STEP_VARIABLE = "FLIPWALKER_PHYSICS_STEP"  # s; a step that divides the 20 ms gait tick, for every process of a run
+
+
+def step_error(step: float):
+    """Why `step` (s) cannot be the twin's physics step, or None: 0.2-5 ms, and a whole number of them per gait tick
+    (the loop steps whole steps: sim.loop.whole_steps)."""
+    if math.isfinite(step) and 0.0002 <= step <= 0.005 and whole_steps(GAIT_DT, step) is not None:
+        return None
+    return (f"a physics step in seconds, 0.2-5 ms, that divides the {1e3 * GAIT_DT:g} ms gait tick "
+            "(0.001, 0.002, 0.0025, 0.004, 0.005)")
 
 
 def _step_from_environment(default: float) -> float:
@@ -44,10 +55,9 @@ def _step_from_environment(default: float) -> float:
         step = float(text)
     except ValueError:
         step = math.nan
-    ticks = 0.02 / step if step > 0 else 0.0
-    if not (0.0002 <= step <= 0.005 and abs(ticks - round(ticks)) < 1e-9):
-        raise SystemExit(f"{STEP_VARIABLE}={text!r}: a physics step in seconds, 0.2-5 ms, that divides the 20 ms "
-                         "gait tick (0.001, 0.002, 0.0025, 0.004, 0.005)")  # at import: one line, no traceback
+    reason = step_error(step)
+    if reason:
+        raise SystemExit(f"{STEP_VARIABLE}={text!r}: {reason}")  # at import: one line, no traceback
     return step
 
 
