@@ -1,8 +1,8 @@
 """Create (or reuse) the project's virtual environment in `.venv` and install flipwalker into it from the lock.
 
 Only the Python standard library is used here: this runs on a fresh machine with nothing but Python 3.11+.
-What goes in is `requirements.lock` (every package of every extra pinned with its hashes, made by
-`python3 scripts/lock.py`): the part of it that the chosen extras need, then flipwalker itself with
+What goes in is `requirements.lock` (every package of every extra pinned with its hashes, made by uv's
+compiler: README, Development): the part of it that the chosen extras need, then flipwalker itself with
 `--no-deps`, so every machine measures and tests on the same set. A stamp file records which extras, lock
 and pyproject.toml were installed, so a second run skips pip.
 """
