@@ -75,3 +75,16 @@ def test_the_convergence_benchmark_refuses_a_step_the_twin_refuses_in_one_line()
                           text=True, timeout=300)
     assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr[-2000:]
     assert "--steps: 3 ms: " in done.stderr and "divides the 20 ms gait tick" in done.stderr
+
+
+def test_the_convergence_benchmark_over_drawn_robots_is_their_mean_not_the_mean_robot():
+    def drive(*extra):
+        done = subprocess.run([sys.executable, str(BENCHMARKS / "convergence.py"), "--steps", "5", "--role",
+                               "drive_l_bl_s", "--json", *extra], capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr[-2000:]
+        report = json.loads(done.stdout)
+        return report["seeds"], report["runs"][0]["targets"]["drive_l_bl_s"]
+
+    (none, mean_robot), (two, drawn) = drive(), drive("--seeds", "2")
+    assert (none, two) == (0, 2)
+    assert drawn != pytest.approx(mean_robot, rel=1e-3)  # two robots' drawn wheels and frictions move the drive
