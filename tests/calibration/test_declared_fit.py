@@ -68,7 +68,9 @@ def test_a_declared_fit_writes_its_roles_and_the_report_reads_them(tmp_path):
     written = json.loads(out.read_text())
     assert {k: v["role"] for k, v in written["targets"].items()} == {"climb_s_ledge_m": "fit"}
     assert written["targets"]["climb_s_ledge_m"]["measured"] > 0.02  # S climbed: one search, nothing else run
-    assert columns.steered(str(out)) == ("climb_s_ledge_m",) and columns.steered("paper") == FIT
+    assert columns.steered(str(out)) == ("climb_s_ledge_m",)
+    # the shipped `paper` steered by the default set and, since its tip's stage declared it, Model S's climb
+    assert columns.steered("paper") == tuple(t.name for t in TARGETS if t.name in FIT or t.name == "climb_s_m")
     paper = {t.name: t.paper for t in TARGETS}
     off = {**paper, "climb_s_ledge_m": 0.0425 * 1.3, "cot_drive": 9.0}
     s = columns.section(str(out), {"datasheet": off, "calibrated": paper}, fit=columns.steered(str(out)))

@@ -36,10 +36,10 @@ WHY = {  # what docs/calibration.md says of each kind of target (written of the 
     "climb": (STOPS, "the legs' sweep (`leg_rate`, the paper's firmware as read from Fig. 5's 1-2 s flips), fitted "
               "over drawn robots (`--fit-robots`), brings Model L within 10 % over ten others; a swept climb "
               "either coasts over or props short, by the frictions, so the robots spread 81-96 mm; Model S stays "
-              "50-60 % above: no reading of h_trial meets both, and a rolling sphere does not reproduce the "
+              "about 40 % above: no reading of h_trial meets both, and a rolling sphere does not reproduce the "
               "paper's explanation (its small leg tip); a tip's grip falling with its radius "
-              "(`tip_friction_exponent`, off: no fit target reads it) takes 8 mm from S's drawn robots; at a "
-              "fixed sweep a shorter leg turns the segment faster at the cut-off and coasts over from higher "
+              "(`tip_friction_exponent`, fitted with S's climb declared a fit target) takes 8 mm from S's drawn "
+              "robots, 17 mm at a converged 1 ms step (`paper-1ms`); at a fixed sweep a shorter leg turns the segment faster at the cut-off and coasts over from higher "
               "ledges, so a leg between climbs above L's"),
     "drive": (STOPS, "slower wheel motors bring the speeds near the paper's but spend longer at the drive; the TT "
               "motors' current per torque (`wheel_stall_current`: a stall current of 0.6-2.8 A across datasheets, "
@@ -56,9 +56,9 @@ WHY = {  # what docs/calibration.md says of each kind of target (written of the 
                  "which the twin takes from Fig. 5 and does not fit"),
     "ledge": (LEDGE, "the twin's h is the paper's, B at the hinge, 16 mm above the ledge's top; read as the "
               "ledge's height, as the paper gives its stage's and frame's, both climbs lie 16 mm lower: over ten "
-              "drawn robots Model L -10.5 % and Model S +22 % (+2.4 % with the tip's friction falling with its "
-              "radius at its physical top, `tip_friction_exponent` 2/3, chosen after seeing S's climbs); the mean "
-              "robot climbs lower than the drawn ones"),
+              "drawn robots Model L -11 % and Model S +3 % (+22 % without the tip's friction falling with its "
+              "radius, `tip_friction_exponent`, fitted on S's climb at the hinge: the same runs read 16 mm lower, "
+              "not an independent check); the mean robot climbs lower than the drawn ones"),
     "operated": (MECHANISMS, "the operated speed follows the legs' sweep and the operator's wait between flips "
                  "(`operator_pause_s`, fitted in 0-2.5 s against Fig. 5's 2 s)"),
     "gap": (STOPS, "a slowly swept push from the bridge needs its tips further from the near edge; cross_gap backs "
