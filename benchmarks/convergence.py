@@ -100,8 +100,8 @@ if __name__ == "__main__":
     if not 0 <= args.seeds <= 1000:
         parser.error("--seeds: 0 (the mean robot) to 1000 drawn robots")
     for s in steps:
-        if step_error(s):
-            parser.error(f"--steps: {1e3 * s:g} ms: {step_error(s)}")
+        if reason := step_error(s):
+            parser.error(f"--steps: {1e3 * s:g} ms: {reason}")
     from flipwalker.sim.profile import load
 
     if role_error(args.role):
